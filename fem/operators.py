@@ -1,0 +1,156 @@
+"""Assembled, material-free plate operators on a trimer mesh, cached on disk.
+
+Building the Argyris basis costs about a millisecond per triangle in
+scikit-fem, so everything later studies need from it is assembled once, with
+unit coefficients, and stored under ``$CHIRAL_PLATES_CACHE`` (default
+``~/.cache/chiral-plates``) keyed by the mesh's content hash:
+
+* ``mass``: ∫ u v
+* ``hessian``, ``laplacian``: the two parts of the bending form
+* ``geometric[j]``: ∫_{region j} ∇u · ∇v (unit tension in region j)
+* ``clamp``: T, full dofs = T · free coordinates (exact clamping)
+* ``centroid_probe``: w at the three region centroids
+* ``vertex_dofs``: the dof holding w at each mesh vertex
+"""
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+from scipy import sparse
+
+from meshes.io import TrimerMesh, atomic_write
+
+from . import forms
+from .clamp import clamp_transform
+from .material import Material, Prestress
+
+INTORDER = 10  # exact for the quintic mass form on straight triangles
+CACHE_VERSION = 2
+_SPARSE = ("mass", "hessian", "laplacian", "geometric_0", "geometric_1", "geometric_2",
+           "clamp", "centroid_probe")
+
+
+def cache_dir() -> Path:
+    return Path(os.environ.get("CHIRAL_PLATES_CACHE", Path.home() / ".cache" / "chiral-plates"))
+
+
+def argyris_basis(tm: TrimerMesh, intorder: int = INTORDER):
+    """A fresh Argyris basis on the mesh (the element caches per-mesh data on itself)."""
+    from skfem import Basis
+
+    from .argyris import ElementTriArgyrisLocal
+
+    return Basis(tm.mesh, ElementTriArgyrisLocal(), intorder=intorder)
+
+
+@dataclass
+class PlateOperators:
+    """Unit-coefficient operators of the clamped Argyris plate on one mesh."""
+
+    trimesh: TrimerMesh
+    matrices: dict
+    vertex_dofs: np.ndarray
+    assembly_s: float = 0.0
+    from_cache: bool = False
+    _basis: object = field(default=None, repr=False)
+
+    @property
+    def n_dofs(self) -> int:
+        return self.matrices["clamp"].shape[0]
+
+    @property
+    def n_free(self) -> int:
+        return self.matrices["clamp"].shape[1]
+
+    @property
+    def clamp(self) -> sparse.csr_matrix:
+        return self.matrices["clamp"]
+
+    @property
+    def basis(self):
+        """The Argyris basis (built on first use; not needed by the eigen study)."""
+        if self._basis is None:
+            self._basis = argyris_basis(self.trimesh)
+        return self._basis
+
+    def mass_matrix(self, material: Material) -> sparse.csr_matrix:
+        """M = ρh ∫ u v (full dofs)."""
+        return material.areal_density * self.matrices["mass"]
+
+    def bending_matrix(self, material: Material) -> sparse.csr_matrix:
+        return forms.bending_stiffness_matrix(self.matrices["hessian"], self.matrices["laplacian"],
+                                              material.bending_stiffness, material.poisson_ratio)
+
+    def tension_matrix(self, material: Material, prestress: Prestress) -> sparse.csr_matrix:
+        """Σ_j N0_j ∫_j ∇u·∇v: the linear stiffness of the prestress."""
+        n0 = prestress.resultants(material)
+        return sum(n0[j] * self.matrices[f"geometric_{j}"] for j in range(3))
+
+    def stiffness_matrix(self, material: Material, prestress: Prestress) -> sparse.csr_matrix:
+        return self.bending_matrix(material) + self.tension_matrix(material, prestress)
+
+    @cached_property
+    def centroid_probe(self) -> sparse.csr_matrix:
+        return self.matrices["centroid_probe"]
+
+
+def assemble_operators(tm: TrimerMesh) -> PlateOperators:
+    """Assemble every unit operator on ``tm`` (no cache)."""
+    t0 = time.perf_counter()
+    basis = argyris_basis(tm)
+    mats = {
+        "mass": forms.mass.assemble(basis),
+        "hessian": forms.hessian_product.assemble(basis),
+        "laplacian": forms.laplacian_product.assemble(basis),
+    }
+    nqp = basis.X.shape[1]
+    for j in range(3):
+        chi = np.repeat((tm.region == j).astype(float)[:, None], nqp, axis=1)
+        mats[f"geometric_{j}"] = forms.geometric_stiffness.assemble(basis, chi=chi)
+    mats["clamp"] = clamp_transform(basis, tm.clamped_facets)
+    mats["centroid_probe"] = basis.probes(tm.centroids_um.T)
+    mats = {k: sparse.csr_matrix(v) for k, v in mats.items()}
+    vertex_dofs = basis.nodal_dofs[0].copy()
+    return PlateOperators(tm, mats, vertex_dofs, time.perf_counter() - t0, False, basis)
+
+
+def _cache_path(tm: TrimerMesh) -> Path:
+    return cache_dir() / f"operators-v{CACHE_VERSION}-{tm.key}.npz"
+
+
+def plate_operators(tm: TrimerMesh, use_cache: bool = True) -> PlateOperators:
+    """Operators on ``tm``, from the on-disk cache when present (else assembled and stored)."""
+    path = _cache_path(tm)
+    if use_cache and path.exists():
+        t0 = time.perf_counter()
+        try:
+            with np.load(path) as data:
+                mats = {}
+                for k in _SPARSE:
+                    mats[k] = sparse.csr_matrix(
+                        (data[f"{k}.data"], data[f"{k}.indices"], data[f"{k}.indptr"]),
+                        shape=tuple(data[f"{k}.shape"]))
+                vertex_dofs = data["vertex_dofs"]
+            return PlateOperators(tm, mats, vertex_dofs, time.perf_counter() - t0, True)
+        except (OSError, KeyError, ValueError):
+            pass  # unreadable cache entry: rebuild it below
+    ops = assemble_operators(tm)
+    if use_cache:
+        arrays = {"vertex_dofs": ops.vertex_dofs}
+        for k, m in ops.matrices.items():
+            arrays.update({f"{k}.data": m.data, f"{k}.indices": m.indices,
+                           f"{k}.indptr": m.indptr, f"{k}.shape": np.array(m.shape)})
+
+        def write(tmp):
+            with open(tmp, "wb") as fh:
+                np.savez(fh, **arrays)
+        try:
+            atomic_write(path, write)
+        except OSError:
+            pass  # a read-only cache only costs time
+    return ops

@@ -1,0 +1,1 @@
+"""From centroid traces to discrete-model parameters and predictions."""

@@ -1,0 +1,188 @@
+"""Mesh files: write and read through meshio; yield a scikit-fem ``MeshTri`` with tags.
+
+A mesh is stored as ``NAME.vtu`` (triangles with a ``region`` cell field and the
+tagged boundary/interface lines, so ParaView shows everything) and ``NAME.json``
+(the geometry and grading that made it). Region and boundary tags are always
+recomputed from the geometry on loading, never taken from gmsh's entity numbers.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .generate import PRESETS, MeshSpec, symmetric_mesh_arrays
+from .geometry import GeometryError, TrimerGeometry
+
+PRESET_DIR = Path(__file__).parent / "presets"
+BOUNDARY_TAGS = {"outer": 1, "inner": 2, "interface": 3}
+
+
+def atomic_write(path: Path, writer) -> None:
+    """Call ``writer(tmp_path)`` and rename the result onto ``path`` (no half-written files)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        writer(tmp)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600 files
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+@dataclass
+class TrimerMesh:
+    """A scikit-fem triangle mesh of the trimer plate with its region and boundary tags.
+
+    Attributes
+    ----------
+    mesh
+        ``skfem.MeshTri`` (coordinates in µm) with named boundaries ``outer``,
+        ``inner`` (clamped) and ``interface`` (the cuts, interior facets).
+    region
+        Region index 0, 1, 2 of every triangle.
+    geometry
+        The :class:`TrimerGeometry` it was made for.
+    spec
+        The :class:`MeshSpec` that generated it, when known.
+    name
+        Preset name or file stem.
+    """
+
+    mesh: object
+    region: np.ndarray
+    geometry: TrimerGeometry
+    spec: MeshSpec | None = None
+    name: str = "custom"
+    _key: str | None = field(default=None, repr=False)
+
+    @property
+    def n_triangles(self) -> int:
+        return int(self.mesh.t.shape[1])
+
+    @property
+    def centroids_um(self) -> np.ndarray:
+        """Region centroids (probe points), shape (3, 2), µm."""
+        return self.geometry.region_centroids
+
+    @property
+    def clamped_facets(self) -> np.ndarray:
+        return np.concatenate([self.mesh.boundaries["outer"], self.mesh.boundaries["inner"]])
+
+    @property
+    def key(self) -> str:
+        """Content hash of the node coordinates and connectivity (cache key)."""
+        if self._key is None:
+            h = hashlib.sha256()
+            h.update(np.ascontiguousarray(self.mesh.p).tobytes())
+            h.update(np.ascontiguousarray(self.mesh.t).tobytes())
+            self._key = h.hexdigest()[:16]
+        return self._key
+
+    def info(self) -> dict:
+        return {"name": self.name, "triangles": self.n_triangles,
+                "vertices": int(self.mesh.p.shape[1]), "key": self.key}
+
+
+def from_arrays(points: np.ndarray, triangles: np.ndarray, geometry: TrimerGeometry,
+                spec: MeshSpec | None = None, name: str = "custom") -> TrimerMesh:
+    """Build a :class:`TrimerMesh`, tagging regions and boundaries from the geometry."""
+    from skfem import MeshTri
+
+    mesh = MeshTri(np.asarray(points, float).T.copy(), np.asarray(triangles).T.copy())
+    region = geometry.region_of(mesh.p[:, mesh.t].mean(axis=1))
+    facets = mesh.facets
+    mid = mesh.p[:, facets].mean(axis=1)
+    boundary = mesh.boundary_facets()
+    # outer edges: lines at distance inradius from the origin with normals at 270°, 30°, 150°
+    normals = np.array([[np.cos(np.deg2rad(a)), np.sin(np.deg2rad(a))] for a in (270, 30, 150)])
+    dist_outer = np.min(np.abs(normals @ mid[:, boundary] - geometry.outer_inradius_um), axis=0)
+    tol = 1e-6 * geometry.side_um
+    outer = boundary[dist_outer < tol]
+    dist_inner = np.min(np.abs(-normals @ mid[:, boundary] - geometry.hole_inradius_um), axis=0)
+    inner = boundary[dist_inner < tol]
+    if len(outer) + len(inner) != len(boundary):
+        raise GeometryError("mesh boundary does not match the plate geometry "
+                            f"(side {geometry.side_um} µm, hole {geometry.hole_side_um} µm)")
+    interior = np.setdiff1d(np.arange(facets.shape[1]), boundary)
+    f2t = mesh.f2t[:, interior]
+    interface = interior[region[f2t[0]] != region[f2t[1]]]
+    mesh = mesh.with_boundaries({"outer": outer, "inner": inner, "interface": interface})
+    return TrimerMesh(mesh=mesh, region=region, geometry=geometry, spec=spec, name=name)
+
+
+def generate_mesh(spec: MeshSpec | str = "paper") -> TrimerMesh:
+    """Generate a mesh with gmsh (``spec`` a :class:`MeshSpec` or a preset name)."""
+    name = "custom"
+    if isinstance(spec, str):
+        name, spec = spec, PRESETS[spec]
+    points, triangles = symmetric_mesh_arrays(spec)
+    return from_arrays(points, triangles, spec.geometry, spec, name)
+
+
+def save_mesh(tm: TrimerMesh, path: str | Path) -> Path:
+    """Write ``path`` (.vtu, readable by ParaView and meshio) and its ``.json`` sidecar."""
+    import meshio
+
+    path = Path(path).with_suffix(".vtu")
+    m = tm.mesh
+    lines, tags = [], []
+    for name, tag in BOUNDARY_TAGS.items():
+        lines.append(m.facets[:, m.boundaries[name]].T)
+        tags.append(np.full(len(m.boundaries[name]), tag))
+    lines, tags = np.concatenate(lines), np.concatenate(tags)
+    points = np.column_stack([m.p.T, np.zeros(m.p.shape[1])])
+    out = meshio.Mesh(points, [("triangle", m.t.T), ("line", lines)],
+                      cell_data={"region": [tm.region, np.full(len(lines), -1)],
+                                 "boundary": [np.zeros(m.t.shape[1], int), tags]})
+    atomic_write(path, lambda tmp: meshio.write(tmp, out, file_format="vtu"))
+    meta = {"geometry": tm.geometry.to_dict(), "spec": tm.spec.to_dict() if tm.spec else None,
+            "triangles": tm.n_triangles, "vertices": int(m.p.shape[1]),
+            "boundary_tags": BOUNDARY_TAGS, "units": "µm"}
+    atomic_write(path.with_suffix(".json"),
+                 lambda tmp: Path(tmp).write_text(json.dumps(meta, indent=2)))
+    return path
+
+
+def preset_path(name: str) -> Path:
+    return PRESET_DIR / f"{name}.vtu"
+
+
+def load_mesh(source: str | Path = "paper") -> TrimerMesh:
+    """Load a preset (``coarse``, ``paper``, ``fine``) or a mesh file read by meshio.
+
+    A file without a ``.json`` sidecar is taken to be of the default geometry.
+    """
+    import meshio
+
+    if isinstance(source, str) and source in PRESETS:
+        path, name = preset_path(source), source
+    else:
+        path = Path(source)
+        name = path.stem
+        if not path.exists():
+            raise FileNotFoundError(
+                f"mesh '{source}' is neither a preset ({', '.join(PRESETS)}) nor an existing file")
+    raw = meshio.read(path)
+    triangles = raw.cells_dict.get("triangle")
+    if triangles is None:
+        raise GeometryError(f"{path} holds no triangles")
+    sidecar = path.with_suffix(".json")
+    geometry, spec = TrimerGeometry(), None
+    if sidecar.exists():
+        meta = json.loads(sidecar.read_text())
+        geometry = TrimerGeometry(**meta["geometry"])
+        if meta.get("spec"):
+            spec = MeshSpec.from_dict(meta["spec"])
+    return from_arrays(raw.points[:, :2], triangles, geometry, spec, name)

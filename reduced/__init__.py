@@ -1,0 +1,1 @@
+"""The discrete trimer model (eq:trimereom) and its analyses."""

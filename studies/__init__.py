@@ -1,0 +1,1 @@
+"""End-to-end workflows and the ``chiral-plates`` command line."""
