@@ -131,6 +131,14 @@ def generate_mesh(spec: MeshSpec | str = "paper") -> TrimerMesh:
     return from_arrays(points, triangles, spec.geometry, spec, name)
 
 
+def _gmsh_version() -> str | None:
+    try:
+        import gmsh
+    except ImportError:
+        return None
+    return gmsh.__version__
+
+
 def save_mesh(tm: TrimerMesh, path: str | Path) -> Path:
     """Write ``path`` (.vtu, readable by ParaView and meshio) and its ``.json`` sidecar."""
     import meshio
@@ -149,7 +157,7 @@ def save_mesh(tm: TrimerMesh, path: str | Path) -> Path:
     atomic_write(path, lambda tmp: meshio.write(tmp, out, file_format="vtu"))
     meta = {"geometry": tm.geometry.to_dict(), "spec": tm.spec.to_dict() if tm.spec else None,
             "triangles": tm.n_triangles, "vertices": int(m.p.shape[1]),
-            "boundary_tags": BOUNDARY_TAGS, "units": "µm"}
+            "boundary_tags": BOUNDARY_TAGS, "units": "µm", "gmsh_version": _gmsh_version()}
     atomic_write(path.with_suffix(".json"),
                  lambda tmp: Path(tmp).write_text(json.dumps(meta, indent=2)))
     return path
