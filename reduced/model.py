@@ -1,0 +1,138 @@
+"""The discrete trimer (and any ring of N oscillators): parameters and equations of motion.
+
+eq:trimereom, with α restored as in eq:trimereomwithalpha:
+
+    ẍ_j + ε ẋ_j + (1 + δ cos(γ t + β_j)) x_j + α x_j³ + k (2x_j − x_{j+1} − x_{j−1}) = 0,
+
+β_j = 2π j / N for j = 0 … N−1 (the paper's j = 1, 2, 3 with β_j = 2π(j−1)/3; N = 3 is
+the trimer). Time is in units of 1/Ω (the single-oscillator frequency), lengths in
+units of 1/√α when α = 1. A state is ``y = (x_0 … x_{N−1}, v_0 … v_{N−1})``.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, replace
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class TrimerParams:
+    """Parameters of eq:trimereomwithalpha.
+
+    Parameters
+    ----------
+    epsilon
+        Linear damping ε.
+    delta
+        Modulation strength δ.
+    k
+        Nearest-neighbour coupling k.
+    gamma
+        Modulation frequency γ; ``None`` means resonance, γ = 2ω = 2√(1 + 3k)
+        (for a ring of N, 2ω with ω the frequency of the travelling modes).
+    alpha
+        Cubic coefficient α (1 in the fully dimensionless eq:trimereom).
+    n
+        Number of oscillators in the ring (odd; 3 for the trimer).
+    """
+
+    epsilon: float = 0.01
+    delta: float = 0.1
+    k: float = 1.0
+    gamma: float | None = None
+    alpha: float = 1.0
+    n: int = 3
+
+    def __post_init__(self):
+        if self.n < 3 or self.n % 2 == 0:
+            raise ValueError(f"a chiral ring needs an odd number n >= 3 of oscillators, got {self.n}")
+        for name in ("epsilon", "delta", "k", "alpha"):
+            v = getattr(self, name)
+            if not np.isfinite(v):
+                raise ValueError(f"{name} must be finite, got {v}")
+        if self.epsilon < 0 or self.delta < 0 or self.k < 0:
+            raise ValueError("epsilon, delta and k must be non-negative")
+        if self.alpha <= 0:
+            raise ValueError(f"alpha must be positive, got {self.alpha}")
+        if self.gamma is not None and not (np.isfinite(self.gamma) and self.gamma > 0):
+            raise ValueError(f"gamma must be positive, got {self.gamma}")
+
+    @property
+    def omega(self) -> float:
+        """Frequency of the amplified travelling mode, √(1 + 2k(1 − cos(2π/N))) (√(1+3k) for N=3)."""
+        return float(np.sqrt(1 + 2 * self.k * (1 - np.cos(2 * np.pi / self.n))))
+
+    @property
+    def gamma_value(self) -> float:
+        return 2 * self.omega if self.gamma is None else float(self.gamma)
+
+    @property
+    def delta_gamma(self) -> float:
+        """Δγ = γ − 2ω."""
+        return self.gamma_value - 2 * self.omega
+
+    @property
+    def betas(self) -> np.ndarray:
+        """Modulation phases β_j = 2πj/N (eq:betas)."""
+        return 2 * np.pi * np.arange(self.n) / self.n
+
+    def with_(self, **changes) -> "TrimerParams":
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["gamma"] = self.gamma_value
+        return d
+
+    def as_array(self) -> np.ndarray:
+        """(ε, δ, k, γ, α): the row the ensemble integrator takes."""
+        return np.array([self.epsilon, self.delta, self.k, self.gamma_value, self.alpha])
+
+
+def trimer_rhs(t, y, params: TrimerParams):
+    """Right-hand side of eq:trimereomwithalpha for one state (2N,) or a batch (2N, m).
+
+    ``params`` may also be a dict of arrays broadcasting against the batch
+    (keys epsilon, delta, k, gamma, alpha), for many parameter sets at once.
+    """
+    y = np.asarray(y)
+    if isinstance(params, TrimerParams):
+        eps, dlt, k, gam, alp, n = (params.epsilon, params.delta, params.k, params.gamma_value,
+                                    params.alpha, params.n)
+    else:
+        eps, dlt, k, gam, alp = (np.asarray(params[key]) for key in
+                                 ("epsilon", "delta", "k", "gamma", "alpha"))
+        n = y.shape[0] // 2
+    x, v = y[:n], y[n:]
+    beta = (2 * np.pi * np.arange(n) / n).reshape((n,) + (1,) * (y.ndim - 1))
+    coupling = 2 * x - np.roll(x, -1, axis=0) - np.roll(x, 1, axis=0)
+    a = -(1 + dlt * np.cos(gam * t + beta)) * x - eps * v - alp * x ** 3 - k * coupling
+    return np.concatenate([v, a], axis=0)
+
+
+def linear_matrix(t: float, params: TrimerParams) -> np.ndarray:
+    """J(t) of the linearised (α → 0) trimer, ẏ = J(t) y: the system Floquet theory treats."""
+    n = params.n
+    stiff = np.diag(1 + params.delta * np.cos(params.gamma_value * t + params.betas)) + params.k * (
+        2 * np.eye(n) - np.roll(np.eye(n), 1, axis=1) - np.roll(np.eye(n), -1, axis=1))
+    return np.block([[np.zeros((n, n)), np.eye(n)], [-stiff, -params.epsilon * np.eye(n)]])
+
+
+def chiral_state(r: float, c: float, params: TrimerParams, t: float = 0.0) -> np.ndarray:
+    """State of the ansatz eq:ansatz, A_j = (r/2) e^{i(c − 2πj/N)}, at time t.
+
+    x_j = r cos(ωt + c − 2πj/N), v_j = −ω r sin(ωt + c − 2πj/N) (eq:xvattractorx/v).
+    """
+    w = params.omega
+    phase = w * t + c - 2 * np.pi * np.arange(params.n) / params.n
+    return np.concatenate([r * np.cos(phase), -w * r * np.sin(phase)])
+
+
+def complex_amplitudes(t, y, omega: float, n: int | None = None) -> np.ndarray:
+    """A_j = ½ (x_j − i ẋ_j/ω) e^{−iωt} (inverse of eq:complexcoordspos/vel).
+
+    ``y`` has shape (2N, …) with time on the last axis matching ``t``.
+    """
+    y = np.asarray(y)
+    n = y.shape[0] // 2 if n is None else n
+    return 0.5 * (y[:n] - 1j * y[n:] / omega) * np.exp(-1j * omega * np.asarray(t))
