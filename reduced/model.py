@@ -60,7 +60,9 @@ class TrimerParams:
     @property
     def omega(self) -> float:
         """Frequency of the amplified travelling mode, √(1 + 2k(1 − cos(2π/N))) (√(1+3k) for N=3)."""
-        return float(np.sqrt(1 + 2 * self.k * (1 - np.cos(2 * np.pi / self.n))))
+        if self.n == 3:  # exactly √(1 + 3k), free of the rounding of cos(2π/3)
+            return float(np.sqrt(1 + 3 * self.k))
+        return float(np.sqrt(1 + 4 * self.k * np.sin(np.pi / self.n) ** 2))
 
     @property
     def gamma_value(self) -> float:

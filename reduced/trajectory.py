@@ -1,0 +1,97 @@
+"""One full-trimer trajectory with the paper's read-outs (app:methods)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .averaging import fixed_point_amplitude
+from .chirality import chirality_parameter, delta_phi_max, phase_steps
+from .ensemble import integrate_ensemble
+from .floquet import amplified_mode
+from .model import TrimerParams
+
+
+@dataclass
+class Trajectory:
+    """Samples ``y`` (2N, m) at ``t`` (m,) and the steady-state read-outs."""
+
+    params: TrimerParams
+    t: np.ndarray
+    y: np.ndarray
+    window: float
+
+    @property
+    def _tail(self):
+        sel = self.t >= self.t[-1] - self.window
+        return self.t[sel], self.y[:, sel]
+
+    @property
+    def steady_amplitude(self) -> np.ndarray:
+        """Max of each x_j over the last ``window`` time units (the paper's amplitude)."""
+        return self._tail[1][: self.params.n].max(axis=1)
+
+    @property
+    def chirality(self) -> float:
+        return chirality_parameter(*self._tail, self.params.omega, self.params.n)
+
+    @property
+    def delta_phi_max(self) -> float:
+        return delta_phi_max(self.chirality)
+
+    @property
+    def phase_steps(self) -> np.ndarray:
+        return phase_steps(*self._tail, self.params.omega, self.params.n)
+
+    def summary(self) -> dict:
+        r_star = fixed_point_amplitude(self.params)
+        return {
+            "steady_amplitude": [float(a) for a in self.steady_amplitude],
+            "r_star": None if not np.isfinite(r_star) else r_star,
+            "delta_phi_max": self.delta_phi_max,
+            "chirality": self.chirality,
+            "phase_steps_rad": [float(p) for p in self.phase_steps],
+            "t_end": float(self.t[-1]),
+            "params": self.params.to_dict(),
+        }
+
+
+def initial_state(params: TrimerParams, kind: str = "floquet", norm: float = 0.1,
+                  rng=None) -> np.ndarray:
+    """``floquet``: the amplified Floquet mode; ``random``: a random direction; of norm ``norm``."""
+    if kind == "floquet":
+        return amplified_mode(params, norm)
+    if kind == "random":
+        rng = np.random.default_rng(0) if rng is None else rng
+        d = rng.standard_normal(2 * params.n)
+        return norm * d / np.linalg.norm(d)
+    raise ValueError(f"unknown initial condition '{kind}' (floquet or random)")
+
+
+def trajectory(params: TrimerParams, y0=None, t_end: float = 10000.0, dt: float = 0.05,
+               window: float = 200.0, rtol: float = 1e-6, atol: float = 1e-9) -> Trajectory:
+    """Integrate the full trimer (eq:trimereomwithalpha) from ``y0`` (default: Floquet, 0.1)."""
+    if not t_end > 0:
+        raise ValueError(f"t_end must be positive, got {t_end}")
+    y0 = initial_state(params) if y0 is None else np.asarray(y0, float)
+    t = np.arange(0.0, t_end + 0.5 * dt, dt)
+    t = t[t <= t_end]
+    res = integrate_ensemble(y0[None], params, (0.0, t_end), t, rtol=rtol, atol=atol)
+    if not res.success[0]:
+        raise RuntimeError(f"integration failed (status {res.status[0]})")
+    return Trajectory(params, t, res.y[0], min(window, t_end))
+
+
+def sweep_steady_amplitudes(params_list, t_end: float = 10000.0, window: float = 200.0,
+                            dt: float = 0.05, norm: float = 0.1, rtol=1e-6, atol=1e-9):
+    """Steady amplitudes (m, N) and Δφ_max (m,) for many parameter sets, each from its Floquet mode."""
+    y0 = np.array([amplified_mode(p, norm) for p in params_list])
+    t = np.arange(t_end - window, t_end + 0.5 * dt, dt)
+    t = t[t <= t_end]
+    res = integrate_ensemble(y0, list(params_list), (0.0, t_end), t, rtol=rtol, atol=atol)
+    n = params_list[0].n
+    amp = res.y[:, :n].max(axis=2)
+    dphi = np.array([delta_phi_max(chirality_parameter(t, res.y[i], p.omega, n))
+                     for i, p in enumerate(params_list)])
+    amp[~res.success] = np.nan
+    return amp, dphi
