@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .averaging import fixed_point_amplitude, fixed_point_phase
-from .ensemble import integrate_ensemble, steady_amplitudes
+from .ensemble import integrate_ensemble, steady_amplitudes, uniform_times
 from .model import TrimerParams, chiral_state
 
 
@@ -48,8 +48,7 @@ def sphere_points(center: np.ndarray, radius: float, n: int, rng) -> np.ndarray:
 
 def converged(params: TrimerParams, y0: np.ndarray, s: BasinSettings) -> np.ndarray:
     """For each initial state, whether all amplitudes end within ``tolerance`` of r*."""
-    t_eval = np.arange(s.t_end - s.window, s.t_end + 0.5 * s.sample_dt, s.sample_dt)
-    t_eval = t_eval[t_eval <= s.t_end]
+    t_eval = uniform_times(s.t_end - s.window, s.t_end, s.sample_dt)
     res = integrate_ensemble(y0, params, (0.0, s.t_end), t_eval, rtol=s.rtol, atol=s.atol)
     amp = steady_amplitudes(res, s.window, params.n)
     ok = np.all(np.abs(amp - fixed_point_amplitude(params)) <= s.tolerance, axis=1)

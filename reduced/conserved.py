@@ -108,7 +108,9 @@ def extracted_period(t, x, cutoff: float) -> float:
     nyquist = np.pi / dt
     bb, aa = butter(4, min(cutoff / nyquist, 0.99))
     smooth = filtfilt(bb, aa, env)
-    idx, _ = find_peaks(smooth, prominence=1e-3 * (smooth.max() - smooth.min() + 1e-300))
+    # a true maximum of the amplitude oscillation stands out by a good part of its swing;
+    # small wiggles (beats with the non-resonant modes) do not count
+    idx, _ = find_peaks(smooth, prominence=0.25 * (smooth.max() - smooth.min() + 1e-300))
     if len(idx) < 2:
         return float("nan")
     return float(np.min(np.diff(grid[idx])))

@@ -238,6 +238,12 @@ def integrate_ensemble(y0, params, t_span, t_eval, rtol: float = 1e-6, atol: flo
     return EnsembleResult(t_eval, out, status, steps)
 
 
+def uniform_times(t0: float, t1: float, dt: float) -> np.ndarray:
+    """t0, t0 + dt, … up to t1 (inclusive when it falls on the grid), never past t1."""
+    n = int(np.floor((t1 - t0) / dt + 1e-9))
+    return np.minimum(t0 + dt * np.arange(n + 1), t1)
+
+
 def steady_amplitudes(result: EnsembleResult, window: float, n: int = 3) -> np.ndarray:
     """Max of each x_j over the last ``window`` time units (the paper's amplitude), (m, N)."""
     sel = result.t >= result.t[-1] - window

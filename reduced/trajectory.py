@@ -7,7 +7,7 @@ import numpy as np
 
 from .averaging import fixed_point_amplitude
 from .chirality import chirality_parameter, delta_phi_max, phase_steps
-from .ensemble import integrate_ensemble
+from .ensemble import integrate_ensemble, uniform_times
 from .floquet import amplified_mode
 from .model import TrimerParams
 
@@ -74,8 +74,7 @@ def trajectory(params: TrimerParams, y0=None, t_end: float = 10000.0, dt: float 
     if not t_end > 0:
         raise ValueError(f"t_end must be positive, got {t_end}")
     y0 = initial_state(params) if y0 is None else np.asarray(y0, float)
-    t = np.arange(0.0, t_end + 0.5 * dt, dt)
-    t = t[t <= t_end]
+    t = uniform_times(0.0, t_end, dt)
     res = integrate_ensemble(y0[None], params, (0.0, t_end), t, rtol=rtol, atol=atol)
     if not res.success[0]:
         raise RuntimeError(f"integration failed (status {res.status[0]})")
@@ -86,8 +85,7 @@ def sweep_steady_amplitudes(params_list, t_end: float = 10000.0, window: float =
                             dt: float = 0.05, norm: float = 0.1, rtol=1e-6, atol=1e-9):
     """Steady amplitudes (m, N) and Δφ_max (m,) for many parameter sets, each from its Floquet mode."""
     y0 = np.array([amplified_mode(p, norm) for p in params_list])
-    t = np.arange(t_end - window, t_end + 0.5 * dt, dt)
-    t = t[t <= t_end]
+    t = uniform_times(t_end - window, t_end, dt)
     res = integrate_ensemble(y0, list(params_list), (0.0, t_end), t, rtol=rtol, atol=atol)
     n = params_list[0].n
     amp = res.y[:, :n].max(axis=2)
