@@ -129,6 +129,15 @@ def ringdown_frequency(params: TrimerParams) -> float:
     return float(np.sqrt(s)) if s >= 0 else float("nan")
 
 
+def ringdown_damped_frequency(params: TrimerParams) -> float:
+    """Ω_d = √(Ω_rd² − (ε/2)²): the frequency the ringdown actually oscillates at.
+
+    Ω_rd is the natural frequency of eq:bphase, whose damping constant is ε/2
+    (the fitting appendix inverts this: Ω_rd = √(Ω_d² + λ²))."""
+    s = ringdown_frequency(params) ** 2 - 0.25 * params.epsilon ** 2
+    return float(np.sqrt(s)) if s >= 0 else float("nan")
+
+
 def fixed_point_summary(params: TrimerParams) -> dict:
     """Every closed-form number of the averaged theory, as a JSON-ready dict."""
     def clean(x):

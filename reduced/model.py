@@ -58,11 +58,25 @@ class TrimerParams:
             raise ValueError(f"gamma must be positive, got {self.gamma}")
 
     @property
+    def mode_number(self) -> int:
+        """m = (N − 1)/2: the travelling mode A_j ∝ e^{−2πimj/N} the modulation pumps.
+
+        The pump term A_j* e^{iβ_j} turns e^{−2πimj/N} into e^{2πi(m+1)j/N}, so it
+        couples a mode to itself only when 2m + 1 ≡ 0 (mod N): m = (N − 1)/2.
+        """
+        return (self.n - 1) // 2
+
+    @property
+    def phase_step(self) -> float:
+        """Phase step −2πm/N of the amplified mode from oscillator j to j+1 (−2π/3 for N = 3)."""
+        return -2 * np.pi * self.mode_number / self.n
+
+    @property
     def omega(self) -> float:
-        """Frequency of the amplified travelling mode, √(1 + 2k(1 − cos(2π/N))) (√(1+3k) for N=3)."""
+        """Frequency of the amplified travelling mode, √(1 + 2k(1 − cos(2πm/N))) (√(1+3k) for N=3)."""
         if self.n == 3:  # exactly √(1 + 3k), free of the rounding of cos(2π/3)
             return float(np.sqrt(1 + 3 * self.k))
-        return float(np.sqrt(1 + 4 * self.k * np.sin(np.pi / self.n) ** 2))
+        return float(np.sqrt(1 + 4 * self.k * np.sin(np.pi * self.mode_number / self.n) ** 2))
 
     @property
     def gamma_value(self) -> float:
@@ -121,12 +135,13 @@ def linear_matrix(t: float, params: TrimerParams) -> np.ndarray:
 
 
 def chiral_state(r: float, c: float, params: TrimerParams, t: float = 0.0) -> np.ndarray:
-    """State of the ansatz eq:ansatz, A_j = (r/2) e^{i(c − 2πj/N)}, at time t.
+    """State of the ansatz eq:ansatz, A_j = (r/2) e^{i(c + j·phase_step)}, at time t.
 
-    x_j = r cos(ωt + c − 2πj/N), v_j = −ω r sin(ωt + c − 2πj/N) (eq:xvattractorx/v).
+    For the trimer x_j = r cos(ωt + c − 2πj/3), v_j = −ω r sin(ωt + c − 2πj/3)
+    (eq:xvattractorx/v).
     """
     w = params.omega
-    phase = w * t + c - 2 * np.pi * np.arange(params.n) / params.n
+    phase = w * t + c + params.phase_step * np.arange(params.n)
     return np.concatenate([r * np.cos(phase), -w * r * np.sin(phase)])
 
 

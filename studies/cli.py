@@ -108,6 +108,187 @@ def cmd_modes(args) -> int:
     return 0
 
 
+# --- trimer (discrete model) ----------------------------------------------
+def _trimer_params(args):
+    from reduced.model import TrimerParams
+
+    return TrimerParams(epsilon=args.epsilon, delta=args.delta, k=args.k, gamma=args.gamma,
+                        alpha=args.alpha, n=args.n)
+
+
+def _finite_or_none(x):
+    import math
+
+    return None if x is None or not math.isfinite(x) else float(x)
+
+
+def cmd_trimer_fixed_point(args) -> int:
+    from reduced.averaging import fixed_point_summary
+
+    out = fixed_point_summary(_trimer_params(args))
+    human = "\n".join(f"{k:18s} {v}" for k, v in out.items() if k != "params")
+    _emit(out, args.json, human)
+    return 0
+
+
+def cmd_trimer_trajectory(args) -> int:
+    import numpy as np
+
+    from reduced.averaging import fixed_point_amplitude, fixed_point_phase
+    from reduced.model import chiral_state
+    from reduced.trajectory import initial_state, trajectory
+
+    p = _trimer_params(args)
+    if args.t_end <= 0:
+        raise UsageError(f"--t-end must be positive (got {args.t_end})")
+    if args.initial == "chiral":
+        r = fixed_point_amplitude(p)
+        if not np.isfinite(r):
+            raise UsageError("no chiral fixed point at these parameters for --initial chiral")
+        y0 = chiral_state(args.initial_norm * r, fixed_point_phase(p), p)
+    else:
+        y0 = initial_state(p, args.initial, args.initial_norm,
+                           np.random.default_rng(args.seed))
+    t0 = time.perf_counter()
+    tr = trajectory(p, y0, t_end=args.t_end, dt=args.dt, window=args.window)
+    out = tr.summary()
+    out["wall_s"] = time.perf_counter() - t0
+    if args.output:
+        from meshes.io import atomic_write
+        header = "t," + ",".join(f"x{j}" for j in range(p.n)) + "," + ",".join(
+            f"v{j}" for j in range(p.n))
+        atomic_write(Path(args.output), lambda tmp: np.savetxt(
+            tmp, np.column_stack([tr.t, tr.y.T]), delimiter=",", header=header, comments=""))
+        out["files"] = [args.output]
+    human = (f"steady amplitude {np.round(tr.steady_amplitude, 6).tolist()} (r* = "
+             f"{out['r_star']}), delta_phi_max = {tr.delta_phi_max:.3g} rad")
+    _emit(out, args.json, human)
+    return 0
+
+
+def cmd_trimer_floquet(args) -> int:
+    import numpy as np
+
+    from reduced.averaging import growth_rate
+    from reduced.floquet import floquet
+
+    p = _trimer_params(args)
+    res = floquet(p)
+    out = {"abs_multipliers": np.abs(res.multipliers).tolist(),
+           "multipliers_re": res.multipliers.real.tolist(),
+           "multipliers_im": res.multipliers.imag.tolist(),
+           "max_abs_multiplier": res.max_abs_multiplier,
+           "growth_rate_floquet": float(res.growth_rates[0]),
+           "growth_rate_averaging": growth_rate(p), "period": res.period,
+           "params": p.to_dict()}
+    _emit(out, args.json, "\n".join(f"|rho| = {a:.8f}" for a in out["abs_multipliers"]))
+    return 0
+
+
+def cmd_trimer_period(args) -> int:
+    import numpy as np
+
+    from reduced import conserved as cq
+    from reduced.model import chiral_state
+
+    p = _trimer_params(args)
+    if p.epsilon != 0 or p.delta_gamma != 0:
+        raise UsageError("periods are defined for the undamped resonant trimer: --epsilon 0, no --gamma")
+    if args.r0 <= 0:
+        raise UsageError(f"--r0 must be positive (got {args.r0})")
+    C = float(cq.conserved_quantity(args.r0, args.c0, p))
+    out = {"C": C, "orbit": "closed" if C < 0 else "open" if C > 0 else "separatrix",
+           "T_elliptic": _finite_or_none(cq.period_elliptic(C, p)),
+           "T_quadrature": _finite_or_none(cq.period_quadrature(C, p)),
+           "T_linear": cq.linear_period(p)}
+    if args.numerical:
+        from reduced.ensemble import integrate_ensemble, uniform_times
+
+        t_end = 5 * (out["T_quadrature"] or 1000.0)
+        t = uniform_times(0.0, t_end, 0.1)
+        res = integrate_ensemble(chiral_state(args.r0, args.c0, p)[None], p, (0.0, t_end), t,
+                                 rtol=1e-7, atol=1e-10)
+        cutoff = min(0.5 * p.omega, 4 * 2 * np.pi / (out["T_quadrature"] or 1000.0))
+        out["T_extracted"] = _finite_or_none(cq.extracted_period(t, res.y[0, 0], cutoff))
+    _emit(out, args.json, "\n".join(f"{k:13s} {v}" for k, v in out.items()))
+    return 0
+
+
+def cmd_trimer_basin(args) -> int:
+    from reduced.basin import BasinSettings, basin_radius
+
+    p = _trimer_params(args)
+    s = BasinSettings(n_points=args.points, t_end=args.t_end, seed=args.seed)
+    t0 = time.perf_counter()
+    res = basin_radius(p, s, progress=None if args.json else
+                       lambda n, m, pp, f: print(f"  step {n}/{m}: p = {pp:.5f} -> "
+                                                 f"{'all converge' if f == 0 else 'some escape'}",
+                                                 flush=True))
+    out = {"p_basin": res.p_basin, "evaluations": res.evaluations, "n_points": args.points,
+           "seed": args.seed, "wall_s": time.perf_counter() - t0, "params": p.to_dict()}
+    _emit(out, args.json, f"p_basin = {res.p_basin:.4f}")
+    return 0
+
+
+def cmd_trimer_sweep(args) -> int:
+    import numpy as np
+
+    from reduced.averaging import fixed_point_amplitude
+    from reduced.trajectory import sweep_steady_amplitudes
+
+    base = _trimer_params(args)
+    if args.values:
+        values = args.values
+    elif args.range:
+        lo, hi, num = args.range
+        values = np.linspace(lo, hi, int(num)).tolist()
+    else:
+        raise UsageError("give --values V ... or --range LO HI N")
+    plist = [base.with_(**{args.param: float(v)}) for v in values]
+    t0 = time.perf_counter()
+    amp, dphi = sweep_steady_amplitudes(plist, t_end=args.t_end, window=args.window)
+    out = {"param": args.param, "values": [float(v) for v in values],
+           "steady_amplitude": [[_finite_or_none(a) for a in row] for row in amp],
+           "r_star": [_finite_or_none(fixed_point_amplitude(q)) for q in plist],
+           "delta_phi_max": [_finite_or_none(d) for d in dphi],
+           "wall_s": time.perf_counter() - t0}
+    human = "\n".join(f"{args.param} = {v:<10.5g} amplitude {np.nanmean(a):.6f}  r* {r}"
+                      for v, a, r in zip(values, amp, out["r_star"]))
+    _emit(out, args.json, human)
+    return 0
+
+
+def cmd_figures(args) -> int:
+    from studies.figures import FIGURES, make_figure
+
+    names = args.names or list(FIGURES)
+    for n in names:
+        if n not in FIGURES:
+            raise UsageError(f"unknown figure '{n}' (one of {', '.join(FIGURES)})")
+    out_dir = Path(args.output)
+    files = []
+    for n in names:
+        t0 = time.perf_counter()
+        path, _ = make_figure(n, out_dir / f"{n}.png", quick=args.quick)
+        files.append(str(path))
+        if not args.json:
+            print(f"wrote {path} ({time.perf_counter() - t0:.1f} s)", flush=True)
+    if args.json:
+        print(json.dumps({"files": files}))
+    return 0
+
+
+def _add_trimer_params(p):
+    p.add_argument("--epsilon", type=float, default=0.01, help="damping ε (default 0.01)")
+    p.add_argument("--delta", type=float, default=0.1, help="modulation strength δ (default 0.1)")
+    p.add_argument("--k", type=float, default=1.0, help="coupling k (default 1)")
+    p.add_argument("--gamma", type=float, default=None,
+                   help="modulation frequency γ (default: resonance 2ω = 2√(1+3k))")
+    p.add_argument("--alpha", type=float, default=1.0, help="cubic coefficient α (default 1)")
+    p.add_argument("--n", type=int, default=3, help="oscillators in the ring (odd, default 3)")
+    p.add_argument("--json", action="store_true", help="print one JSON line last")
+
+
 # --- parser --------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="chiral-plates",
@@ -149,6 +330,58 @@ def build_parser() -> argparse.ArgumentParser:
                    help="size factors of the convergence sequence (geometric)")
     e.add_argument("--json", action="store_true", help="print one JSON line last")
     e.set_defaults(func=cmd_modes)
+
+    tr = sub.add_parser("trimer", help="the discrete trimer model (eq:trimereom) and its analyses",
+                        description="Discrete trimer: fixed points, trajectories, Floquet, "
+                                    "periods, basins, sweeps (dimensionless units).")
+    tsub = tr.add_subparsers(dest="trimer_command", required=True, parser_class=_Parser)
+    a = tsub.add_parser("fixed-point", help="closed-form steady state and time scales")
+    _add_trimer_params(a)
+    a.set_defaults(func=cmd_trimer_fixed_point)
+    a = tsub.add_parser("trajectory", help="integrate the full trimer")
+    _add_trimer_params(a)
+    a.add_argument("--t-end", type=float, default=10000.0)
+    a.add_argument("--dt", type=float, default=0.05, help="output interval")
+    a.add_argument("--window", type=float, default=200.0,
+                   help="steady amplitude = max over this final stretch")
+    a.add_argument("--initial", choices=["floquet", "random", "chiral"], default="floquet")
+    a.add_argument("--initial-norm", type=float, default=0.1,
+                   help="norm of the initial state (for chiral: fraction of r*)")
+    a.add_argument("--seed", type=int, default=0)
+    a.add_argument("-o", "--output", help="write the trajectory to CSV")
+    a.set_defaults(func=cmd_trimer_trajectory)
+    a = tsub.add_parser("floquet", help="Floquet multipliers of the linearised trimer")
+    _add_trimer_params(a)
+    a.set_defaults(func=cmd_trimer_floquet)
+    a = tsub.add_parser("period", help="amplitude-oscillation period of the undamped trimer")
+    _add_trimer_params(a)
+    a.add_argument("--r0", type=float, required=True, help="initial amplitude r(0)")
+    a.add_argument("--c0", type=float, default=1.5707963267948966, help="initial phase c(0)")
+    a.add_argument("--numerical", action="store_true",
+                   help="also extract the period from a full trajectory")
+    a.set_defaults(func=cmd_trimer_period)
+    a = tsub.add_parser("basin", help="basin radius p_basin (binary search, app:basin)")
+    _add_trimer_params(a)
+    a.add_argument("--points", type=int, default=300)
+    a.add_argument("--t-end", type=float, default=2000.0)
+    a.add_argument("--seed", type=int, default=0)
+    a.set_defaults(func=cmd_trimer_basin)
+    a = tsub.add_parser("sweep", help="steady amplitudes over one parameter")
+    _add_trimer_params(a)
+    a.add_argument("--param", choices=["epsilon", "delta", "k", "gamma", "alpha"], required=True)
+    a.add_argument("--values", type=float, nargs="+")
+    a.add_argument("--range", type=float, nargs=3, metavar=("LO", "HI", "N"))
+    a.add_argument("--t-end", type=float, default=10000.0)
+    a.add_argument("--window", type=float, default=200.0)
+    a.set_defaults(func=cmd_trimer_sweep)
+
+    f = sub.add_parser("figures", help="the paper's discrete-model figures as PNGs",
+                       description="Compute and plot the discrete-model figures of the paper.")
+    f.add_argument("names", nargs="*", help="figure names (default: all)")
+    f.add_argument("-o", "--output", default="figures", help="output folder")
+    f.add_argument("--quick", action="store_true", help="fewer points, shorter runs")
+    f.add_argument("--json", action="store_true")
+    f.set_defaults(func=cmd_figures)
     return p
 
 
@@ -160,7 +393,7 @@ def main(argv=None) -> int:
     except UsageError as exc:
         print(f"chiral-plates {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except (ValueError, FileNotFoundError) as exc:
+    except (ValueError, FileNotFoundError, RuntimeError) as exc:
         # bad geometry, missing files, invalid parameters: one line, no traceback
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"chiral-plates {args.command}: error: {msg}", file=sys.stderr)

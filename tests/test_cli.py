@@ -56,3 +56,50 @@ def test_mesh_command_writes_custom_mesh(tmp_path):
     assert r.returncode == 0, r.stderr
     w0 = json.loads(r.stdout.strip().splitlines()[-1])["omega_rad_per_us"][0]
     assert w0 > 60  # a smaller plate rings higher (≈ 52 rad/µs at 16.5 µm)
+
+
+def _last_json(r):
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def test_trimer_fixed_point_contract():
+    out = _last_json(run("trimer", "fixed-point", "--epsilon", "0.01", "--delta", "0.1", "--k", "1",
+                         "--json"))
+    assert set(out) >= {"r_star", "c_star", "gamma_min", "growth_rate", "omega_rd"}
+    assert abs(out["gamma_min"] - 3.97708) < 1e-5
+
+
+def test_trimer_trajectory_contract():
+    out = _last_json(run("trimer", "trajectory", "--epsilon", "0.01", "--delta", "0.1", "--k", "1",
+                         "--t-end", "10000", "--initial", "floquet", "--json"))
+    assert len(out["steady_amplitude"]) == 3
+    assert all(abs(a / out["r_star"] - 1) < 5e-3 for a in out["steady_amplitude"])
+    assert out["delta_phi_max"] < 1e-3
+
+
+def test_trimer_other_subcommands(tmp_path):
+    out = _last_json(run("trimer", "floquet", "--json"))
+    assert abs(out["growth_rate_floquet"] / out["growth_rate_averaging"] - 1) < 1e-3
+    out = _last_json(run("trimer", "period", "--epsilon", "0", "--delta", "0.6", "--r0", "0.4",
+                         "--json"))
+    assert out["orbit"] == "closed" and abs(out["T_elliptic"] / out["T_quadrature"] - 1) < 1e-9
+    out = _last_json(run("trimer", "sweep", "--param", "delta", "--values", "0.1", "0.2",
+                         "--t-end", "3000", "--json"))
+    assert len(out["steady_amplitude"]) == 2 and len(out["r_star"]) == 2
+    out = _last_json(run("trimer", "basin", "--epsilon", "0.06", "--delta", "0.6", "--points", "4",
+                         "--t-end", "300", "--json"))
+    assert 0 <= out["p_basin"] <= 5 and len(out["evaluations"]) == 8
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["trimer", "fixed-point", "--epsilon", "-1"], "non-negative"),
+    (["trimer", "trajectory", "--t-end", "-5"], "positive"),
+    (["trimer", "period", "--r0", "0.3"], "undamped"),
+    (["trimer", "basin", "--epsilon", "0.2"], "below threshold"),
+    (["trimer", "sweep", "--param", "k"], "--values"),
+    (["figures", "nosuch"], "unknown figure"),
+])
+def test_trimer_bad_input(args, needle, tmp_path):
+    r = run(*args, cwd=tmp_path)
+    assert r.returncode == 2 and "Traceback" not in r.stderr and needle in r.stderr

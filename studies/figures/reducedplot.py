@@ -14,10 +14,10 @@ def compute(quick: bool = False) -> dict:
     n = 5 if quick else 10
     out = []
     for label, delta, eps in COMBOS:
-        # ω_rs = 2ωε/δ from 0.1 to 0.95 by choosing ω (hence k); k ≥ 0 needs ω ≥ 1
+        # ω_rs = 2ωε/δ from 0.1 to 0.95 by choosing ω (hence k)
         w_rs = np.linspace(0.1, 0.95, n)
         omega = w_rs * delta / (2 * eps)
-        keep = omega >= 1.0
+        keep = omega >= 1.1   # k ≳ 0.07: a coupled trimer (k = 0 has no chiral selection)
         ks = (omega[keep] ** 2 - 1) / 3
         plist = [TrimerParams(epsilon=eps, delta=delta, k=k) for k in ks]
         amp, _ = sweep_steady_amplitudes(plist, t_end=2000.0, window=200.0)

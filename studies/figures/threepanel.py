@@ -24,7 +24,7 @@ def compute(quick: bool = False) -> dict:
     t_p, r_p = tr.t[i_peak], reduced[i_peak]
     tt = tr.t[i_peak:]
     ringdown = r_star + (r_p - r_star) * np.exp(-p.epsilon * (tt - t_p) / 2) * np.cos(
-        av.ringdown_frequency(p) * (tt - t_p))
+        av.ringdown_damped_frequency(p) * (tt - t_p))
     return {"t": tr.t, "x": tr.y[:3], "reduced": reduced, "r_star": r_star, "growth": r0 * np.exp(g * tr.t),
             "t_nl": av.nonlinear_time(p, r0), "ringdown_t": tt, "ringdown": ringdown,
             "steady_amplitude": tr.steady_amplitude, "phase_steps": tr.phase_steps}

@@ -1,0 +1,66 @@
+"""The compiled RK45 ensemble against scipy's solve_ivp, trajectory by trajectory."""
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from reduced.basin import BasinSettings, basin_radius, indicator
+from reduced.ensemble import integrate_ensemble, uniform_times
+from reduced.model import TrimerParams, trimer_rhs
+
+
+def test_matches_solve_ivp_on_random_initial_conditions():
+    p = TrimerParams(epsilon=0.06, delta=0.6, k=1.0)
+    rng = np.random.default_rng(42)
+    y0 = rng.standard_normal((6, 6)) * 0.7
+    t = uniform_times(0.0, 150.0, 0.1)
+    res = integrate_ensemble(y0, p, (0, 150.0), t)
+    assert np.all(res.success)
+    for i in range(len(y0)):
+        ref = solve_ivp(trimer_rhs, (0, 150.0), y0[i], t_eval=t, args=(p,), rtol=1e-6, atol=1e-9)
+        # same algorithm step for step: agreement far inside the tolerance
+        assert np.abs(ref.y - res.y[i]).max() < 1e-8
+
+
+def test_per_trajectory_parameters():
+    plist = [TrimerParams(epsilon=e, delta=d, k=k, gamma=g)
+             for e, d, k, g in [(0.01, 0.1, 1.0, None), (0.0, 0.6, 2.0, None), (0.05, 0.3, 0.5, 3.1)]]
+    y0 = np.tile([0.1, -0.05, 0.02, 0.0, 0.1, -0.1], (3, 1))
+    t = uniform_times(0.0, 80.0, 0.5)
+    res = integrate_ensemble(y0, plist, (0, 80.0), t, rtol=1e-8, atol=1e-11)
+    for i, p in enumerate(plist):
+        ref = solve_ivp(trimer_rhs, (0, 80.0), y0[i], t_eval=t, args=(p,), rtol=1e-8, atol=1e-11)
+        assert np.abs(ref.y - res.y[i]).max() < 1e-9
+
+
+def test_bad_input():
+    p = TrimerParams()
+    with pytest.raises(ValueError, match="2N"):
+        integrate_ensemble(np.zeros((2, 5)), p, (0, 1), [0.0, 1.0])
+    with pytest.raises(ValueError, match="inside t_span"):
+        integrate_ensemble(np.zeros((1, 6)), p, (0, 1), [0.0, 2.0])
+
+
+def test_uniform_times_never_pass_the_end():
+    t = uniform_times(1960.0, 2000.0, 0.02)
+    assert t[0] == 1960.0 and t[-1] <= 2000.0 and len(t) == 2001
+
+
+def test_basin_indicator_is_seeded_and_sensible():
+    p = TrimerParams(epsilon=0.06, delta=0.6, k=1.0)
+    s = BasinSettings(n_points=12, t_end=1000.0, seed=7)
+    assert indicator(p, 0.05, s) == 0          # close to the loop: all converge
+    assert indicator(p, 0.05, s) == indicator(p, 0.05, s)
+
+
+def test_binary_search_follows_the_paper(monkeypatch):
+    import reduced.basin as basin
+
+    calls = []
+
+    def fake(params, p, s, rng):
+        calls.append(p)
+        return int(p > 1.2345)
+    monkeypatch.setattr(basin, "indicator", fake)
+    res = basin_radius(TrimerParams(epsilon=0.06, delta=0.6, k=1.0))
+    assert calls[0] == 2.5 and len(calls) == 8     # L/2, and n_eval = 8 for L = 5, ε_p = 0.01
+    assert abs(res.p_basin - 1.2345) <= 0.01
