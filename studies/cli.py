@@ -278,6 +278,82 @@ def cmd_figures(args) -> int:
     return 0
 
 
+# --- fit / predict ---------------------------------------------------------
+def cmd_fit(args) -> int:
+    from fitting import fit_traces, load_traces
+    from fitting.traces import TraceError
+
+    try:
+        traces = load_traces(args.traces, args.time_unit, args.length_unit)
+    except TraceError as exc:
+        raise UsageError(str(exc)) from None
+    traces = traces.with_frequencies(args.omega0_rad_per_us, args.omega1_rad_per_us)
+    windows = {name: tuple(getattr(args, f"{name}_window")) for name in
+               ("growth", "ringdown", "converged") if getattr(args, f"{name}_window")}
+    t0 = time.perf_counter()
+    try:
+        result = fit_traces(traces, windows, global_fit=not args.no_global)
+    except TraceError as exc:
+        raise UsageError(str(exc)) from None
+    out = result.to_dict()
+    out["wall_s"] = time.perf_counter() - t0
+    files = []
+    if args.plot:
+        from fitting.plot import plot_fit
+        files.append(str(plot_fit(result, traces, args.plot)))
+    if args.output:
+        from meshes.io import atomic_write
+        atomic_write(Path(args.output), lambda tmp: Path(tmp).write_text(json.dumps(out, indent=2)))
+        files.append(args.output)
+    out["files"] = files
+    lines = [f"R* = {result.R_star_nm:.6g} nm, omega = {result.omega:.7f}",
+             f"windows (us): " + ", ".join(f"{k} {v[0]:.3f}-{v[1]:.3f}"
+                                          for k, v in result.windows_us.to_dict().items()),
+             f"windowed (paper): alpha {out['alpha']:.6g}  delta {out['delta']:.6g}  "
+             f"epsilon {out['epsilon']:.6g}"]
+    for key in ("global", "global_reduced"):
+        if key in out:
+            g = out[key]
+            lines.append(f"{key:16s}: " + "  ".join(
+                f"{n} {g[n]['value']:.6g} ± {g[n]['stderr']:.2g}" for n in ("alpha", "delta", "epsilon"))
+                + f"   [{g['model']}]")
+    lines += [f"wrote {f}" for f in files]
+    _emit(out, args.json, "\n".join(lines))
+    return 0
+
+
+def cmd_predict(args) -> int:
+    from fitting import predict_steady_amplitude
+
+    path = Path(args.fit)
+    if not path.exists():
+        raise UsageError(f"no fit file '{path}'")
+    fit = json.loads(path.read_text())
+    if args.use == "global":
+        if "global" not in fit:
+            raise UsageError(f"{path} has no global fit (refit without --no-global or use --use windowed)")
+        params = {k: fit["global"][k]["value"] for k in ("alpha", "delta", "epsilon")}
+    else:
+        params = {k: fit[k] for k in ("alpha", "delta", "epsilon")}
+    params["omega"] = fit["omega"]
+    ratios = {}
+    for name in ("alpha", "delta", "epsilon", "omega"):
+        a, b = getattr(args, f"{name}_prime_from"), getattr(args, f"{name}_prime_to")
+        if (a is None) != (b is None):
+            raise UsageError(f"give both --{name}-prime-from and --{name}-prime-to")
+        if a is not None:
+            if a <= 0 or b < 0:
+                raise UsageError(f"--{name}-prime-from must be positive and -to non-negative")
+            ratios[name] = b / a
+    if not ratios:
+        raise UsageError("nothing changes: give e.g. --delta-prime-from 0.1 --delta-prime-to 0.2")
+    out = predict_steady_amplitude(fit["R_star_nm"], params, ratios)
+    out.update(ratios=ratios, R_star0_nm=fit["R_star_nm"], fit_used=args.use)
+    _emit(out, args.json, f"predicted steady amplitude R* = {out['R_star_nm']:.6g} nm "
+                          f"(from {fit['R_star_nm']:.6g} nm, ratio {out['r_star_ratio']:.6f})")
+    return 0
+
+
 def _add_trimer_params(p):
     p.add_argument("--epsilon", type=float, default=0.01, help="damping ε (default 0.01)")
     p.add_argument("--delta", type=float, default=0.1, help="modulation strength δ (default 0.1)")
@@ -374,6 +450,39 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--t-end", type=float, default=10000.0)
     a.add_argument("--window", type=float, default=200.0)
     a.set_defaults(func=cmd_trimer_sweep)
+
+    ft = sub.add_parser("fit", help="fit the discrete trimer to centroid traces (app:comsolfit)",
+                        description="Extract alpha, delta, epsilon (and omega) of the discrete "
+                                    "model from three centroid traces: the paper's windowed "
+                                    "fits and a global fit of three coupled oscillators.")
+    ft.add_argument("traces", help="RUN (.npz/.json of chiral-plates simulate) or a CSV with "
+                                   "header time_us,w0_nm,w1_nm,w2_nm")
+    ft.add_argument("--omega0-rad-per-us", type=float, help="ω0 (when the file has no metadata)")
+    ft.add_argument("--omega1-rad-per-us", type=float, help="ω1 (when the file has no metadata)")
+    ft.add_argument("--time-unit", default="us", choices=["us", "ns", "ms", "s"],
+                    help="CSV time unit (default us)")
+    ft.add_argument("--length-unit", default="nm", choices=["nm", "pm", "um", "m"],
+                    help="CSV length unit (default nm)")
+    for name in ("growth", "ringdown", "converged"):
+        ft.add_argument(f"--{name}-window", type=float, nargs=2, metavar=("T0_US", "T1_US"),
+                        help=f"override the automatic {name} window (µs)")
+    ft.add_argument("--no-global", action="store_true", help="only the paper's windowed fits")
+    ft.add_argument("--plot", help="write a PNG of traces, envelope, windows and fits")
+    ft.add_argument("-o", "--output", help="write the fit as JSON (input of predict)")
+    ft.add_argument("--json", action="store_true", help="print one JSON line last")
+    ft.set_defaults(func=cmd_fit)
+
+    pr = sub.add_parser("predict", help="predict a new steady amplitude from a fit (eq:newFEMfp)",
+                        description="Scale the fitted discrete parameters by the ratios of new "
+                                    "to old simulation parameters and predict R*.")
+    pr.add_argument("fit", help="FIT.json written by chiral-plates fit -o")
+    for name in ("delta", "alpha", "epsilon", "omega"):
+        pr.add_argument(f"--{name}-prime-from", type=float, help=f"old simulation {name}′")
+        pr.add_argument(f"--{name}-prime-to", type=float, help=f"new simulation {name}′")
+    pr.add_argument("--use", choices=["global", "windowed"], default="global",
+                    help="which fitted parameters to scale (default: the global fit)")
+    pr.add_argument("--json", action="store_true", help="print one JSON line last")
+    pr.set_defaults(func=cmd_predict)
 
     f = sub.add_parser("figures", help="the paper's discrete-model figures as PNGs",
                        description="Compute and plot the discrete-model figures of the paper.")

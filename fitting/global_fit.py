@@ -1,0 +1,127 @@
+"""Global least-squares fits of the discrete model to the whole record.
+
+``fit_trimer`` integrates the three coupled oscillators themselves
+(eq:trimereomwithalpha, k = (ω² − 1)/3, γ = 2ω) from the state measured at the start of
+the record and compares each oscillator's envelope with the data's, processed
+identically (peaks of the samples, linear interpolation), so sampling and
+peak-picking biases cancel. Free: α, δ, ε and a scale s of the initial state (the
+amplified component of a start-up transient is not exactly the measured state).
+
+``fit_reduced`` does the same with the single reduced equation (eq:reducedeom) against
+the filtered amplitude trace: the paper's model, reported beside it; it misses by a
+few per cent because the reduced equation is not the three-oscillator dynamics.
+
+Uncertainties: the standard errors from the Jacobian at the optimum,
+cov = s² (JᵀJ)⁻¹ with s² the residual variance.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from reduced.averaging import integrate_reduced
+from reduced.ensemble import integrate_ensemble
+from reduced.model import TrimerParams
+
+from .envelope import oscillator_envelopes
+from .traces import TraceError
+
+NAMES = ("alpha", "delta", "epsilon", "log_scale")
+
+
+@dataclass(frozen=True)
+class GlobalFit:
+    model: str
+    values: dict
+    stderr: dict
+    rms_residual: float
+    evaluations: int
+
+    def to_dict(self) -> dict:
+        out = {k: {"value": self.values[k], "stderr": self.stderr[k]}
+               for k in ("alpha", "delta", "epsilon")}
+        out.update(model=self.model, initial_scale=float(np.exp(self.values["log_scale"])),
+                   rms_residual=self.rms_residual, evaluations=self.evaluations)
+        return out
+
+
+def initial_state(tau: np.ndarray, x: np.ndarray, periods: float = 2.0) -> np.ndarray:
+    """(x_j(0), ẋ_j(0)): ẋ from a quintic interpolating spline through the first periods."""
+    from scipy.interpolate import make_interp_spline
+
+    sel = tau <= tau[0] + periods * 2 * np.pi
+    if sel.sum() < 12:
+        raise TraceError("too few samples per period to estimate the initial velocity")
+    v = [make_interp_spline(tau[sel], xj[sel], k=5).derivative()(tau[0]) for xj in x[:3]]
+    return np.concatenate([x[:3, 0], v])
+
+
+def _stats(res, names):
+    dof = max(res.fun.size - len(names), 1)
+    s2 = 2 * res.cost / dof
+    try:
+        cov = np.linalg.inv(res.jac.T @ res.jac) * s2
+        err = np.sqrt(np.maximum(np.diag(cov), 0))
+    except np.linalg.LinAlgError:
+        err = np.full(len(names), np.nan)
+    return ({n: float(v) for n, v in zip(names, res.x)},
+            {n: float(e) for n, e in zip(names, err)}, float(np.sqrt(2 * res.cost / res.fun.size)))
+
+
+def _bounds(start):
+    lo = np.array([1e-6, 1e-6, 0.0, -5.0])
+    hi = np.array([np.inf, np.inf, np.inf, 5.0])
+    return lo, hi, np.clip(start, lo + 1e-12, hi - 1e-12)
+
+
+def fit_trimer(tau, x, omega: float, start: dict, grid) -> GlobalFit:
+    """Fit (α, δ, ε, log s) of the full trimer to the per-oscillator envelopes.
+
+    ``tau`` (m,) dimensionless sample times starting at 0, ``x`` (3, m) in R* units,
+    ``grid`` the envelope comparison times.
+    """
+    k = (omega ** 2 - 1) / 3
+    if k < 0:
+        raise TraceError(f"ω = ω1/ω0 = {omega:.6g} < 1: not a trimer spectrum")
+    data = oscillator_envelopes(tau, x, grid)
+    y0 = initial_state(tau, x)
+    count = [0]
+
+    def residual(theta):
+        count[0] += 1
+        alpha, delta, eps, log_s = theta
+        p = TrimerParams(epsilon=eps, delta=delta, k=k, alpha=alpha)
+        res = integrate_ensemble(y0[None] * np.exp(log_s), p, (0.0, tau[-1]), tau)
+        if not res.success[0]:
+            return np.full(data.size, 1e3)
+        return (oscillator_envelopes(tau, res.y[0], grid) - data).ravel()
+
+    lo, hi, x0 = _bounds(np.array([start["alpha"], start["delta"], start["epsilon"], 0.0]))
+    res = least_squares(residual, x0, bounds=(lo, hi), x_scale=np.abs(x0) + [0, 0, 1e-3, 0.1],
+                        diff_step=1e-4, xtol=1e-10, ftol=1e-10)
+    values, err, rms = _stats(res, NAMES)
+    return GlobalFit("trimer (eq:trimereomwithalpha), per-oscillator envelopes", values, err, rms,
+                     count[0])
+
+
+def fit_reduced(tau, x, omega: float, start: dict, grid, env) -> GlobalFit:
+    """Fit (α, δ, ε, log s) of the reduced equation |2A| to the amplitude trace ``env``."""
+    y0 = initial_state(tau, x)
+    a0 = 0.5 * (y0[0] - 1j * y0[3] / omega)
+    count = [0]
+
+    def residual(theta):
+        count[0] += 1
+        alpha, delta, eps, log_s = theta
+        p = TrimerParams(epsilon=eps, delta=delta, k=(omega ** 2 - 1) / 3, alpha=alpha)
+        amp = 2 * np.abs(integrate_reduced(p, a0 * np.exp(log_s), np.concatenate([[0.0], grid])))
+        return amp[1:] - env
+
+    lo, hi, x0 = _bounds(np.array([start["alpha"], start["delta"], start["epsilon"], 0.0]))
+    res = least_squares(residual, x0, bounds=(lo, hi), x_scale=np.abs(x0) + [0, 0, 1e-3, 0.1],
+                        diff_step=1e-5, xtol=1e-10, ftol=1e-10)
+    values, err, rms = _stats(res, NAMES)
+    return GlobalFit("reduced equation (eq:reducedeom), amplitude trace", values, err, rms,
+                     count[0])

@@ -1,0 +1,46 @@
+"""Predicting the steady amplitude of a new simulation (app:comsolfit, eq:newFEMfp).
+
+R*₁ = R*₀ · r*(α₁, δ₁, ε₁, ω₁) / r*(α₀, δ₀, ε₀, ω₀), with each new discrete parameter
+scaled by the ratio of the new to the old simulation parameter
+(eq:newtrimerparamsalpha … eq:newtrimerparamsomega); r* is eq:trimerfpwithalpha.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from reduced import averaging
+from reduced.model import TrimerParams
+
+
+def fixed_point_amplitude(alpha: float, delta: float, epsilon: float, omega: float) -> float:
+    """r* of the trimer with these parameters (eq:trimerfpwithalpha); NaN below threshold."""
+    if omega < 1:
+        raise ValueError(f"ω = {omega} < 1 is not a trimer's travelling-mode frequency")
+    p = TrimerParams(epsilon=epsilon, delta=delta, k=(omega ** 2 - 1) / 3, alpha=alpha)
+    return averaging.fixed_point_amplitude(p)
+
+
+def scaled_parameters(params: dict, ratios: dict) -> dict:
+    """Discrete parameters scaled by the simulation-parameter ratios (α′₁/α′₀, …)."""
+    return {k: params[k] * ratios.get(k, 1.0) for k in ("alpha", "delta", "epsilon", "omega")}
+
+
+def predict_steady_amplitude(r_star_nm: float, params: dict, ratios: dict) -> dict:
+    """R*₁ in nm and the discrete parameters it comes from.
+
+    Parameters
+    ----------
+    r_star_nm
+        R*₀, the fitted steady amplitude (nm).
+    params
+        Fitted ``alpha``, ``delta``, ``epsilon``, ``omega`` (α in units of 1/R*₀²).
+    ratios
+        New/old ratios of the simulation parameters, keys among alpha, delta, epsilon, omega.
+    """
+    old = fixed_point_amplitude(params["alpha"], params["delta"], params["epsilon"], params["omega"])
+    new_params = scaled_parameters(params, ratios)
+    new = fixed_point_amplitude(**new_params)
+    if not (np.isfinite(old) and np.isfinite(new)):
+        raise ValueError("no steady state for the old or the new parameters (below threshold)")
+    return {"R_star_nm": r_star_nm * new / old, "r_star_ratio": new / old,
+            "parameters_old": dict(params), "parameters_new": new_params}

@@ -1,0 +1,42 @@
+"""Traces of a known discrete trimer, dressed as a plate run (nm, µs, 0.01 µs sampling).
+
+For testing the fit: the truth is known exactly. Dimensionless time τ = ω0 t; a
+dimensionless length 1 is ``length_nm`` nanometres, so α in units of 1/R*² is
+α_dimensionless · (R*/length_nm)².
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from reduced.ensemble import integrate_ensemble, uniform_times
+from reduced.floquet import amplified_mode
+from reduced.model import TrimerParams
+
+from .traces import CentroidTraces
+
+
+def synthetic_traces(epsilon=0.0105, delta=0.085, omega=1.0492, alpha=1.0,
+                     omega0_rad_per_us=52.12, length_nm=10.0, duration_us=30.0,
+                     dt_us=0.01, initial="floquet", initial_norm=1e-3, noise_nm=0.0, seed=0):
+    """(CentroidTraces, truth dict) from eq:trimereomwithalpha at k = (ω² − 1)/3, γ = 2ω."""
+    p = TrimerParams(epsilon=epsilon, delta=delta, k=(omega ** 2 - 1) / 3, alpha=alpha)
+    t_us = uniform_times(0.0, duration_us, dt_us)
+    tau = omega0_rad_per_us * t_us
+    if initial == "floquet":
+        y0 = amplified_mode(p, initial_norm)
+    else:  # a single oscillator displaced: a start that is not the chiral mode
+        y0 = np.zeros(6)
+        y0[0] = initial_norm
+    res = integrate_ensemble(y0[None], p, (0.0, tau[-1]), tau, rtol=1e-9, atol=1e-12)
+    w = res.y[0, :3] * length_nm
+    if noise_nm:
+        w = w + np.random.default_rng(seed).normal(0.0, noise_nm, w.shape)
+    traces = CentroidTraces(t_us, w, omega0_rad_per_us, omega * omega0_rad_per_us, "synthetic")
+    truth = {"alpha_dimensionless": alpha, "delta": delta, "epsilon": epsilon, "omega": omega,
+             "length_nm": length_nm, "params": p}
+    return traces, truth
+
+
+def true_alpha_in_r_star_units(truth: dict, r_star_nm: float) -> float:
+    """The generating α expressed with lengths in units of R* (the fit's unit)."""
+    return truth["alpha_dimensionless"] * (r_star_nm / truth["length_nm"]) ** 2
