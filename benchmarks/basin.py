@@ -27,7 +27,7 @@ def main():
     from reduced.model import TrimerParams, trimer_rhs
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--p", type=float, default=0.5, help="sphere radius")
+    ap.add_argument("--p", type=float, default=1.5, help="sphere radius")
     ap.add_argument("--k", type=float, default=1.0)
     ap.add_argument("--subsample", type=int, default=6, help="trajectories timed with scipy")
     args = ap.parse_args()
@@ -41,7 +41,10 @@ def main():
 
     r_star = fixed_point_amplitude(params)
     t_eval = uniform_times(s.t_end - s.window, s.t_end, s.sample_dt)
-    idx = np.linspace(0, s.n_points - 1, args.subsample).astype(int)
+    # time scipy on both kinds of trajectory where the sphere has both, so the verdict check bites
+    good, bad = np.flatnonzero(ok), np.flatnonzero(~ok)
+    half = min(len(bad), args.subsample // 2)
+    idx = np.concatenate([bad[:half], good[:args.subsample - half]])
     t0 = time.perf_counter()
     verdicts = []
     for i in idx:

@@ -11,6 +11,8 @@ unit coefficients, and stored under ``$CHIRAL_PLATES_CACHE`` (default
 * ``clamp``: T, full dofs = T · free coordinates (exact clamping)
 * ``centroid_probe``: w at the three region centroids
 * ``vertex_dofs``: the dof holding w at each mesh vertex
+* ``grad_x``, ``grad_y``: ∂w/∂x, ∂w/∂y at every quadrature point (the nonlinear terms),
+  with ``point_dx`` (weights × |det J|) and ``point_region``
 """
 from __future__ import annotations
 
@@ -28,11 +30,10 @@ from meshes.io import TrimerMesh, atomic_write
 from . import forms
 from .clamp import clamp_transform
 from .material import Material, Prestress
+from .pointwise import field_at_points, point_weights
 
 INTORDER = 10  # exact for the quintic mass form on straight triangles
-CACHE_VERSION = 2
-_SPARSE = ("mass", "hessian", "laplacian", "geometric_0", "geometric_1", "geometric_2",
-           "clamp", "centroid_probe")
+CACHE_VERSION = 3
 
 
 def cache_dir() -> Path:
@@ -54,10 +55,14 @@ class PlateOperators:
 
     trimesh: TrimerMesh
     matrices: dict
-    vertex_dofs: np.ndarray
+    arrays: dict
     assembly_s: float = 0.0
     from_cache: bool = False
     _basis: object = field(default=None, repr=False)
+
+    @property
+    def vertex_dofs(self) -> np.ndarray:
+        return self.arrays["vertex_dofs"]
 
     @property
     def n_dofs(self) -> int:
@@ -114,43 +119,81 @@ def assemble_operators(tm: TrimerMesh) -> PlateOperators:
         mats[f"geometric_{j}"] = forms.geometric_stiffness.assemble(basis, chi=chi)
     mats["clamp"] = clamp_transform(basis, tm.clamped_facets)
     mats["centroid_probe"] = basis.probes(tm.centroids_um.T)
+    mats["grad_x"] = field_at_points(basis, lambda f: f.grad[0])
+    mats["grad_y"] = field_at_points(basis, lambda f: f.grad[1])
     mats = {k: sparse.csr_matrix(v) for k, v in mats.items()}
-    vertex_dofs = basis.nodal_dofs[0].copy()
-    return PlateOperators(tm, mats, vertex_dofs, time.perf_counter() - t0, False, basis)
+    arrays = {"vertex_dofs": basis.nodal_dofs[0].copy(), "point_dx": point_weights(basis),
+              "point_region": np.repeat(tm.region, nqp)}
+    return PlateOperators(tm, mats, arrays, time.perf_counter() - t0, False, basis)
 
 
-def _cache_path(tm: TrimerMesh) -> Path:
-    return cache_dir() / f"operators-v{CACHE_VERSION}-{tm.key}.npz"
+def _load_npz(path: Path) -> tuple[dict, dict] | None:
+    """Sparse (``name.data/indices/indptr/shape``) and dense arrays of a cache file."""
+    try:
+        with np.load(path) as data:
+            names = {k.split(".")[0] for k in data.files if k.endswith(".indptr")}
+            mats = {k: sparse.csr_matrix((data[f"{k}.data"], data[f"{k}.indices"],
+                                          data[f"{k}.indptr"]), shape=tuple(data[f"{k}.shape"]))
+                    for k in names}
+            dense = {k: data[k] for k in data.files if "." not in k}
+        return mats, dense
+    except (OSError, KeyError, ValueError):
+        return None  # unreadable cache entry: rebuilt by the caller
+
+
+def _store_npz(path: Path, mats: dict, dense: dict) -> None:
+    arrays = dict(dense)
+    for k, m in mats.items():
+        arrays.update({f"{k}.data": m.data, f"{k}.indices": m.indices,
+                       f"{k}.indptr": m.indptr, f"{k}.shape": np.array(m.shape)})
+
+    def write(tmp):
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **arrays)
+    try:
+        atomic_write(path, write)
+    except OSError:
+        pass  # a read-only cache only costs time
+
+
+def cached(tm: TrimerMesh, tag: str, build, use_cache: bool = True):
+    """``build() -> (sparse dict, dense dict)``, memoised on disk per mesh and ``tag``."""
+    path = cache_dir() / f"{tag}-v{CACHE_VERSION}-{tm.key}.npz"
+    if use_cache and path.exists():
+        hit = _load_npz(path)
+        if hit is not None:
+            return hit[0], hit[1], True
+    mats, dense = build()
+    if use_cache:
+        _store_npz(path, mats, dense)
+    return mats, dense, False
 
 
 def plate_operators(tm: TrimerMesh, use_cache: bool = True) -> PlateOperators:
     """Operators on ``tm``, from the on-disk cache when present (else assembled and stored)."""
-    path = _cache_path(tm)
-    if use_cache and path.exists():
-        t0 = time.perf_counter()
-        try:
-            with np.load(path) as data:
-                mats = {}
-                for k in _SPARSE:
-                    mats[k] = sparse.csr_matrix(
-                        (data[f"{k}.data"], data[f"{k}.indices"], data[f"{k}.indptr"]),
-                        shape=tuple(data[f"{k}.shape"]))
-                vertex_dofs = data["vertex_dofs"]
-            return PlateOperators(tm, mats, vertex_dofs, time.perf_counter() - t0, True)
-        except (OSError, KeyError, ValueError):
-            pass  # unreadable cache entry: rebuild it below
-    ops = assemble_operators(tm)
-    if use_cache:
-        arrays = {"vertex_dofs": ops.vertex_dofs}
-        for k, m in ops.matrices.items():
-            arrays.update({f"{k}.data": m.data, f"{k}.indices": m.indices,
-                           f"{k}.indptr": m.indptr, f"{k}.shape": np.array(m.shape)})
+    t0 = time.perf_counter()
+    built = {}
 
-        def write(tmp):
-            with open(tmp, "wb") as fh:
-                np.savez(fh, **arrays)
-        try:
-            atomic_write(path, write)
-        except OSError:
-            pass  # a read-only cache only costs time
-    return ops
+    def build():
+        built["ops"] = assemble_operators(tm)
+        return built["ops"].matrices, built["ops"].arrays
+    mats, arrays, hit = cached(tm, "operators", build, use_cache)
+    if not hit:
+        return built["ops"]
+    return PlateOperators(tm, mats, arrays, time.perf_counter() - t0, True)
+
+
+def pointwise_gradients(tm: TrimerMesh, intorder: int, use_cache: bool = True) -> dict:
+    """∂w/∂x, ∂w/∂y maps and point weights on a (cheaper) quadrature of order ``intorder``.
+
+    The nonlinear membrane terms are evaluated on these points; the linear ones use
+    the exact matrices of :func:`plate_operators`.
+    """
+    def build():
+        basis = argyris_basis(tm, intorder)
+        nqp = basis.X.shape[1]
+        return ({"grad_x": field_at_points(basis, lambda f: f.grad[0]),
+                 "grad_y": field_at_points(basis, lambda f: f.grad[1])},
+                {"point_dx": point_weights(basis), "point_region": np.repeat(tm.region, nqp)})
+    mats, dense, _ = cached(tm, f"pointwise{intorder}", build, use_cache)
+    return {**mats, **dense}

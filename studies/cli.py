@@ -108,6 +108,74 @@ def cmd_modes(args) -> int:
     return 0
 
 
+# --- simulate ------------------------------------------------------------------
+_SIM_FLAGS = {  # CLI flag → SimulationConfig field
+    "mesh": "mesh", "delta_prime": "delta_prime", "duration_us": "duration_us",
+    "q_factor": "q_factor", "prestress": "prestress_model", "method": "method",
+    "rho_inf": "rho_inf", "steps_per_period": "steps_per_period", "initial": "initial",
+    "initial_amplitude_nm": "initial_amplitude_nm", "initial_rotation_deg": "initial_rotation_deg",
+    "output_interval_us": "output_interval_us", "gamma_rad_per_us": "gamma_rad_per_us",
+    "checkpoint_interval_us": "checkpoint_interval_us", "sigma0_pa": "sigma0_pa",
+}
+
+
+def simulation_config(args):
+    """A SimulationConfig from --config TOML (same keys as the flags) overridden by flags."""
+    from fem.transient import SimulationConfig
+
+    values = {}
+    if args.config:
+        import tomllib
+        try:
+            raw = tomllib.loads(Path(args.config).read_text())
+        except FileNotFoundError:
+            raise UsageError(f"no config file '{args.config}'") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise UsageError(f"{args.config}: {exc}") from None
+        for k, v in raw.items():
+            key = k.replace("-", "_")
+            if key not in _SIM_FLAGS and key not in ("frequency_correction", "nonlinear"):
+                raise UsageError(f"{args.config}: unknown key '{k}'")
+            values[_SIM_FLAGS.get(key, key)] = v
+    for flag, fieldname in _SIM_FLAGS.items():
+        v = getattr(args, flag, None)
+        if v is not None:
+            values[fieldname] = v
+    if args.no_frequency_correction:
+        values["frequency_correction"] = False
+    if args.linear:
+        values["nonlinear"] = False
+    for required in ("delta_prime", "duration_us"):
+        if required not in values:
+            raise UsageError(f"--{required.replace('_', '-')} is required (or set it in --config)")
+    return SimulationConfig.from_dict(values)
+
+
+def cmd_simulate(args) -> int:
+    from fem.transient import simulate
+
+    cfg = simulation_config(args)
+    if args.model == "modal":
+        from fem.modal import simulate_modal
+        result = simulate_modal(cfg, args.output, n_modes=args.modes, progress=not args.json)
+    else:
+        result = simulate(cfg, args.output, resume=args.resume, progress=not args.json,
+                          previous_run=args.initial_run)
+    meta = result.meta
+    out = dict(meta["results"])
+    out.update(status=meta["status"], message=meta["message"],
+               omega0_rad_per_us=meta["omega0_rad_per_us"],
+               omega1_rad_per_us=meta["omega1_rad_per_us"],
+               gamma_rad_per_us=meta["gamma_rad_per_us"], steps=meta["steps"],
+               wall_s=meta["wall_s"], files=meta.get("files", []), model=args.model,
+               effective_modulation=meta["effective_modulation"])
+    human = (f"{meta['status']}: steady amplitude {out['steady_amplitude_nm']} nm, phase steps "
+             f"{out['phase_steps_rad']} rad ({meta['steps']} steps, {meta['wall_s']:.1f} s)"
+             + (f"\n{meta['message']}" if meta["message"] else ""))
+    _emit(out, args.json, human)
+    return 0 if meta["status"] == "completed" else 1
+
+
 # --- trimer (discrete model) ----------------------------------------------
 def _trimer_params(args):
     from reduced.model import TrimerParams
@@ -406,6 +474,38 @@ def build_parser() -> argparse.ArgumentParser:
                    help="size factors of the convergence sequence (geometric)")
     e.add_argument("--json", action="store_true", help="print one JSON line last")
     e.set_defaults(func=cmd_modes)
+
+    sm = sub.add_parser("simulate", help="nonlinear transient of the modulated plate",
+                        description="Von Kármán plate pumped by the travelling-wave prestress "
+                                    "modulation; centroid traces to RUN.npz/.csv/.json.")
+    sm.add_argument("--config", help="TOML file with the same keys as the flags")
+    sm.add_argument("--mesh", help="coarse, paper, fine, or a mesh file (default paper)")
+    sm.add_argument("--delta-prime", type=float, help="modulation strength δ′")
+    sm.add_argument("--duration-us", type=float, help="simulated time (µs)")
+    sm.add_argument("--q-factor", type=float, help="Q at ω1 (default 100: α_dM = ω1/Q)")
+    sm.add_argument("--prestress", choices=["equilibrated", "prescribed"])
+    sm.add_argument("--method", choices=["newmark", "generalized-alpha"])
+    sm.add_argument("--rho-inf", type=float, help="generalized-α ρ∞ (default 0.8)")
+    sm.add_argument("--steps-per-period", type=int, help="steps per period 2π/ω1 (default 60)")
+    sm.add_argument("--no-frequency-correction", action="store_true",
+                    help="pump at 2ω1 instead of twice the integrator's discrete ω1")
+    sm.add_argument("--gamma-rad-per-us", type=float, help="pump frequency Γ (overrides)")
+    sm.add_argument("--initial", help="mode0 … mode5, ccw, cw (default mode1)")
+    sm.add_argument("--initial-run", help="start from the end state of a previous RUN.npz")
+    sm.add_argument("--initial-amplitude-nm", type=float, help="peak of the initial shape (nm)")
+    sm.add_argument("--initial-rotation-deg", type=float,
+                    help="rotate the start within the degenerate pair")
+    sm.add_argument("--output-interval-us", type=float, help="trace sampling (default 0.01 µs)")
+    sm.add_argument("--checkpoint-interval-us", type=float, help="checkpoint spacing (µs)")
+    sm.add_argument("--sigma0-pa", type=float, help="base prestress (Pa)")
+    sm.add_argument("--linear", action="store_true", help="drop the geometric nonlinearity")
+    sm.add_argument("--model", choices=["fem", "modal"], default="fem",
+                    help="full finite elements or the modal reduced-order model")
+    sm.add_argument("--modes", type=int, default=None, help="modal model: number of modes")
+    sm.add_argument("--resume", action="store_true", help="continue from RUN's checkpoint")
+    sm.add_argument("-o", "--output", required=True, help="output prefix RUN")
+    sm.add_argument("--json", action="store_true", help="print one JSON line last")
+    sm.set_defaults(func=cmd_simulate)
 
     tr = sub.add_parser("trimer", help="the discrete trimer model (eq:trimereom) and its analyses",
                         description="Discrete trimer: fixed points, trajectories, Floquet, "

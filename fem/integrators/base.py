@@ -1,0 +1,141 @@
+"""The interface every time integrator shares (one solver per file, immutable objects).
+
+A problem is M ẍ + C ẋ + f(x, t) = 0 with constant M and C. It supplies ``mass``,
+``damping`` (sparse), ``force(x, t)`` and ``tangent(x, t)`` (an approximation of
+∂f/∂x; the Newton matrix is built from it, factorised, and reused across iterations
+and steps until convergence slows). Newton stops when the update is below ``tol``
+relative to the state in the norm weighted by diag(M) (a lumped kinetic norm: it
+weighs the physical, low modes and not the stiff, numerically damped ones).
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+class StepFailure(RuntimeError):
+    """A step whose Newton iteration did not converge."""
+
+
+@dataclass
+class State:
+    t: float
+    x: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    iterations: int = 0
+    a_prev: np.ndarray | None = None
+
+
+@dataclass
+class NewtonStats:
+    steps: int = 0
+    iterations: int = 0
+    max_iterations: int = 0
+    factorizations: int = 0
+
+    def record(self, its: int):
+        self.steps += 1
+        self.iterations += its
+        self.max_iterations = max(self.max_iterations, its)
+
+    def to_dict(self) -> dict:
+        return {"steps": self.steps, "iterations": self.iterations,
+                "mean_iterations": self.iterations / max(self.steps, 1),
+                "max_iterations": self.max_iterations, "factorizations": self.factorizations}
+
+
+class Integrator(ABC):
+    """Implicit one-step method for M ẍ + C ẋ + f(x, t) = 0."""
+
+    order: int = 2
+
+    @abstractmethod
+    def coefficients(self) -> tuple[float, float, float, float]:
+        """(α_m, α_f, β, γ)."""
+
+    def init(self, problem, x0, v0, t0: float, solve_mass) -> State:
+        """Initial state with the consistent acceleration a0 = M⁻¹(−C v0 − f(x0, t0))."""
+        x0, v0 = np.asarray(x0, float), np.asarray(v0, float)
+        a0 = solve_mass(-(problem.damping @ v0) - problem.force(x0, t0))
+        return State(t0, x0.copy(), v0.copy(), a0)
+
+    def step_matrix(self, problem, x, t, dt):
+        am, af, beta, gamma = self.coefficients()
+        return ((1 - am) / (beta * dt * dt)) * problem.mass + \
+            ((1 - af) * gamma / (beta * dt)) * problem.damping + (1 - af) * problem.tangent(x, t)
+
+    def step(self, problem, s: State, dt: float, factor, tol: float = 1e-8,
+             max_iterations: int = 25) -> State:
+        """One step from ``s``; ``factor`` solves with the (frozen) step matrix.
+
+        Newton on x_{n+1}; the equation is taken at t_{n+1−α_f} with the
+        accelerations at n+1−α_m (Chung–Hulbert). Raises :class:`StepFailure`.
+        """
+        am, af, beta, gamma = self.coefficients()
+        x_n, v_n, a_n = s.x, s.v, s.a
+        base = x_n + dt * v_n + dt * dt * (0.5 - beta) * a_n
+        # predictor: a_{n+1} extrapolated linearly from the last two accelerations
+        a_guess = a_n if s.a_prev is None else 2 * a_n - s.a_prev
+        x = base + beta * dt * dt * a_guess
+        t_mid = s.t + (1 - af) * dt
+        mass_damping = getattr(problem, "mass_damping", None)
+        wts = problem.mass.diagonal()
+        norm = lambda z: np.sqrt(wts @ (z * z))  # noqa: E731
+        scale = max(norm(x), norm(x_n), 1e-300)
+        for it in range(1, max_iterations + 1):
+            a = (x - base) / (beta * dt * dt)
+            v = v_n + dt * ((1 - gamma) * a_n + gamma * a)
+            r = problem.force((1 - af) * x + af * x_n, t_mid)
+            if mass_damping is None:
+                r += (problem.mass @ ((1 - am) * a + am * a_n)
+                      + problem.damping @ ((1 - af) * v + af * v_n))
+            else:  # C = α M: one product with M
+                r += problem.mass @ ((1 - am) * a + am * a_n
+                                     + mass_damping * ((1 - af) * v + af * v_n))
+            dx = -factor(r)
+            x = x + dx
+            if not np.all(np.isfinite(dx)):
+                raise StepFailure(f"non-finite Newton update at t = {s.t:.6g}")
+            if norm(dx) <= tol * scale:
+                a = (x - base) / (beta * dt * dt)
+                v = v_n + dt * ((1 - gamma) * a_n + gamma * a)
+                return State(s.t + dt, x, v, a, it, a_prev=a_n)
+        raise StepFailure(f"Newton did not converge in {max_iterations} iterations at "
+                          f"t = {s.t:.6g} (last relative update {norm(dx) / scale:.2e})")
+
+    def describe(self) -> dict:
+        am, af, beta, gamma = self.coefficients()
+        return {"method": type(self).__name__, "alpha_m": am, "alpha_f": af, "beta": beta,
+                "gamma": gamma}
+
+
+def amplification_matrix(integrator: Integrator, omega: float, dt: float) -> np.ndarray:
+    """One-step map of (x, v, a) for the undamped oscillator ẍ + ω² x = 0."""
+    am, af, beta, gamma = integrator.coefficients()
+    k = omega ** 2
+    amp = np.zeros((3, 3))
+    for j, (x_n, v_n, a_n) in enumerate(np.eye(3)):
+        base = x_n + dt * v_n + dt * dt * (0.5 - beta) * a_n
+        # (1−α_m) a + α_m a_n + k ((1−α_f) x + α_f x_n) = 0 with a = (x − base)/(β dt²)
+        c = (1 - am) / (beta * dt * dt)
+        x = (c * base - am * a_n - k * af * x_n) / (c + k * (1 - af))
+        a = (x - base) / (beta * dt * dt)
+        amp[:, j] = [x, v_n + dt * ((1 - gamma) * a_n + gamma * a), a]
+    return amp
+
+
+def discrete_frequency(integrator: Integrator, omega: float, dt: float) -> float:
+    """Frequency at which ``integrator`` rings an undamped oscillator ẍ + ω² x = 0.
+
+    From the principal eigenvalues λ = |λ| e^{±iω̃Δt} of the amplification matrix.
+    """
+    lam = np.linalg.eigvals(amplification_matrix(integrator, omega, dt))
+    return float(abs(np.angle(lam[np.argmax(np.abs(lam.imag))])) / dt)
+
+
+def spectral_radius(integrator: Integrator, omega_dt: float) -> float:
+    """Largest |eigenvalue| of the amplification matrix at ωΔt."""
+    return float(np.abs(np.linalg.eigvals(amplification_matrix(integrator, omega_dt, 1.0))).max())

@@ -1,0 +1,27 @@
+"""Generalized-α (Chung & Hulbert 1993): second order, high-frequency dissipation ρ∞.
+
+α_m = (2ρ∞ − 1)/(ρ∞ + 1), α_f = ρ∞/(ρ∞ + 1), γ = ½ − α_m + α_f, β = ¼(1 − α_m + α_f)².
+ρ∞ = 1 is the trapezoidal rule; ρ∞ < 1 damps modes with ωΔt ≫ 1 towards |λ| = ρ∞.
+"""
+from dataclasses import dataclass
+
+from .base import Integrator
+
+
+@dataclass(frozen=True)
+class GeneralizedAlpha(Integrator):
+    rho_inf: float = 0.8
+
+    def __post_init__(self):
+        if not 0 <= self.rho_inf <= 1:
+            raise ValueError(f"ρ∞ must lie in [0, 1], got {self.rho_inf}")
+
+    order = 2
+
+    def coefficients(self):
+        r = self.rho_inf
+        am = (2 * r - 1) / (r + 1)
+        af = r / (r + 1)
+        gamma = 0.5 - am + af
+        beta = 0.25 * (1 - am + af) ** 2
+        return am, af, beta, gamma

@@ -1,0 +1,350 @@
+"""The nonlinear transient study: a modulated von Kármán trimer plate, traced at the centroids.
+
+One serialisable :class:`SimulationConfig` describes a run; :func:`simulate` performs
+it, writing ``RUN.npz`` (``time_us``, ``w_nm`` (3, m), the final state), ``RUN.csv``
+(``time_us,w0_nm,w1_nm,w2_nm``) and ``RUN.json`` (every input, ω's, Γ, mesh, versions,
+wall time, Newton statistics, read-outs), each written atomically. Long runs write a
+checkpoint every ``checkpoint_interval_us`` and ``resume=True`` continues from it,
+reproducing the uninterrupted trace.
+
+Pump frequency: Γ = 2ω1 by default, or — ``frequency_correction`` — twice the
+integrator's own discrete frequency of ω1 (its period elongation would otherwise
+detune the pumped mode from Γ/2); see docs/transient.md for the step study.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import os
+import platform
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from meshes import load_mesh
+from meshes.io import atomic_write
+
+from .eigen import eigen_study
+from .integrators import NewtonStats, State, StepFailure, discrete_frequency, make_integrator
+from .linsolve import Factorized
+from .material import Material, Prestress
+from .operators import plate_operators
+from .probes import hermite, phase_steps, steady_amplitudes
+from .vonkarman import Modulation, VonKarmanPlate
+
+NM_PER_UM = 1e3
+BLOW_UP_UM = 1.0
+
+
+@dataclass(frozen=True)
+class SimulationConfig:
+    """Every input of a transient run (units in the names; JSON/TOML round-trip)."""
+
+    mesh: str = "paper"
+    delta_prime: float = 0.1
+    duration_us: float = 30.0
+    q_factor: float = 100.0
+    stiffness_damping_us: float = 0.0
+    prestress_model: str = "equilibrated"
+    method: str = "generalized-alpha"
+    rho_inf: float = 0.8
+    newmark_beta: float = 0.25
+    newmark_gamma: float = 0.5
+    steps_per_period: int = 60
+    frequency_correction: bool = True
+    gamma_rad_per_us: float | None = None
+    initial: str = "mode1"
+    initial_amplitude_nm: float = 0.005
+    initial_rotation_deg: float = 0.0
+    output_interval_us: float = 0.01
+    checkpoint_interval_us: float = 2.0
+    newton_tol: float = 1e-6
+    nonlinear: bool = True
+    sigma0_pa: float = 1e7
+    material: dict = field(default_factory=lambda: Material().to_dict())
+
+    def __post_init__(self):
+        checks = [(self.duration_us > 0, "duration_us must be positive"),
+                  (self.delta_prime >= 0, "delta_prime must be non-negative"),
+                  (self.q_factor > 0, "q_factor must be positive"),
+                  (self.steps_per_period >= 4, "steps_per_period must be at least 4"),
+                  (self.output_interval_us > 0, "output_interval_us must be positive"),
+                  (self.initial_amplitude_nm > 0, "initial_amplitude_nm must be positive"),
+                  (self.prestress_model in ("equilibrated", "prescribed"),
+                   "prestress_model must be equilibrated or prescribed"),
+                  (self.method in ("newmark", "generalized-alpha"),
+                   "method must be newmark or generalized-alpha"),
+                  (0 <= self.rho_inf <= 1, "rho_inf must lie in [0, 1]")]
+        for ok, msg in checks:
+            if not ok:
+                raise ValueError(msg)
+        if self.gamma_rad_per_us is not None and not self.gamma_rad_per_us > 0:
+            raise ValueError("gamma_rad_per_us must be positive")
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "SimulationConfig":
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(d) - names
+        if unknown:
+            raise ValueError(f"unknown configuration keys: {', '.join(sorted(unknown))}")
+        return cls(**d)
+
+    def key(self) -> str:
+        """Hash of the inputs that determine the trace (checkpoint compatibility)."""
+        d = self.to_dict()
+        d.pop("checkpoint_interval_us")
+        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
+
+
+@dataclass
+class RunResult:
+    time_us: np.ndarray
+    w_nm: np.ndarray
+    meta: dict
+    final_state: State | None = None
+
+    @property
+    def summary(self) -> dict:
+        return self.meta["results"]
+
+
+def _material(cfg: SimulationConfig) -> Material:
+    return Material(**cfg.material)
+
+
+class Simulation:
+    """A prepared run: operators, modes, plate model, integrator, initial state."""
+
+    def __init__(self, cfg: SimulationConfig, modes=None, operators=None):
+        self.cfg = cfg
+        self.trimesh = operators.trimesh if operators is not None else load_mesh(cfg.mesh)
+        self.ops = operators or plate_operators(self.trimesh)
+        material = _material(cfg)
+        prestress = Prestress(cfg.sigma0_pa)
+        self.modes = modes or eigen_study(self.trimesh, n=6, material=material,
+                                          prestress=prestress, operators=self.ops)
+        w = self.modes.omega_rad_per_us
+        self.omega0, self.omega1 = float(w[0]), float(w[1])
+        self.dt = 2 * np.pi / self.omega1 / cfg.steps_per_period
+        self.integrator = make_integrator(cfg.method, cfg.rho_inf, cfg.newmark_beta,
+                                          cfg.newmark_gamma)
+        if cfg.gamma_rad_per_us is not None:
+            self.gamma = float(cfg.gamma_rad_per_us)
+        elif cfg.frequency_correction:
+            self.gamma = 2 * discrete_frequency(self.integrator, self.omega1, self.dt)
+        else:
+            self.gamma = 2 * self.omega1
+        self.plate = VonKarmanPlate(self.ops, material, prestress,
+                                    Modulation(cfg.delta_prime, self.gamma),
+                                    damping_mass=self.omega1 / cfg.q_factor,
+                                    damping_stiffness=cfg.stiffness_damping_us,
+                                    prestress_model=cfg.prestress_model, nonlinear=cfg.nonlinear)
+
+    # --- initial conditions --------------------------------------------------
+    def initial_field(self):
+        """(w, ẇ) on the full dofs for ``cfg.initial``, peak |w| = initial_amplitude_nm."""
+        cfg, m = self.cfg, self.modes
+        name = cfg.initial
+        if name in ("ccw", "cw"):
+            psi = m.chiral_modes[name]
+            rot = np.exp(1j * np.deg2rad(cfg.initial_rotation_deg))
+            w, v = (psi * rot).real, (-self.omega1 * (psi * rot).imag)  # Re(ψ e^{iωt}) at t = 0
+        elif name.startswith("mode") and name[4:].isdigit():
+            i = int(name[4:])
+            if i >= m.modes.shape[1]:
+                raise ValueError(f"initial '{name}': only modes 0–{m.modes.shape[1] - 1} computed")
+            w = m.modes[:, i].copy()
+            if i in (1, 2) and cfg.initial_rotation_deg:
+                a = np.deg2rad(cfg.initial_rotation_deg)
+                other = m.modes[:, 3 - i]
+                w = np.cos(a) * w + np.sin(a) * other
+            v = np.zeros_like(w)
+        else:
+            raise ValueError(f"unknown initial condition '{name}' (mode0…mode5, ccw, cw, or a "
+                             "previous RUN.npz)")
+        peak = np.abs(m.vertex_values(w)).max()
+        s = cfg.initial_amplitude_nm / NM_PER_UM / peak
+        return w * s, v * s
+
+    def initial_state(self, previous: str | None = None):
+        """Free-coordinate (y, ẏ) of the start: a mode, a chiral mode, or a previous run's end."""
+        if previous is not None:
+            with np.load(previous) as d:
+                if str(d["mesh_key"]) != self.trimesh.key:
+                    raise ValueError(f"{previous} was run on another mesh")
+                return d["final_y"].copy(), d["final_v"].copy()
+        w, v = self.initial_field()
+        # the modes lie in the clamped space: recover free coordinates by least squares on T
+        T = self.ops.clamp
+        from scipy.sparse.linalg import lsqr
+        y = lsqr(T, w, atol=1e-14, btol=1e-14)[0]
+        yv = lsqr(T, v, atol=1e-14, btol=1e-14)[0] if np.any(v) else np.zeros_like(y)
+        return y, yv
+
+
+def _versions() -> dict:
+    import scipy
+    import skfem
+
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        own = version("chiral-plates")
+    except PackageNotFoundError:
+        own = "source"
+    return {"chiral-plates": own, "numpy": np.__version__, "scipy": scipy.__version__,
+            "scikit-fem": skfem.__version__, "python": platform.python_version()}
+
+
+def _paths(prefix) -> dict:
+    p = Path(prefix)
+    stem = p.with_suffix("") if p.suffix in (".npz", ".csv", ".json") else p
+    return {k: Path(f"{stem}.{k}") for k in ("npz", "csv", "json")} | {"ckpt": Path(f"{stem}.ckpt.npz")}
+
+
+def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, resume: bool = False,
+             progress: bool = True, previous_run: str | None = None, sim: Simulation | None = None
+             ) -> RunResult:
+    """Run the transient; write the run files under ``output`` (a path prefix) if given."""
+    t_wall = time.perf_counter()
+    sim = sim or Simulation(cfg)
+    plate, integ, dt = sim.plate, sim.integrator, sim.dt
+    paths = _paths(output) if output else None
+    n_steps = int(np.ceil(cfg.duration_us / dt - 1e-9))
+    n_out = int(np.floor(cfg.duration_us / cfg.output_interval_us + 1e-9)) + 1
+    t_out = np.minimum(np.arange(n_out) * cfg.output_interval_us, cfg.duration_us)
+    w_out = np.full((3, n_out), np.nan)
+    probe = plate.probe
+    stats = NewtonStats()
+    mass_solve = Factorized(plate.mass).solve
+
+    def factorization(y, t):
+        stats.factorizations += 1
+        return Factorized(integ.step_matrix(plate, y, t, dt)).solve, (t, y.copy())
+
+    start_step = 0
+    if resume and paths and paths["ckpt"].exists():
+        with np.load(paths["ckpt"]) as c:
+            if str(c["config_key"]) != cfg.key():
+                raise ValueError(f"checkpoint {paths['ckpt']} belongs to another configuration")
+            state = State(float(c["t"]), c["x"].copy(), c["v"].copy(), c["a"].copy(),
+                          a_prev=c["a_prev"].copy() if c["has_a_prev"] else None)
+            start_step = int(c["step"])
+            w_out[:] = c["w_out"]
+            for k in ("steps", "iterations", "max_iterations", "factorizations"):
+                setattr(stats, k, int(c[f"stats_{k}"]))
+            stats.factorizations -= 1  # the rebuild below counts again
+            factor, fact_at = factorization(c["fact_y"], float(c["fact_t"]))
+    else:
+        y0, v0 = sim.initial_state(previous_run)
+        state = integ.init(plate, y0, v0, 0.0, mass_solve)
+        factor, fact_at = factorization(np.zeros_like(y0), 0.0)
+        w_out[:, 0] = (probe @ state.x) * NM_PER_UM
+
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=round(cfg.duration_us, 6), initial=round(state.t, 6), unit="µs",
+                   desc=f"simulate {cfg.mesh} δ′={cfg.delta_prime}", leave=False,
+                   bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} µs [{elapsed}<{remaining}]")
+    next_ckpt = (np.floor(state.t / cfg.checkpoint_interval_us) + 1) * cfg.checkpoint_interval_us
+    status, message = "completed", ""
+    slow = 8
+    try:
+        for step in range(start_step, n_steps):
+            try:
+                new = integ.step(plate, state, dt, factor, cfg.newton_tol)
+            except StepFailure:
+                factor, fact_at = factorization(state.x, state.t)   # fresh tangent, one retry
+                new = integ.step(plate, state, dt, factor, cfg.newton_tol)
+            stats.record(new.iterations)
+            if new.iterations > slow:
+                factor, fact_at = factorization(new.x, new.t)
+            cx0, cv0 = probe @ state.x, probe @ state.v
+            cx1, cv1 = probe @ new.x, probe @ new.v
+            if not (np.all(np.isfinite(cx1)) and np.abs(cx1).max() < BLOW_UP_UM):
+                raise StepFailure(f"blow-up at t = {new.t:.4f} µs (|w| = {np.abs(cx1).max():.3g} µm)")
+            sel = np.flatnonzero((t_out > state.t) & (t_out <= new.t + 1e-12))
+            if len(sel):
+                w_out[:, sel] = hermite(state.t, new.t, cx0, cv0, cx1, cv1, t_out[sel]) * NM_PER_UM
+            state = new
+            if bar is not None:
+                bar.update(min(new.t, cfg.duration_us) - bar.n)
+            if paths and state.t >= next_ckpt and step + 1 < n_steps:
+                _checkpoint(paths["ckpt"], cfg, state, step + 1, w_out, stats, fact_at)
+                next_ckpt += cfg.checkpoint_interval_us
+    except StepFailure as exc:
+        status, message = "failed", str(exc)
+    finally:
+        if bar is not None:
+            bar.close()
+    done = np.isfinite(w_out[0])
+    t_rec, w_rec = t_out[done], w_out[:, done]
+    meta = _metadata(cfg, sim, stats, status, message, time.perf_counter() - t_wall, t_rec, w_rec)
+    result = RunResult(t_rec, w_rec, meta, state)
+    if paths:
+        meta["files"] = [str(paths[k]) for k in ("npz", "csv", "json")]
+        _write_outputs(paths, result, sim)
+        if status == "completed" and paths["ckpt"].exists():
+            paths["ckpt"].unlink()
+    return result
+
+
+def _checkpoint(path, cfg, state, step, w_out, stats, fact_at):
+    arrays = dict(config_key=cfg.key(), t=state.t, x=state.x, v=state.v, a=state.a, step=step,
+                  has_a_prev=state.a_prev is not None,
+                  a_prev=state.a if state.a_prev is None else state.a_prev,
+                  w_out=w_out, fact_t=fact_at[0], fact_y=fact_at[1],
+                  **{f"stats_{k}": getattr(stats, k) for k in
+                     ("steps", "iterations", "max_iterations", "factorizations")})
+
+    def write(tmp):
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **arrays)
+    atomic_write(path, write)
+
+
+def _metadata(cfg, sim, stats, status, message, wall_s, t, w) -> dict:
+    results = {"steady_amplitude_nm": None, "steady_amplitude_sampled_nm": None,
+               "phase_steps_rad": None}
+    if len(t) > 20 and status == "completed":
+        amp = steady_amplitudes(t, w, refine=True)
+        if all(a is not None for a in amp):
+            results["steady_amplitude_nm"] = amp
+            results["steady_amplitude_sampled_nm"] = steady_amplitudes(t, w, refine=False)
+            results["phase_steps_rad"] = phase_steps(t, w, sim.gamma / 2)
+    eff = sim.plate.effective_modulation()
+    return {
+        "config": cfg.to_dict(), "status": status, "message": message,
+        "omega0_rad_per_us": sim.omega0, "omega1_rad_per_us": sim.omega1,
+        "omega_rad_per_us": [float(x) for x in sim.modes.omega_rad_per_us],
+        "gamma_rad_per_us": sim.gamma, "dt_us": sim.dt,
+        "mesh": {"name": sim.trimesh.name, "triangles": sim.trimesh.n_triangles,
+                 "dofs": sim.ops.n_dofs, "free_dofs": sim.ops.n_free, "key": sim.trimesh.key},
+        "integrator": sim.integrator.describe(),
+        "effective_modulation": {"own": float(eff[0, 0]), "neighbour": float(eff[1, 0]),
+                                 "matrix": eff.tolist()},
+        "newton": stats.to_dict(), "steps": stats.steps, "wall_s": wall_s,
+        "versions": _versions(), "results": results,
+        "units": {"time": "µs", "w": "nm", "omega": "rad/µs"},
+    }
+
+
+def _write_outputs(paths, result: RunResult, sim: Simulation):
+    s = result.final_state
+
+    def write_npz(tmp):
+        with open(tmp, "wb") as fh:
+            np.savez(fh, time_us=result.time_us, w_nm=result.w_nm, final_y=s.x, final_v=s.v,
+                     final_t_us=s.t, mesh_key=sim.trimesh.key)
+    atomic_write(paths["npz"], write_npz)
+    data = np.column_stack([result.time_us, result.w_nm.T])
+    atomic_write(paths["csv"], lambda tmp: np.savetxt(tmp, data, delimiter=",", comments="",
+                                                      header="time_us,w0_nm,w1_nm,w2_nm",
+                                                      fmt="%.10g"))
+    atomic_write(paths["json"], lambda tmp: Path(tmp).write_text(json.dumps(result.meta, indent=2)))

@@ -1,0 +1,206 @@
+"""The von Kármán plate with a modulated, per-region in-plane prestress.
+
+Out-of-plane w: clamped Argyris (C¹). In-plane u: P2, u = 0 on the clamped edges,
+condensed by quasi-static equilibrium. Membrane strain e = sym∇u + ½∇w⊗∇w,
+resultant N = N0(x, t) I + h C : e (plane stress), bending D[(1−ν)∇∇w:∇∇δw + νΔwΔδw].
+
+Prestress models (``prestress_model``):
+
+* ``equilibrated`` (the reference software's initial stress): N0 enters the in-plane
+  balance too, ∫ N : ∇δu = 0, so the jumps of the piecewise N0 across the cuts are
+  partly redistributed by u;
+* ``prescribed``: N0 acts on w only (∫ (hC:e) : ∇δu = 0), the idealised model.
+
+Because u is linear in its loads, u = u_N0(t) + u_w(w) and the force splits exactly into
+
+* a linear, time-dependent part K_lin(t) w = [K_b + Σ_j N0_j(t) (G_j + s G̃_j)] w, where
+  G_j = ∫_j ∇w·∇δw and G̃_j is the geometric stiffness of the in-plane stress that unit
+  prestress in region j leaves behind (s = 1 equilibrated, 0 prescribed); assembled once;
+* the stretching force of U_nl(w) = min_u ∫ ½ (e(u) + ½∇w⊗∇w)·hC·(…), evaluated at
+  the points of a cheaper quadrature (``nonlinear_order``) as sparse products.
+
+Energy: ½ vᵀMv + ½ wᵀK_lin(t) w + U_nl(w) (up to a w-independent function of t),
+conserved when N0 is constant and there is no damping.
+
+Everything runs on the free (clamped) coordinates y, w = T y.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import sparse
+
+from .inplane import inplane_operators
+from .linsolve import Factorized
+from .material import Material, Prestress
+from .operators import PlateOperators, pointwise_gradients
+
+
+@dataclass(frozen=True)
+class Modulation:
+    """N0_j(t) = hσ0 [1 + δ′ cos(Γ t + 2πj/3)] (eq:stressmod), Γ in rad/µs."""
+
+    delta_prime: float = 0.0
+    gamma_rad_per_us: float = 0.0
+
+    def factors(self, t: float) -> np.ndarray:
+        j = np.arange(3)
+        return 1 + self.delta_prime * np.cos(self.gamma_rad_per_us * t + 2 * np.pi * j / 3)
+
+
+NONLINEAR_ORDER = 6
+
+
+class VonKarmanPlate:
+    """M ÿ + C ẏ + f(y, t) = 0 for the clamped von Kármán trimer plate.
+
+    Parameters
+    ----------
+    operators
+        Cached plate operators of the mesh (Argyris, unit coefficients).
+    material, prestress
+        Plate material and base prestress σ0 (uniform).
+    modulation
+        The travelling-wave modulation of the prestress.
+    damping_mass, damping_stiffness
+        Rayleigh coefficients α_dM (1/µs) and β_dK (µs): C = α_dM M + β_dK K_lin(0).
+    prestress_model
+        ``equilibrated`` or ``prescribed``.
+    nonlinear
+        False drops the membrane stretching (the linear prestressed plate).
+    nonlinear_order
+        Quadrature order of the stretching terms.
+    """
+
+    def __init__(self, operators: PlateOperators, material: Material = Material(),
+                 prestress: Prestress = Prestress(), modulation: Modulation = Modulation(),
+                 damping_mass: float = 0.0, damping_stiffness: float = 0.0,
+                 prestress_model: str = "equilibrated", nonlinear: bool = True,
+                 nonlinear_order: int = NONLINEAR_ORDER):
+        if prestress_model not in ("equilibrated", "prescribed"):
+            raise ValueError(f"prestress model must be equilibrated or prescribed, not '{prestress_model}'")
+        self.ops, self.material, self.modulation = operators, material, modulation
+        self.prestress_model, self.nonlinear = prestress_model, nonlinear
+        self.s = 1.0 if prestress_model == "equilibrated" else 0.0
+        T = operators.clamp
+        self.T = T
+        tm = operators.trimesh
+        reduce = lambda m: (T.T @ m @ T).tocsr()  # noqa: E731
+        self.n0 = prestress.resultants(material)[0]          # hσ0, nN/µm
+        self.c_mod, self.nu = material.membrane_stiffness, material.poisson_ratio
+        self.mass = reduce(operators.mass_matrix(material))
+        self.bending = reduce(operators.bending_matrix(material))
+        # in-plane responses to unit prestress per region, on the exact (mass) quadrature
+        from .operators import INTORDER
+        ip10, dx10 = inplane_operators(tm.mesh, tm.clamped_facets, INTORDER)
+        kuu = ip10.stiffness(dx10, self.c_mod, self.nu)
+        solve10 = Factorized(kuu).solve
+        reg10 = operators.arrays["point_region"]
+        gx10 = operators.matrices["grad_x"] @ T
+        gy10 = operators.matrices["grad_y"] @ T
+        self.u_region = []
+        self.delta_k = []     # N0 (G_j + s G̃_j): the stiffness per unit prestress factor
+        for j in range(3):
+            chi = (reg10 == j).astype(float)
+            u = solve10(-ip10.load(dx10, chi, chi, np.zeros_like(chi)))
+            self.u_region.append(u)
+            n11, n22, n12 = chi.copy(), chi.copy(), np.zeros_like(chi)
+            if self.s:
+                r = self._resultants(*ip10.strains(u))
+                n11, n22, n12 = n11 + r[0], n22 + r[1], n12 + r[2]
+            g = (gx10.T @ sparse.diags(dx10 * n11) @ gx10 + gy10.T @ sparse.diags(dx10 * n22) @ gy10
+                 + gx10.T @ sparse.diags(dx10 * n12) @ gy10 + gy10.T @ sparse.diags(dx10 * n12) @ gx10)
+            self.delta_k.append((self.n0 * g).tocsr())
+        self._ip10, self._dx10, self._reg10 = ip10, dx10, reg10
+        self.k_lin0 = (self.bending + sum(self.delta_k)).tocsr()
+        # Σ_j δ′cos(Γt + 2πj/3) ΔK_j = δ′ [cos Γt · K_c − sin Γt · K_s]: two matrices, not three
+        ph = 2 * np.pi * np.arange(3) / 3
+        self.k_cos = sum(np.cos(ph[j]) * self.delta_k[j] for j in range(3)).tocsr()
+        self.k_sin = sum(np.sin(ph[j]) * self.delta_k[j] for j in range(3)).tocsr()
+        # stretching terms on the cheaper quadrature
+        pw = pointwise_gradients(tm, nonlinear_order)
+        self.gx, self.gy = (pw["grad_x"] @ T).tocsr(), (pw["grad_y"] @ T).tocsr()
+        self.gxT, self.gyT = self.gx.T.tocsr(), self.gy.T.tocsr()
+        self.dx = pw["point_dx"]
+        self.inplane, dx_u = inplane_operators(tm.mesh, tm.clamped_facets, nonlinear_order)
+        if not np.allclose(dx_u, self.dx):
+            raise RuntimeError("in-plane and flexural quadratures differ")
+        self.kuu_solve = Factorized(self.inplane.stiffness(self.dx, self.c_mod, self.nu)).solve
+        self.damping = (damping_mass * self.mass + damping_stiffness * self.k_lin0).tocsr()
+        # pure mass damping lets the integrator use one product with M for M a + C v
+        self.mass_damping = damping_mass if damping_stiffness == 0 else None
+        self.probe = (operators.centroid_probe @ T).tocsr()
+
+    def _resultants(self, exx, eyy, gxy):
+        c, nu = self.c_mod, self.nu
+        return c * (exx + nu * eyy), c * (eyy + nu * exx), c * 0.5 * (1 - nu) * gxy
+
+    # --- linear, modulated part ---------------------------------------------
+    def linear_force(self, y: np.ndarray, t: float) -> np.ndarray:
+        m = self.modulation
+        f = self.k_lin0 @ y
+        if m.delta_prime:
+            g = m.gamma_rad_per_us * t
+            f = f + m.delta_prime * (np.cos(g) * (self.k_cos @ y) - np.sin(g) * (self.k_sin @ y))
+        return f
+
+    def linear_stiffness(self, t: float) -> sparse.csr_matrix:
+        """K_lin(t) = K_b + Σ_j N0_j(t) (G_j + s G̃_j)."""
+        c = self.modulation.factors(t) - 1.0
+        return (self.k_lin0 + sum(c[j] * self.delta_k[j] for j in range(3))).tocsr()
+
+    # --- stretching --------------------------------------------------------------
+    def stretching(self, y: np.ndarray):
+        """(∇w, stretching strains e, resultants hC:e) at the points, u_w condensed."""
+        wx, wy = self.gx @ y, self.gy @ y
+        enl = (0.5 * wx * wx, 0.5 * wy * wy, wx * wy)
+        u = self.kuu_solve(-self.inplane.load(self.dx, *self._resultants(*enl)))
+        eu = self.inplane.strains(u)
+        e = (eu[0] + enl[0], eu[1] + enl[1], eu[2] + enl[2])
+        return wx, wy, e, self._resultants(*e)
+
+    def stretching_force(self, y: np.ndarray) -> np.ndarray:
+        wx, wy, _, (n11, n22, n12) = self.stretching(y)
+        dx = self.dx
+        return self.gxT @ (dx * (n11 * wx + n12 * wy)) + self.gyT @ (dx * (n12 * wx + n22 * wy))
+
+    # --- the problem interface ------------------------------------------------
+    def force(self, y: np.ndarray, t: float) -> np.ndarray:
+        """Internal force f(y, t) = ∂U/∂y."""
+        f = self.linear_force(y, t)
+        return f + self.stretching_force(y) if self.nonlinear else f
+
+    def tangent(self, y: np.ndarray, t: float) -> sparse.csr_matrix:
+        """K_lin(t): the stretching stiffness is small beside the step's mass term."""
+        return self.linear_stiffness(t)
+
+    def energy(self, y: np.ndarray, v: np.ndarray, t: float) -> dict:
+        """Kinetic, linear (bending + prestress) and stretching energy (fJ)."""
+        kinetic = 0.5 * v @ (self.mass @ v)
+        linear = 0.5 * y @ self.linear_force(y, t)
+        stretch = 0.0
+        if self.nonlinear:
+            _, _, e, ne = self.stretching(y)
+            stretch = 0.5 * float(self.dx @ (ne[0] * e[0] + ne[1] * e[1] + ne[2] * e[2]))
+        return {"kinetic": kinetic, "linear": linear, "stretching": stretch,
+                "total": kinetic + linear + stretch}
+
+    def effective_modulation(self, weight: np.ndarray | None = None) -> np.ndarray:
+        """M[i, j]: mean isotropic tension in region i per unit prestress change in region j.
+
+        ``weight`` (at the mass-quadrature points, e.g. |∇φ|² of a mode) weights the
+        mean; uniform by default. The prescribed model gives the identity.
+        """
+        dx, reg = self._dx10, self._reg10
+        weight = np.ones_like(dx) if weight is None else weight
+        out = np.zeros((3, 3))
+        for j in range(3):
+            n_iso = (reg == j).astype(float)
+            if self.s:
+                r = self._resultants(*self._ip10.strains(self.u_region[j]))
+                n_iso = n_iso + 0.5 * (r[0] + r[1])
+            for i in range(3):
+                w = dx * weight * (reg == i)
+                out[i, j] = (w @ n_iso) / w.sum()
+        return out
