@@ -18,18 +18,24 @@ def _peaks(t, x, refine: bool):
     return t[idx] + s * (t[1] - t[0]), y1 - 0.25 * (y0 - y2) * s
 
 
-def steady_amplitudes(t, w, fraction: float = 0.1, refine: bool = True):
+def steady_amplitudes(t, w, fraction: float = 0.1, refine: bool = True, settled=None):
     """Mean peak value of each trace over the last ``fraction`` of the record, or None.
 
     Peaks are refined by a parabola through the three samples around each sampled
-    maximum (``refine``), or taken as sampled (the paper's protocol). None where the
-    peaks in the window spread by more than 2 % (the run has not settled).
+    maximum (``refine``), or taken as sampled (the paper's protocol, which reads low by
+    up to 1 − cos(ωΔt/2)). None where the refined peaks in the window spread by more
+    than 2 % (the run has not settled); ``settled`` (a list of booleans) overrides.
     """
     sel = t >= t[-1] - fraction * (t[-1] - t[0])
     out = []
-    for x in w:
+    for j, x in enumerate(w):
         _, p = _peaks(t[sel], x[sel], refine)
-        if len(p) < 3 or (p.max() - p.min()) > SETTLED_SPREAD * p.mean():
+        if len(p) < 3:
+            out.append(None)
+            continue
+        unsettled = (p.max() - p.min()) > SETTLED_SPREAD * p.mean() if settled is None else \
+            not settled[j]
+        if unsettled:
             out.append(None)
         else:
             out.append(float(p.mean()))

@@ -172,6 +172,21 @@ class Simulation:
         s = cfg.initial_amplitude_nm / NM_PER_UM / peak
         return w * s, v * s
 
+    def initial_acceleration(self, y0, v0, solve_mass):
+        """a0 for a start built from eigenmodes of frequency ω: −ω² y0 plus M⁻¹ of the rest.
+
+        M⁻¹K y0 would turn the eigensolver's tiny residual into large accelerations of
+        the stiffest mesh modes (amplified by (ω_max/ω)²), which the undamped
+        trapezoidal rule then carries along; −ω² y0 is exact for the eigen part.
+        """
+        if self.cfg.initial not in ("ccw", "cw") and not self.cfg.initial.startswith("mode"):
+            return None
+        i = 1 if self.cfg.initial in ("ccw", "cw") else int(self.cfg.initial[4:])
+        lam = self.modes.omega_rad_per_us[i] ** 2
+        p = self.plate
+        rest = p.force(y0, 0.0) - p.k_static @ y0 + p.damping @ v0
+        return -lam * y0 - solve_mass(rest)
+
     def initial_state(self, previous: str | None = None):
         """Free-coordinate (y, ẏ) of the start: a mode, a chiral mode, or a previous run's end."""
         if previous is not None:
@@ -232,8 +247,7 @@ def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, res
         with np.load(paths["ckpt"]) as c:
             if str(c["config_key"]) != cfg.key():
                 raise ValueError(f"checkpoint {paths['ckpt']} belongs to another configuration")
-            state = State(float(c["t"]), c["x"].copy(), c["v"].copy(), c["a"].copy(),
-                          a_prev=c["a_prev"].copy() if c["has_a_prev"] else None)
+            state = State(float(c["t"]), c["x"].copy(), c["v"].copy(), c["a"].copy())
             start_step = int(c["step"])
             w_out[:] = c["w_out"]
             for k in ("steps", "iterations", "max_iterations", "factorizations"):
@@ -242,7 +256,8 @@ def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, res
             factor, fact_at = factorization(c["fact_y"], float(c["fact_t"]))
     else:
         y0, v0 = sim.initial_state(previous_run)
-        state = integ.init(plate, y0, v0, 0.0, mass_solve)
+        a0 = None if previous_run else sim.initial_acceleration(y0, v0, mass_solve)
+        state = integ.init(plate, y0, v0, 0.0, mass_solve, a0)
         factor, fact_at = factorization(np.zeros_like(y0), 0.0)
         w_out[:, 0] = (probe @ state.x) * NM_PER_UM
 
@@ -297,8 +312,6 @@ def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, res
 
 def _checkpoint(path, cfg, state, step, w_out, stats, fact_at):
     arrays = dict(config_key=cfg.key(), t=state.t, x=state.x, v=state.v, a=state.a, step=step,
-                  has_a_prev=state.a_prev is not None,
-                  a_prev=state.a if state.a_prev is None else state.a_prev,
                   w_out=w_out, fact_t=fact_at[0], fact_y=fact_at[1],
                   **{f"stats_{k}": getattr(stats, k) for k in
                      ("steps", "iterations", "max_iterations", "factorizations")})
@@ -316,7 +329,8 @@ def _metadata(cfg, sim, stats, status, message, wall_s, t, w) -> dict:
         amp = steady_amplitudes(t, w, refine=True)
         if all(a is not None for a in amp):
             results["steady_amplitude_nm"] = amp
-            results["steady_amplitude_sampled_nm"] = steady_amplitudes(t, w, refine=False)
+            results["steady_amplitude_sampled_nm"] = steady_amplitudes(
+                t, w, refine=False, settled=[True] * len(amp))
             results["phase_steps_rad"] = phase_steps(t, w, sim.gamma / 2)
     eff = sim.plate.effective_modulation()
     return {

@@ -114,6 +114,8 @@ class VonKarmanPlate:
             self.delta_k.append((self.n0 * g).tocsr())
         self._ip10, self._dx10, self._reg10 = ip10, dx10, reg10
         self.k_lin0 = (self.bending + sum(self.delta_k)).tocsr()
+        # the eigen-study stiffness (uniform σ0): identical to k_lin0 up to quadrature
+        self.k_static = reduce(operators.stiffness_matrix(material, prestress))
         # Σ_j δ′cos(Γt + 2πj/3) ΔK_j = δ′ [cos Γt · K_c − sin Γt · K_s]: two matrices, not three
         ph = 2 * np.pi * np.arange(3) / 3
         self.k_cos = sum(np.cos(ph[j]) * self.delta_k[j] for j in range(3)).tocsr()
@@ -172,8 +174,19 @@ class VonKarmanPlate:
         return f + self.stretching_force(y) if self.nonlinear else f
 
     def tangent(self, y: np.ndarray, t: float) -> sparse.csr_matrix:
-        """K_lin(t): the stretching stiffness is small beside the step's mass term."""
-        return self.linear_stiffness(t)
+        """K_lin(t) plus the geometric stiffness of the current stretching resultants.
+
+        (The material part of the stretching tangent, and the in-plane coupling, are
+        left out: beside the step's mass term they only slow Newton slightly.)
+        """
+        k = self.linear_stiffness(t)
+        if not (self.nonlinear and np.any(y)):
+            return k
+        _, _, _, (n11, n22, n12) = self.stretching(y)
+        d = lambda a: sparse.diags(self.dx * a)  # noqa: E731
+        geo = (self.gxT @ d(n11) @ self.gx + self.gyT @ d(n22) @ self.gy
+               + self.gxT @ d(n12) @ self.gy + self.gyT @ d(n12) @ self.gx)
+        return (k + geo).tocsr()
 
     def energy(self, y: np.ndarray, v: np.ndarray, t: float) -> dict:
         """Kinetic, linear (bending + prestress) and stretching energy (fJ)."""

@@ -26,7 +26,6 @@ class State:
     v: np.ndarray
     a: np.ndarray
     iterations: int = 0
-    a_prev: np.ndarray | None = None
 
 
 @dataclass
@@ -56,11 +55,13 @@ class Integrator(ABC):
     def coefficients(self) -> tuple[float, float, float, float]:
         """(α_m, α_f, β, γ)."""
 
-    def init(self, problem, x0, v0, t0: float, solve_mass) -> State:
-        """Initial state with the consistent acceleration a0 = M⁻¹(−C v0 − f(x0, t0))."""
+    def init(self, problem, x0, v0, t0: float, solve_mass, a0=None) -> State:
+        """Initial state with the consistent acceleration a0 = M⁻¹(−C v0 − f(x0, t0)),
+        unless the caller knows a cleaner one (``a0``)."""
         x0, v0 = np.asarray(x0, float), np.asarray(v0, float)
-        a0 = solve_mass(-(problem.damping @ v0) - problem.force(x0, t0))
-        return State(t0, x0.copy(), v0.copy(), a0)
+        if a0 is None:
+            a0 = solve_mass(-(problem.damping @ v0) - problem.force(x0, t0))
+        return State(t0, x0.copy(), v0.copy(), np.asarray(a0, float))
 
     def step_matrix(self, problem, x, t, dt):
         am, af, beta, gamma = self.coefficients()
@@ -77,9 +78,10 @@ class Integrator(ABC):
         am, af, beta, gamma = self.coefficients()
         x_n, v_n, a_n = s.x, s.v, s.a
         base = x_n + dt * v_n + dt * dt * (0.5 - beta) * a_n
-        # predictor: a_{n+1} extrapolated linearly from the last two accelerations
-        a_guess = a_n if s.a_prev is None else 2 * a_n - s.a_prev
-        x = base + beta * dt * dt * a_guess
+        # predictor x_{n+1} = x_n: with the trapezoidal rule the stiff mesh modes keep
+        # velocities and accelerations of size ω_max x, ω_max² x, and a Taylor predictor
+        # would inject them (amplified by (ω_maxΔt)²) into the nonlinear residual
+        x = x_n.copy()
         t_mid = s.t + (1 - af) * dt
         mass_damping = getattr(problem, "mass_damping", None)
         wts = problem.mass.diagonal()
@@ -102,7 +104,7 @@ class Integrator(ABC):
             if norm(dx) <= tol * scale:
                 a = (x - base) / (beta * dt * dt)
                 v = v_n + dt * ((1 - gamma) * a_n + gamma * a)
-                return State(s.t + dt, x, v, a, it, a_prev=a_n)
+                return State(s.t + dt, x, v, a, it)
         raise StepFailure(f"Newton did not converge in {max_iterations} iterations at "
                           f"t = {s.t:.6g} (last relative update {norm(dx) / scale:.2e})")
 

@@ -1,0 +1,154 @@
+"""Modal reduced-order model of the plate: Galerkin on the lowest prestressed modes.
+
+y = Φ q with Φ the lowest N M-orthonormal modes (free coordinates). With the in-plane
+field condensed, the stretching energy is an exact quartic in q:
+
+    U_nl(q) = ½ Σ q_l q_m q_n q_p A[(l,m),(n,p)],   A = ∫ E_lm · hC · E_np,
+
+where E_lm = e_lm + ε(u_lm) is the condensed strain of the mode pair (l, m):
+e_lm = sym(∇φ_l ⊗ ∇φ_m)/… (so that ½∇w⊗∇w = Σ q_l q_m e_lm) and u_lm the in-plane
+response to it (one in-plane solve per pair). The force is the cubic 2 Σ A[(k,m),(n,p)]
+q_m q_n q_p. Linear terms project exactly: Ω², the modulation matrices of both prestress
+models, Rayleigh damping. Integrated by DOP853 (8th order, adaptive).
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .transient import (NM_PER_UM, RunResult, Simulation, SimulationConfig, _metadata,
+                        _paths, _write_outputs)
+from .integrators import NewtonStats, State
+
+
+class ModalModel:
+    """q̈ + C q̇ + [Ω² + δ′(cos Γt K_c − sin Γt K_s)] q + f_nl(q) = 0."""
+
+    def __init__(self, sim: Simulation, n_modes: int = 6):
+        p = sim.plate
+        n_avail = sim.modes.modes.shape[1]
+        if n_modes > n_avail:
+            from .eigen import eigen_study
+            sim.modes = eigen_study(sim.trimesh, n=n_modes, material=p.material,
+                                    prestress=sim.modes.prestress, operators=sim.ops)
+        self.sim, self.n = sim, n_modes
+        T = sim.ops.clamp
+        from scipy.sparse.linalg import lsqr
+        full = sim.modes.modes[:, :n_modes]
+        phi = np.column_stack([lsqr(T, full[:, i], atol=1e-14, btol=1e-14)[0]
+                               for i in range(n_modes)])
+        mass = phi.T @ (p.mass @ phi)
+        # re-orthonormalise in the free coordinates (exact M-orthonormal basis)
+        lchol = np.linalg.cholesky(mass)
+        phi = phi @ np.linalg.inv(lchol).T
+        self.phi = phi
+        self.k0 = phi.T @ (p.k_lin0 @ phi)
+        self.kc = phi.T @ (p.k_cos @ phi)
+        self.ks = phi.T @ (p.k_sin @ phi)
+        self.c = phi.T @ (p.damping @ phi)
+        self.probe = p.probe @ phi
+        self.delta_prime, self.gamma = p.modulation.delta_prime, p.modulation.gamma_rad_per_us
+        self._build_quartic(p)
+
+    def _build_quartic(self, p):
+        n = self.n
+        gx, gy = p.gx @ self.phi, p.gy @ self.phi           # (points, n)
+        pairs = [(l, m) for l in range(n) for m in range(l, n)]
+        strains = []
+        for l, m in pairs:
+            e = (0.5 * gx[:, l] * gx[:, m], 0.5 * gy[:, l] * gy[:, m],
+                 0.5 * (gx[:, l] * gy[:, m] + gy[:, l] * gx[:, m]))
+            u = p.kuu_solve(-p.inplane.load(p.dx, *p._resultants(*e)))
+            eu = p.inplane.strains(u)
+            strains.append([e[i] + eu[i] for i in range(3)])
+        s = np.array(strains)                                  # (pairs, 3, points)
+        ns = np.array([p._resultants(*x) for x in s])          # hC : E
+        a = np.einsum("aip,bip,p->ab", s, ns, p.dx)
+        # expand to the full symmetric (l,m) index: q_l q_m summed over all ordered pairs
+        self.pair_index = np.zeros((n, n), int)
+        for i, (l, m) in enumerate(pairs):
+            self.pair_index[l, m] = self.pair_index[m, l] = i
+        self.pair_weight = np.array([1.0 if l == m else 2.0 for l, m in pairs])
+        self.quartic = a
+        self.pairs = pairs
+
+    def pair_products(self, q):
+        return np.array([q[l] * q[m] for l, m in self.pairs]) * self.pair_weight
+
+    def stretching_energy(self, q) -> float:
+        pp = self.pair_products(q)
+        return 0.5 * pp @ self.quartic @ pp
+
+    def stretching_force(self, q) -> np.ndarray:
+        s = self.quartic @ self.pair_products(q)              # per pair
+        return 2 * np.array([q @ s[self.pair_index[k]] for k in range(self.n)])
+
+    def linear_matrix(self, t):
+        g = self.gamma * t
+        return self.k0 + self.delta_prime * (np.cos(g) * self.kc - np.sin(g) * self.ks)
+
+    def rhs(self, t, z, nonlinear=True):
+        q, v = z[: self.n], z[self.n:]
+        acc = -(self.c @ v) - self.linear_matrix(t) @ q
+        if nonlinear:
+            acc -= self.stretching_force(q)
+        return np.concatenate([v, acc])
+
+    def project(self, y, v):
+        m = self.sim.plate.mass
+        return self.phi.T @ (m @ y), self.phi.T @ (m @ v)
+
+
+def linear_floquet_growth(sim: Simulation, n_modes: int = 6) -> float:
+    """Growth rate ln|ρ|max / T of the linear modal system over one pump period T = 2π/Γ."""
+    model = ModalModel(sim, n_modes)
+    n = model.n
+    period = 2 * np.pi / model.gamma
+
+    def f(t, z):
+        zz = z.reshape(2 * n, 2 * n)
+        return np.column_stack([model.rhs(t, zz[:, i], nonlinear=False) for i in range(2 * n)]).ravel()
+
+    sol = solve_ivp(f, (0, period), np.eye(2 * n).ravel(), method="DOP853", rtol=1e-11, atol=1e-13)
+    rho = np.linalg.eigvals(sol.y[:, -1].reshape(2 * n, 2 * n).T)
+    return float(np.log(np.abs(rho).max()) / period)
+
+
+def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = None,
+                   progress: bool = True, sim: Simulation | None = None, rtol: float = 1e-10
+                   ) -> RunResult:
+    """The transient of ``cfg`` on the modal model (same files and JSON as the full run).
+
+    The pump Γ is 2ω1 unless given: the modal model has no time-step frequency error.
+    """
+    t_wall = time.perf_counter()
+    cfg_pump = cfg if cfg.gamma_rad_per_us is not None else \
+        SimulationConfig.from_dict({**cfg.to_dict(), "frequency_correction": False})
+    sim = sim or Simulation(cfg_pump)
+    n_modes = n_modes or 6
+    model = ModalModel(sim, n_modes)
+    y0, v0 = sim.initial_state()
+    q0, qv0 = model.project(y0, v0)
+    n_out = int(np.floor(cfg.duration_us / cfg.output_interval_us + 1e-9)) + 1
+    t_out = np.minimum(np.arange(n_out) * cfg.output_interval_us, cfg.duration_us)
+    scale = max(np.abs(q0).max(), 1e-30)
+    sol = solve_ivp(model.rhs, (0.0, cfg.duration_us), np.concatenate([q0, qv0]), method="DOP853",
+                    t_eval=t_out, rtol=rtol, atol=rtol * scale * 1e-3)
+    status = "completed" if sol.success else "failed"
+    w = (model.probe @ sol.y[:n_modes]) * NM_PER_UM
+    stats = NewtonStats()
+    stats.steps = int(sol.nfev)
+    meta = _metadata(cfg_pump, sim, stats, status, "" if sol.success else sol.message,
+                     time.perf_counter() - t_wall, sol.t, w)
+    meta["model"] = {"kind": "modal", "n_modes": n_modes, "ode": "DOP853", "rtol": rtol,
+                     "rhs_evaluations": int(sol.nfev)}
+    final = State(float(sol.t[-1]), model.phi @ sol.y[:n_modes, -1],
+                  model.phi @ sol.y[n_modes:, -1], np.zeros(len(y0)))
+    result = RunResult(sol.t, w, meta, final)
+    if output:
+        paths = _paths(output)
+        meta["files"] = [str(paths[k]) for k in ("npz", "csv", "json")]
+        _write_outputs(paths, result, sim)
+    return result

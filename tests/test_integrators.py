@@ -1,0 +1,96 @@
+"""Newmark and generalized-α on problems with known answers."""
+import numpy as np
+import pytest
+from scipy import sparse
+
+from fem.integrators import (GeneralizedAlpha, Newmark, discrete_frequency, spectral_radius)
+from fem.linsolve import Factorized
+
+
+class Oscillator:
+    """ẍ + 2ζω ẋ + ω² x + c x³ = 0 as a 1-dof sparse problem."""
+
+    def __init__(self, omega=1.0, zeta=0.0, cubic=0.0):
+        self.omega, self.cubic = omega, cubic
+        self.mass = sparse.csr_matrix([[1.0]])
+        self.damping = sparse.csr_matrix([[2 * zeta * omega]])
+
+    def force(self, x, t):
+        return self.omega ** 2 * x + self.cubic * x ** 3
+
+    def tangent(self, x, t):
+        return sparse.csr_matrix([[self.omega ** 2]])
+
+
+def run(integrator, problem, x0, v0, dt, n):
+    factor = Factorized(integrator.step_matrix(problem, np.zeros(1), 0.0, dt)).solve
+    s = integrator.init(problem, np.array([x0]), np.array([v0]), 0.0,
+                        lambda b: b / problem.mass.diagonal())
+    xs = [s.x[0]]
+    for _ in range(n):
+        s = integrator.step(problem, s, dt, factor, tol=1e-13)
+        xs.append(s.x[0])
+    return np.array(xs), s
+
+
+METHODS = [Newmark(), GeneralizedAlpha(0.8), GeneralizedAlpha(0.5)]
+
+
+@pytest.mark.parametrize("integ", METHODS, ids=["trapezoidal", "galpha0.8", "galpha0.5"])
+def test_damped_sdof_second_order(integ):
+    zeta, w = 0.05, 2.0
+    wd = w * np.sqrt(1 - zeta ** 2)
+    exact = lambda t: np.exp(-zeta * w * t) * (np.cos(wd * t) + zeta * w / wd * np.sin(wd * t))  # noqa: E731
+    errs = []
+    for n in (200, 400, 800):
+        xs, s = run(integ, Oscillator(w, zeta), 1.0, 0.0, 10.0 / n, n)
+        errs.append(abs(s.x[0] - exact(10.0)))
+    assert errs[-1] < 1e-3
+    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all(orders > 1.9)
+
+
+@pytest.mark.parametrize("rho", [0.0, 0.5, 0.8, 1.0])
+def test_spectral_radius_tends_to_rho_inf(rho):
+    assert spectral_radius(GeneralizedAlpha(rho), 1e5) == pytest.approx(rho, abs=1e-3)
+    assert spectral_radius(GeneralizedAlpha(rho), 1e-3) == pytest.approx(1.0, abs=1e-6)
+
+
+def test_trapezoidal_conserves_energy_of_linear_oscillator():
+    xs, _ = run(Newmark(), Oscillator(3.0), 1.0, 0.5, 0.05, 2000)
+    # energy at the steps from x and the exactly recovered v
+    integ, p = Newmark(), Oscillator(3.0)
+    factor = Factorized(integ.step_matrix(p, np.zeros(1), 0.0, 0.05)).solve
+    s = integ.init(p, np.array([1.0]), np.array([0.5]), 0.0, lambda b: b)
+    e0 = 0.5 * s.v[0] ** 2 + 4.5 * s.x[0] ** 2
+    for _ in range(2000):
+        s = integ.step(p, s, 0.05, factor, tol=1e-14)
+    assert 0.5 * s.v[0] ** 2 + 4.5 * s.x[0] ** 2 == pytest.approx(e0, rel=1e-11)
+
+
+@pytest.mark.parametrize("integ", [Newmark(), GeneralizedAlpha(0.8)], ids=["trap", "galpha"])
+def test_period_elongation_matches_discrete_frequency(integ):
+    w, n_per = 1.0, 12
+    dt = 2 * np.pi / w / n_per
+    xs, _ = run(integ, Oscillator(w), 1.0, 0.0, dt, 60 * n_per)
+    t = dt * np.arange(len(xs))
+    up = np.flatnonzero((xs[:-1] < 0) & (xs[1:] >= 0))
+    tc = t[up] - xs[up] * dt / (xs[up + 1] - xs[up])
+    measured = 2 * np.pi / np.mean(np.diff(tc))
+    assert measured == pytest.approx(discrete_frequency(integ, w, dt), rel=2e-4)
+    if isinstance(integ, Newmark):  # the trapezoidal rule's closed form
+        assert discrete_frequency(integ, w, dt) == pytest.approx(2 / dt * np.arctan(w * dt / 2), rel=1e-12)
+
+
+def test_frozen_tangent_newton_on_duffing():
+    """Modified Newton (linear tangent) converges for a hardening oscillator."""
+    xs, s = run(GeneralizedAlpha(0.8), Oscillator(1.0, cubic=0.5), 1.0, 0.0, 0.05, 400)
+    assert s.iterations < 12
+    assert np.abs(xs).max() <= 1.0 + 1e-3   # bounded, weakly dissipated
+
+
+def test_bad_parameters():
+    with pytest.raises(ValueError):
+        GeneralizedAlpha(1.5)
+    with pytest.raises(ValueError):
+        Newmark(beta=0.0)

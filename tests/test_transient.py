@@ -1,0 +1,185 @@
+"""The nonlinear plate transient on the coarse mesh (short runs)."""
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from fem.integrators import discrete_frequency
+from fem.transient import Simulation, SimulationConfig, simulate
+
+BASE = SimulationConfig(mesh="coarse", delta_prime=0.0, duration_us=1.0, q_factor=1e12,
+                        steps_per_period=40, initial="mode1", initial_amplitude_nm=0.001,
+                        frequency_correction=False, newton_tol=1e-10)
+
+
+@pytest.fixture(scope="module")
+def sim():
+    return Simulation(BASE)
+
+
+def _with(sim, **changes):
+    """A Simulation sharing operators and modes, with other settings."""
+    cfg = dataclasses.replace(sim.cfg, **changes)
+    return cfg, Simulation(cfg, modes=sim.modes, operators=sim.ops)
+
+
+def _frequency(t, x):
+    up = np.flatnonzero((x[:-1] < 0) & (x[1:] >= 0))
+    tc = t[up] - x[up] * (t[1] - t[0]) / (x[up + 1] - x[up])
+    return 2 * np.pi / np.mean(np.diff(tc))
+
+
+def test_linear_mode_rings_at_its_discrete_frequency(sim):
+    cfg, s = _with(sim, nonlinear=False, method="newmark", duration_us=1.5)
+    r = simulate(cfg, progress=False, sim=s)
+    measured = _frequency(r.time_us, r.w_nm[0])
+    assert measured == pytest.approx(discrete_frequency(s.integrator, s.omega1, s.dt), rel=2e-4)
+    assert measured == pytest.approx(s.omega1, rel=2e-2)
+
+
+def _energy_drift(sim, steps_per_period):
+    from fem.linsolve import Factorized
+    cfg, s = _with(sim, method="newmark", initial="mode0", initial_amplitude_nm=2.5,
+                   steps_per_period=steps_per_period)
+    p, integ = s.plate, s.integrator
+    y0, v0 = s.initial_state()
+    solve_mass = Factorized(p.mass).solve
+    st = integ.init(p, y0, v0, 0.0, solve_mass, s.initial_acceleration(y0, v0, solve_mass))
+    factor = Factorized(integ.step_matrix(p, y0, 0.0, s.dt)).solve
+    e0 = p.energy(st.x, st.v, 0.0)
+    total = []
+    for _ in range(2 * steps_per_period):           # two periods
+        st = integ.step(p, st, s.dt, factor, tol=1e-10, max_iterations=60)
+        total.append(p.energy(st.x, st.v, st.t)["total"])
+    return e0, np.abs(np.array(total) / e0["total"] - 1).max()
+
+
+def test_nonlinear_undamped_energy_is_conserved_by_trapezoidal_rule(sim):
+    """Kinetic + bending + prestress + stretching energy: bounded, second-order error."""
+    e0, drift60 = _energy_drift(sim, 60)
+    _, drift30 = _energy_drift(sim, 30)
+    assert e0["stretching"] > 1e-3 * e0["total"]      # the nonlinearity is engaged
+    assert drift60 < 5e-4
+    assert drift30 / drift60 > 3.0                     # ≈ 4: O(Δt²)
+
+
+def test_hardening_matches_single_mode_estimate(sim):
+    """ω(A) ≈ ω0 + 3βA²/(8ω0) with β from the condensed stretching energy of mode 0."""
+    freqs = {}
+    for amp in (0.001, 2.5):
+        cfg, s = _with(sim, initial="mode0", initial_amplitude_nm=amp, duration_us=0.7,
+                       steps_per_period=50)
+        r = simulate(cfg, progress=False, sim=s)
+        freqs[amp] = _frequency(r.time_us, r.w_nm[0]) * s.omega0 / discrete_frequency(
+            s.integrator, s.omega0, s.dt)
+    y, _ = s.initial_state()          # mode 0 at 2.5 nm peak, free coordinates
+    m_q = y @ (s.plate.mass @ y)      # generalized mass of this shape
+    e = s.plate.energy(y, 0 * y, 0.0)["stretching"]
+    beta = 4 * e / m_q                 # U = ¼ β m q⁴ with q = 1 at this amplitude
+    estimate = s.omega0 + 3 * beta / (8 * s.omega0)
+    assert freqs[2.5] > freqs[0.001] * (1 + 1e-4)     # hardening
+    assert freqs[2.5] - freqs[0.001] == pytest.approx(estimate - s.omega0, rel=0.1)
+
+
+def test_inplane_inertia_agrees_with_quasi_static(sim):
+    """Keeping in-plane inertia changes the centroid traces negligibly (hence quasi-static)."""
+    from fem.inplane_inertia import VonKarmanPlateInPlaneInertia
+    from fem.linsolve import Factorized
+    cfg, s = _with(sim, delta_prime=0.1, initial="ccw", initial_amplitude_nm=3.0,
+                   q_factor=100.0, frequency_correction=True)
+    p, integ, dt = s.plate, s.integrator, s.dt
+    dyn = VonKarmanPlateInPlaneInertia(p)
+    y0, v0 = s.initial_state()
+    x0 = np.concatenate([y0, dyn.initial_inplane(y0)])
+    states = {}
+    for name, prob, z0 in (("quasi-static", p, y0), ("inertia", dyn, x0)):
+        st = integ.init(prob, z0, np.concatenate([v0, np.zeros(len(z0) - len(v0))]), 0.0,
+                        Factorized(prob.mass).solve)
+        factor = Factorized(integ.step_matrix(prob, z0, 0.0, dt)).solve
+        trace = []
+        for _ in range(int(0.25 / dt)):
+            st = integ.step(prob, st, dt, factor, tol=1e-9, max_iterations=60)
+            trace.append(p.probe @ st.x[: len(y0)])
+        states[name] = np.array(trace)
+    a, b = states["quasi-static"], states["inertia"]
+    assert np.abs(a - b).max() < 1e-2 * np.abs(a).max()
+
+
+def test_modulated_growth_matches_modal_floquet(sim):
+    """Above threshold the linear FEM run grows at the rate of the Floquet multiplier of
+    the same discretisation projected on its lowest modes."""
+    from fem.modal import linear_floquet_growth
+    cfg, s = _with(sim, delta_prime=0.2, q_factor=100.0, nonlinear=False, initial="ccw",
+                   duration_us=2.2, steps_per_period=50, frequency_correction=True)
+    r = simulate(cfg, progress=False, sim=s)
+    t, w = r.time_us, np.abs(r.w_nm).max(axis=0)
+    env = [w[(t >= t0) & (t < t0 + 0.2)].max() for t0 in (0.8, 2.0)]
+    measured = np.log(env[1] / env[0]) / 1.2
+    predicted = linear_floquet_growth(s, n_modes=6)
+    assert measured == pytest.approx(predicted, rel=0.02)
+
+
+def test_below_threshold_it_decays(sim):
+    cfg, s = _with(sim, delta_prime=0.01, q_factor=100.0, initial="ccw", duration_us=1.5,
+                   steps_per_period=30, newton_tol=1e-7)
+    r = simulate(cfg, progress=False, sim=s)
+    early = np.abs(r.w_nm[:, r.time_us < 0.3]).max()
+    late = np.abs(r.w_nm[:, r.time_us > 1.2]).max()
+    assert late < 0.8 * early
+
+
+def test_run_files_resume_and_contract(sim, tmp_path, monkeypatch):
+    from fem import transient
+
+    cfg, s = _with(sim, delta_prime=0.1, q_factor=100.0, duration_us=0.6,
+                   checkpoint_interval_us=0.2, newton_tol=1e-8)
+    full = simulate(cfg, tmp_path / "full", progress=False, sim=s)
+
+    class Interrupted(Exception):
+        pass
+
+    real_checkpoint, count = transient._checkpoint, {"n": 0}
+
+    def checkpoint_then_die(*args, **kwargs):   # the process dies after its 2nd checkpoint
+        real_checkpoint(*args, **kwargs)
+        count["n"] += 1
+        if count["n"] == 2:
+            raise Interrupted
+    monkeypatch.setattr(transient, "_checkpoint", checkpoint_then_die)
+    with pytest.raises(Interrupted):
+        simulate(cfg, tmp_path / "cut", progress=False, sim=s)
+    monkeypatch.setattr(transient, "_checkpoint", real_checkpoint)
+    assert (tmp_path / "cut.ckpt.npz").exists() and not (tmp_path / "cut.npz").exists()
+    resumed = simulate(cfg, tmp_path / "cut", resume=True, progress=False, sim=s)
+    assert np.allclose(resumed.w_nm, full.w_nm, rtol=0, atol=1e-9 * np.abs(full.w_nm).max())
+    assert not (tmp_path / "cut.ckpt.npz").exists()
+    meta = json.loads((tmp_path / "full.json").read_text())
+    assert {"omega0_rad_per_us", "omega1_rad_per_us", "gamma_rad_per_us", "newton", "wall_s",
+            "versions", "config", "mesh"} <= set(meta)
+    header = (tmp_path / "full.csv").read_text().splitlines()[0]
+    assert header == "time_us,w0_nm,w1_nm,w2_nm"
+    with np.load(tmp_path / "full.npz") as d:
+        assert d["w_nm"].shape == (3, len(d["time_us"]))
+        assert np.allclose(np.diff(d["time_us"]), 0.01)
+
+
+def test_config_validation():
+    with pytest.raises(ValueError, match="duration_us"):
+        SimulationConfig(duration_us=-1)
+    with pytest.raises(ValueError, match="unknown configuration keys"):
+        SimulationConfig.from_dict({"bogus": 1})
+
+
+def test_coarse_delta_prime_01_grows_saturates_and_ends_chiral(sim, tmp_path):
+    cfg, s = _with(sim, delta_prime=0.1, q_factor=100.0, initial="ccw", initial_amplitude_nm=0.5,
+                   duration_us=16.0, steps_per_period=20, frequency_correction=True,
+                   newton_tol=1e-6)
+    r = simulate(cfg, tmp_path / "run", progress=False, sim=s)
+    res = r.meta["results"]
+    assert r.meta["status"] == "completed"
+    amp = res["steady_amplitude_nm"]
+    assert amp is not None and min(amp) > 3 * cfg.initial_amplitude_nm     # it grew and settled
+    assert np.allclose(res["phase_steps_rad"], -2 * np.pi / 3, atol=0.05)  # the ccw state
+    # the sampled maxima (the paper's protocol at 0.01 µs) read low
+    assert all(sa <= a for sa, a in zip(res["steady_amplitude_sampled_nm"], amp))
