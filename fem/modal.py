@@ -126,7 +126,9 @@ def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = Non
     t_wall = time.perf_counter()
     cfg_pump = cfg if cfg.gamma_rad_per_us is not None else \
         SimulationConfig.from_dict({**cfg.to_dict(), "frequency_correction": False})
-    sim = sim or Simulation(cfg_pump)
+    if sim is None or sim.cfg != cfg_pump:   # a prepared run may pump at a corrected Γ
+        sim = Simulation(cfg_pump, modes=sim.modes if sim else None,
+                         operators=sim.ops if sim else None)
     n_modes = n_modes or 6
     model = ModalModel(sim, n_modes)
     y0, v0 = sim.initial_state()
@@ -152,3 +154,46 @@ def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = Non
         meta["files"] = [str(paths[k]) for k in ("npz", "csv", "json")]
         _write_outputs(paths, result, sim)
     return result
+
+
+def discrete_parameters(sim: Simulation) -> dict:
+    """A-priori parameters of the discrete trimer (eq:trimereomwithalpha) from the FEM operators.
+
+    Localised resonator coordinates from the three lowest modes (in-phase φ0, and the
+    pair φ1 symmetric / φ2 antisymmetric about region 0's axis),
+    ψ_j = [φ0 + √2 (cos(2πj/3) φ1 + sin(2πj/3) φ2)]/√3, M-orthonormal. In them
+    K = ω0²[(1 + 2k) I − k (J − I)] exactly, so Ω = ω0 (the time unit),
+    ω = ω1/ω0 and k = (ω1² − ω0²)/(3ω0²); the prestress modulation of region j gives
+    δ = (ψ_jᵀ ΔK_j ψ_j)/ω0² per unit δ′; ε = α_dM/ω0; and α = A_jjjj/ω0² from the
+    stretching quartic, with lengths measured as centroid displacement (1/nm²).
+    """
+    model = ModalModel(sim, 3)
+    phi = model.phi
+    th = 2 * np.pi * np.arange(3) / 3
+    B = np.vstack([np.ones(3), np.sqrt(2) * np.cos(th), np.sqrt(2) * np.sin(th)]) / np.sqrt(3)
+    psi = phi @ B                                        # columns ψ_j, free coordinates
+    p = sim.plate
+    w0, w1 = sim.omega0, sim.omega1
+    k_psi = psi.T @ (p.k_lin0 @ psi) / w0 ** 2
+    d = [psi.T @ (p.delta_k[j] @ psi) / w0 ** 2 for j in range(3)]
+    delta = float(np.mean([d[j][j, j] for j in range(3)]))
+    neighbour = float(np.mean([d[j][(j + 1) % 3, (j + 1) % 3] for j in range(3)]))
+    # quartic in ψ coordinates: U_nl(x) for x = e_j, and the cross terms for scale
+    sub = ModalModel.__new__(ModalModel)
+    sub.__dict__.update(model.__dict__)
+    sub.phi, sub.n = psi, 3
+    sub._build_quartic(p)
+    cubic = np.array([sub.stretching_force(e) for e in np.eye(3)])   # f(x = e_j)
+    a_self = float(np.mean(np.diag(cubic)))
+    centroid = np.abs(np.diag(p.probe @ psi)) * NM_PER_UM   # nm of centroid motion per unit x
+    alpha = a_self / w0 ** 2 / float(np.mean(centroid)) ** 2
+    return {
+        "omega": w1 / w0, "k": (w1 ** 2 - w0 ** 2) / (3 * w0 ** 2),
+        "k_from_operators": float(-np.mean(k_psi[~np.eye(3, dtype=bool)])),
+        "delta_per_delta_prime": delta, "neighbour_delta_per_delta_prime": neighbour,
+        "epsilon": float(p.mass_damping / w0) if p.mass_damping is not None else None,
+        "alpha": alpha, "alpha_unit": "1/nm² of centroid displacement",
+        "cubic_cross_to_self": float(np.abs(cubic - np.diag(np.diag(cubic))).max() / a_self),
+        "omega0_rad_per_us": w0, "omega1_rad_per_us": w1,
+        "prestress_model": p.prestress_model,
+    }

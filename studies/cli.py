@@ -176,6 +176,18 @@ def cmd_simulate(args) -> int:
     return 0 if meta["status"] == "completed" else 1
 
 
+def cmd_modal_parameters(args) -> int:
+    from fem.modal import discrete_parameters
+    from fem.transient import Simulation, SimulationConfig
+
+    cfg = SimulationConfig(mesh=args.mesh, q_factor=args.q_factor, prestress_model=args.prestress,
+                           frequency_correction=False)
+    out = discrete_parameters(Simulation(cfg))
+    out["mesh"] = args.mesh
+    _emit(out, args.json, "\n".join(f"{k:32s} {v}" for k, v in out.items()))
+    return 0
+
+
 # --- trimer (discrete model) ----------------------------------------------
 def _trimer_params(args):
     from reduced.model import TrimerParams
@@ -506,6 +518,16 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("-o", "--output", required=True, help="output prefix RUN")
     sm.add_argument("--json", action="store_true", help="print one JSON line last")
     sm.set_defaults(func=cmd_simulate)
+
+    mp = sub.add_parser("modal-parameters",
+                        help="a-priori discrete-trimer parameters from the FEM operators",
+                        description="ω, k, δ per unit δ′, ε and α of the discrete trimer, from "
+                                    "localised coordinates of the three lowest modes.")
+    mp.add_argument("--mesh", default="paper", help="coarse, paper, fine, or a mesh file")
+    mp.add_argument("--q-factor", type=float, default=100.0)
+    mp.add_argument("--prestress", choices=["equilibrated", "prescribed"], default="equilibrated")
+    mp.add_argument("--json", action="store_true", help="print one JSON line last")
+    mp.set_defaults(func=cmd_modal_parameters)
 
     tr = sub.add_parser("trimer", help="the discrete trimer model (eq:trimereom) and its analyses",
                         description="Discrete trimer: fixed points, trajectories, Floquet, "

@@ -1,0 +1,81 @@
+"""The modal reduced-order model against the full plate operators and the full transient."""
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from fem.modal import ModalModel, discrete_parameters, simulate_modal
+from fem.transient import Simulation, SimulationConfig, simulate
+
+
+@pytest.fixture(scope="module")
+def sim():
+    return Simulation(SimulationConfig(mesh="coarse", delta_prime=0.1, initial="ccw",
+                                       initial_amplitude_nm=1.0, frequency_correction=False))
+
+
+def test_cubic_tensor_matches_condensed_energy_and_force(sim):
+    m = ModalModel(sim, 8)
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        q = rng.standard_normal(8) * 3e-5
+        y = m.phi @ q
+        assert m.stretching_energy(q) == pytest.approx(sim.plate.energy(y, 0 * y, 0.0)["stretching"],
+                                                       rel=1e-10)
+        assert np.allclose(m.stretching_force(q), m.phi.T @ sim.plate.stretching_force(y),
+                           rtol=1e-9, atol=1e-12 * np.abs(m.stretching_force(q)).max())
+        d, h = rng.standard_normal(8), 1e-9
+        fd = (m.stretching_energy(q + h * d) - m.stretching_energy(q - h * d)) / (2 * h)
+        assert fd == pytest.approx(m.stretching_force(q) @ d, rel=1e-6)
+
+
+def test_modal_basis_is_mass_orthonormal_with_the_eigenfrequencies(sim):
+    m = ModalModel(sim, 6)
+    assert np.allclose(m.phi.T @ (sim.plate.mass @ m.phi), np.eye(6), atol=1e-10)
+    assert np.allclose(np.sqrt(np.diag(m.k0)), sim.modes.omega_rad_per_us[:6], rtol=1e-8)
+
+
+def test_modal_follows_the_full_transient(sim):
+    """Same start, same pump: the envelopes agree (the FEM at a fine step)."""
+    cfg = dataclasses.replace(sim.cfg, duration_us=1.5, steps_per_period=60,
+                              initial_amplitude_nm=2.0, frequency_correction=True)
+    full_sim = Simulation(cfg, modes=sim.modes, operators=sim.ops)
+    full = simulate(cfg, progress=False, sim=full_sim)
+    modal = simulate_modal(cfg, n_modes=6, progress=False, sim=full_sim)
+    env = lambda r: np.abs(r.w_nm[:, r.time_us > 1.2]).max()  # noqa: E731
+    assert env(modal) == pytest.approx(env(full), rel=0.01)
+
+
+def test_modal_run_files_and_cli(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+    env = {**__import__("os").environ, "PYTHONPATH": str(Path(__file__).parents[1])}
+    r = subprocess.run([sys.executable, "-m", "studies", "simulate", "--model", "modal", "--modes",
+                        "6", "--mesh", "coarse", "--delta-prime", "0.1", "--duration-us", "20",
+                        "--initial", "ccw", "--initial-amplitude-nm", "1", "-o",
+                        str(tmp_path / "run"), "--json"], capture_output=True, text=True, env=env,
+                       timeout=600)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert out["model"] == "modal" and out["steady_amplitude_nm"] is not None
+    assert np.allclose(out["phase_steps_rad"], -2 * np.pi / 3, atol=0.05)
+    assert (tmp_path / "run.csv").read_text().startswith("time_us,w0_nm,w1_nm,w2_nm")
+    r = subprocess.run([sys.executable, "-m", "studies", "modal-parameters", "--mesh", "coarse",
+                        "--json"], capture_output=True, text=True, env=env, timeout=600)
+    assert r.returncode == 0, r.stderr
+    par = json.loads(r.stdout.strip().splitlines()[-1])
+    assert {"omega", "k", "delta_per_delta_prime", "epsilon", "alpha"} <= set(par)
+
+
+def test_a_priori_parameters_are_consistent(sim):
+    par = discrete_parameters(sim)
+    assert par["omega"] == pytest.approx(sim.omega1 / sim.omega0)
+    assert par["k_from_operators"] == pytest.approx(par["k"], rel=1e-6)   # exact ring stiffness
+    assert 0.8 < par["delta_per_delta_prime"] < 1.0                     # tension share × own part
+    assert par["epsilon"] == pytest.approx(sim.omega1 / 100 / sim.omega0)
+    assert par["alpha"] > 0 and par["cubic_cross_to_self"] < 0.1
+    prescribed = discrete_parameters(Simulation(dataclasses.replace(
+        sim.cfg, prestress_model="prescribed"), modes=sim.modes, operators=sim.ops))
+    assert prescribed["delta_per_delta_prime"] > par["delta_per_delta_prime"]  # no redistribution
