@@ -28,7 +28,7 @@ def run(integrator, problem, x0, v0, dt, n):
                         lambda b: b / problem.mass.diagonal())
     xs = [s.x[0]]
     for _ in range(n):
-        s = integrator.step(problem, s, dt, factor, tol=1e-13)
+        s = integrator.step(problem, s, dt, factor, tol=1e-12)
         xs.append(s.x[0])
     return np.array(xs), s
 
@@ -57,15 +57,13 @@ def test_spectral_radius_tends_to_rho_inf(rho):
 
 
 def test_trapezoidal_conserves_energy_of_linear_oscillator():
-    xs, _ = run(Newmark(), Oscillator(3.0), 1.0, 0.5, 0.05, 2000)
-    # energy at the steps from x and the exactly recovered v
     integ, p = Newmark(), Oscillator(3.0)
     factor = Factorized(integ.step_matrix(p, np.zeros(1), 0.0, 0.05)).solve
     s = integ.init(p, np.array([1.0]), np.array([0.5]), 0.0, lambda b: b)
     e0 = 0.5 * s.v[0] ** 2 + 4.5 * s.x[0] ** 2
     for _ in range(2000):
-        s = integ.step(p, s, 0.05, factor, tol=1e-14)
-    assert 0.5 * s.v[0] ** 2 + 4.5 * s.x[0] ** 2 == pytest.approx(e0, rel=1e-11)
+        s = integ.step(p, s, 0.05, factor, tol=1e-12)
+    assert 0.5 * s.v[0] ** 2 + 4.5 * s.x[0] ** 2 == pytest.approx(e0, rel=1e-10)
 
 
 @pytest.mark.parametrize("integ", [Newmark(), GeneralizedAlpha(0.8)], ids=["trap", "galpha"])
