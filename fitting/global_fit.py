@@ -70,10 +70,15 @@ def _stats(res, names):
             {n: float(e) for n, e in zip(names, err)}, float(np.sqrt(2 * res.cost / res.fun.size)))
 
 
-def _bounds(start):
+def _least_squares(residual, start: dict, diff_step: float, model: str, count) -> GlobalFit:
+    """Bounded least squares over (α, δ, ε, log s) from the windowed values."""
     lo = np.array([1e-6, 1e-6, 0.0, -5.0])
     hi = np.array([np.inf, np.inf, np.inf, 5.0])
-    return lo, hi, np.clip(start, lo + 1e-12, hi - 1e-12)
+    x0 = np.clip([start["alpha"], start["delta"], start["epsilon"], 0.0], lo + 1e-12, hi - 1e-12)
+    res = least_squares(residual, x0, bounds=(lo, hi), x_scale=np.abs(x0) + [0, 0, 1e-3, 0.1],
+                        diff_step=diff_step, xtol=1e-10, ftol=1e-10)
+    values, err, rms = _stats(res, NAMES)
+    return GlobalFit(model, values, err, rms, count[0])
 
 
 def fit_trimer(tau, x, omega: float, start: dict, grid) -> GlobalFit:
@@ -98,12 +103,8 @@ def fit_trimer(tau, x, omega: float, start: dict, grid) -> GlobalFit:
             return np.full(data.size, 1e3)
         return (oscillator_envelopes(tau, res.y[0], grid) - data).ravel()
 
-    lo, hi, x0 = _bounds(np.array([start["alpha"], start["delta"], start["epsilon"], 0.0]))
-    res = least_squares(residual, x0, bounds=(lo, hi), x_scale=np.abs(x0) + [0, 0, 1e-3, 0.1],
-                        diff_step=1e-4, xtol=1e-10, ftol=1e-10)
-    values, err, rms = _stats(res, NAMES)
-    return GlobalFit("trimer (eq:trimereomwithalpha), per-oscillator envelopes", values, err, rms,
-                     count[0])
+    return _least_squares(residual, start, 1e-4,
+                          "trimer (eq:trimereomwithalpha), per-oscillator envelopes", count)
 
 
 def fit_reduced(tau, x, omega: float, start: dict, grid, env) -> GlobalFit:
@@ -119,9 +120,5 @@ def fit_reduced(tau, x, omega: float, start: dict, grid, env) -> GlobalFit:
         amp = 2 * np.abs(integrate_reduced(p, a0 * np.exp(log_s), np.concatenate([[0.0], grid])))
         return amp[1:] - env
 
-    lo, hi, x0 = _bounds(np.array([start["alpha"], start["delta"], start["epsilon"], 0.0]))
-    res = least_squares(residual, x0, bounds=(lo, hi), x_scale=np.abs(x0) + [0, 0, 1e-3, 0.1],
-                        diff_step=1e-5, xtol=1e-10, ftol=1e-10)
-    values, err, rms = _stats(res, NAMES)
-    return GlobalFit("reduced equation (eq:reducedeom), amplitude trace", values, err, rms,
-                     count[0])
+    return _least_squares(residual, start, 1e-5,
+                          "reduced equation (eq:reducedeom), amplitude trace", count)

@@ -157,9 +157,9 @@ def cmd_simulate(args) -> int:
     cfg = simulation_config(args)
     if args.model == "modal":
         from fem.modal import simulate_modal
-        result = simulate_modal(cfg, args.output, n_modes=args.modes, progress=not args.json)
+        result = simulate_modal(cfg, args.output, n_modes=args.modes, progress=not args.quiet)
     else:
-        result = simulate(cfg, args.output, resume=args.resume, progress=not args.json,
+        result = simulate(cfg, args.output, resume=args.resume, progress=not args.quiet,
                           previous_run=args.initial_run)
     meta = result.meta
     out = dict(meta["results"])
@@ -515,6 +515,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="full finite elements or the modal reduced-order model")
     sm.add_argument("--modes", type=int, default=None, help="modal model: number of modes")
     sm.add_argument("--resume", action="store_true", help="continue from RUN's checkpoint")
+    sm.add_argument("--quiet", action="store_true", help="no progress bar (on stderr)")
     sm.add_argument("-o", "--output", required=True, help="output prefix RUN")
     sm.add_argument("--json", action="store_true", help="print one JSON line last")
     sm.set_defaults(func=cmd_simulate)
