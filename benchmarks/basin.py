@@ -27,7 +27,8 @@ def main():
     from reduced.model import TrimerParams, trimer_rhs
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--p", type=float, default=1.5, help="sphere radius")
+    ap.add_argument("--p", type=float, default=2.0,
+                    help="sphere radius (2.0: outside the k = 1 basin, so some escape)")
     ap.add_argument("--k", type=float, default=1.0)
     ap.add_argument("--subsample", type=int, default=6, help="trajectories timed with scipy")
     args = ap.parse_args()
