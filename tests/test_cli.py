@@ -103,3 +103,14 @@ def test_trimer_other_subcommands(tmp_path):
 def test_trimer_bad_input(args, needle, tmp_path):
     r = run(*args, cwd=tmp_path)
     assert r.returncode == 2 and "Traceback" not in r.stderr and needle in r.stderr
+
+
+def test_installed_package_is_complete(tmp_path):
+    """From outside the source tree (no PYTHONPATH): every subpackage and the presets ship."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    code = ("import fem.integrators, studies.figures, fem.modal, reduced.ensemble, fitting.fit;"
+            "from meshes import load_mesh; print(load_mesh('coarse').n_triangles)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path,
+                       env=env, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert int(r.stdout.strip()) > 0
