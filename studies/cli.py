@@ -387,7 +387,7 @@ def cmd_fit(args) -> int:
         files.append(args.output)
     out["files"] = files
     lines = [f"R* = {result.R_star_nm:.6g} nm, omega = {result.omega:.7f}",
-             f"windows (us): " + ", ".join(f"{k} {v[0]:.3f}-{v[1]:.3f}"
+             "windows (us): " + ", ".join(f"{k} {v[0]:.3f}-{v[1]:.3f}"
                                           for k, v in result.windows_us.to_dict().items()),
              f"windowed (paper): alpha {out['alpha']:.6g}  delta {out['delta']:.6g}  "
              f"epsilon {out['epsilon']:.6g}"]

@@ -90,7 +90,7 @@ def test_clamped_plate_shift_matches_boundary_layer_estimate(paper_ops, p2_membr
     w_plate = np.sqrt(lam)
     b, mm, w_m, x = p2_membrane
     fb = FacetBasis(b.mesh, ElementTriP2())
-    n0, rho_h, ell = ps.resultants(mat)[0], mat.areal_density, boundary_layer_width_um()
+    n0, ell = ps.resultants(mat)[0], boundary_layer_width_um()
     flux = Functional(lambda w: dot(grad(w.phi), w.n) ** 2)
     for i in (0, 1, 3):
         dn2 = flux.assemble(fb, phi=fb.interpolate(x[:, i]))

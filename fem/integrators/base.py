@@ -10,7 +10,7 @@ weighs the physical, low modes and not the stiff, numerically damped ones).
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
