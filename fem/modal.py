@@ -23,6 +23,42 @@ from .transient import (NM_PER_UM, RunResult, Simulation, SimulationConfig, _met
 from .integrators import NewtonStats, State
 
 
+class StretchingQuartic:
+    """U_nl(q) = ½ Σ q_l q_m q_n q_p A[(l,m),(n,p)] on the basis ``phi`` (columns, free coords)."""
+
+    def __init__(self, p, phi):
+        n = phi.shape[1]
+        gx, gy = p.gx @ phi, p.gy @ phi                      # (points, n)
+        self.pairs = [(l, m) for l in range(n) for m in range(l, n)]
+        strains = []
+        for l, m in self.pairs:
+            e = (0.5 * gx[:, l] * gx[:, m], 0.5 * gy[:, l] * gy[:, m],
+                 0.5 * (gx[:, l] * gy[:, m] + gy[:, l] * gx[:, m]))
+            u = p.kuu_solve(-p.inplane.load(p.dx, *p._resultants(*e)))
+            eu = p.inplane.strains(u)
+            strains.append([e[i] + eu[i] for i in range(3)])
+        s = np.array(strains)                                  # (pairs, 3, points)
+        ns = np.array([p._resultants(*x) for x in s])          # hC : E
+        self.matrix = np.einsum("aip,bip,p->ab", s, ns, p.dx)
+        # q_l q_m summed over ordered pairs: off-diagonal pairs count twice
+        self.index = np.zeros((n, n), int)
+        for i, (l, m) in enumerate(self.pairs):
+            self.index[l, m] = self.index[m, l] = i
+        self.weight = np.array([1.0 if l == m else 2.0 for l, m in self.pairs])
+        self.n = n
+
+    def pair_products(self, q):
+        return np.array([q[l] * q[m] for l, m in self.pairs]) * self.weight
+
+    def energy(self, q) -> float:
+        pp = self.pair_products(q)
+        return 0.5 * pp @ self.matrix @ pp
+
+    def force(self, q) -> np.ndarray:
+        s = self.matrix @ self.pair_products(q)
+        return 2 * np.array([q @ s[self.index[k]] for k in range(self.n)])
+
+
 class ModalModel:
     """q̈ + C q̇ + [Ω² + δ′(cos Γt K_c − sin Γt K_s)] q + f_nl(q) = 0."""
 
@@ -50,40 +86,13 @@ class ModalModel:
         self.c = phi.T @ (p.damping @ phi)
         self.probe = p.probe @ phi
         self.delta_prime, self.gamma = p.modulation.delta_prime, p.modulation.gamma_rad_per_us
-        self._build_quartic(p)
-
-    def _build_quartic(self, p):
-        n = self.n
-        gx, gy = p.gx @ self.phi, p.gy @ self.phi           # (points, n)
-        pairs = [(l, m) for l in range(n) for m in range(l, n)]
-        strains = []
-        for l, m in pairs:
-            e = (0.5 * gx[:, l] * gx[:, m], 0.5 * gy[:, l] * gy[:, m],
-                 0.5 * (gx[:, l] * gy[:, m] + gy[:, l] * gx[:, m]))
-            u = p.kuu_solve(-p.inplane.load(p.dx, *p._resultants(*e)))
-            eu = p.inplane.strains(u)
-            strains.append([e[i] + eu[i] for i in range(3)])
-        s = np.array(strains)                                  # (pairs, 3, points)
-        ns = np.array([p._resultants(*x) for x in s])          # hC : E
-        a = np.einsum("aip,bip,p->ab", s, ns, p.dx)
-        # expand to the full symmetric (l,m) index: q_l q_m summed over all ordered pairs
-        self.pair_index = np.zeros((n, n), int)
-        for i, (l, m) in enumerate(pairs):
-            self.pair_index[l, m] = self.pair_index[m, l] = i
-        self.pair_weight = np.array([1.0 if l == m else 2.0 for l, m in pairs])
-        self.quartic = a
-        self.pairs = pairs
-
-    def pair_products(self, q):
-        return np.array([q[l] * q[m] for l, m in self.pairs]) * self.pair_weight
+        self.stretch = StretchingQuartic(p, phi)
 
     def stretching_energy(self, q) -> float:
-        pp = self.pair_products(q)
-        return 0.5 * pp @ self.quartic @ pp
+        return self.stretch.energy(q)
 
     def stretching_force(self, q) -> np.ndarray:
-        s = self.quartic @ self.pair_products(q)              # per pair
-        return 2 * np.array([q @ s[self.pair_index[k]] for k in range(self.n)])
+        return self.stretch.force(q)
 
     def linear_matrix(self, t):
         g = self.gamma * t
@@ -179,11 +188,8 @@ def discrete_parameters(sim: Simulation) -> dict:
     delta = float(np.mean([d[j][j, j] for j in range(3)]))
     neighbour = float(np.mean([d[j][(j + 1) % 3, (j + 1) % 3] for j in range(3)]))
     # quartic in ψ coordinates: U_nl(x) for x = e_j, and the cross terms for scale
-    sub = ModalModel.__new__(ModalModel)
-    sub.__dict__.update(model.__dict__)
-    sub.phi, sub.n = psi, 3
-    sub._build_quartic(p)
-    cubic = np.array([sub.stretching_force(e) for e in np.eye(3)])   # f(x = e_j)
+    stretch = StretchingQuartic(p, psi)
+    cubic = np.array([stretch.force(e) for e in np.eye(3)])        # f(x = e_j)
     a_self = float(np.mean(np.diag(cubic)))
     centroid = np.abs(np.diag(p.probe @ psi)) * NM_PER_UM   # nm of centroid motion per unit x
     alpha = a_self / w0 ** 2 / float(np.mean(centroid)) ** 2
