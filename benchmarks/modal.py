@@ -15,7 +15,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 
 def main():
-    from fem.modal import simulate_modal
+    from fem.modal import DEFAULT_MODES, modal_basis, simulate_modal
     from fem.transient import Simulation, SimulationConfig, simulate
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -23,10 +23,15 @@ def main():
     ap.add_argument("--duration-us", type=float, default=30.0)
     ap.add_argument("--full-us", type=float, default=None,
                     help="simulate only this much with the full model and scale its time")
-    ap.add_argument("--modes", type=int, default=6)
+    ap.add_argument("--modes", type=int, default=None, help="default: fem.modal.DEFAULT_MODES")
     args = ap.parse_args()
     cfg = SimulationConfig(mesh=args.mesh, delta_prime=0.1, duration_us=args.duration_us)
     sim = Simulation(cfg)
+    # cold: the modal basis and its quartic built here; warm: read from the on-disk cache
+    t0 = time.perf_counter()
+    simulate_modal(cfg, n_modes=args.modes, progress=False, sim=sim, use_cache=False)
+    modal_cold_s = time.perf_counter() - t0
+    modal_basis(sim, args.modes or DEFAULT_MODES)          # store it (untimed)
     t0 = time.perf_counter()
     modal = simulate_modal(cfg, n_modes=args.modes, progress=False, sim=sim)
     modal_s = time.perf_counter() - t0
@@ -36,8 +41,9 @@ def main():
     full = simulate(full_cfg, progress=True, sim=Simulation(full_cfg, modes=sim.modes,
                                                               operators=sim.ops))
     full_s = (time.perf_counter() - t0) * args.duration_us / full_us
-    out = {"benchmark": "modal", "mesh": args.mesh, "modes": args.modes,
+    out = {"benchmark": "modal", "mesh": args.mesh, "modes": modal.meta["model"]["n_modes"],
            "duration_us": args.duration_us, "modal_s": round(modal_s, 2),
+           "modal_cold_s": round(modal_cold_s, 2), "speedup_cold": round(full_s / modal_cold_s, 1),
            "full_s": round(full_s, 1), "full_measured_us": full_us,
            "speedup": round(full_s / modal_s, 1),
            "modal_steady_amplitude_nm": modal.meta["results"]["steady_amplitude_nm"],

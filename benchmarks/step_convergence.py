@@ -1,10 +1,12 @@
 """Time-step study of the steady amplitude, the plate's integrators on its modal system.
 
-The integrators of the full transient (generalized-α ρ∞ = 0.8 and the trapezoidal rule,
-pump at twice their discrete ω1, or at 2ω1 with ``--no-correction``) integrate the
-6-mode modal model of ``--mesh`` (δ′ = 0.1, ccw start at 1 nm, 40 µs); DOP853 on the
-same system is the Δt → 0 reference. This separates the integrator's own error from
-anything the mesh's stiff modes add in the full run. One JSON line last.
+The integrators of the full transient (generalized-α at each ``--rho-inf``; ρ∞ = 1 is the
+trapezoidal rule), pumped at twice their discrete ω1 (corrected) and at 2ω1, integrate
+the ``--modes``-mode modal model of ``--mesh`` (δ′ = 0.1, ccw start at 1 nm, 40 µs);
+DOP853 on the same system is the Δt → 0 reference. 34 modes (the default) include
+mode 33, the singlet at 1.007·3ω1 that the third harmonic of the chiral state drives
+nearly resonantly: its discrete frequency error is what makes the full run converge
+slowly in Δt (docs/transient.md). One JSON line last.
 """
 import argparse
 import json
@@ -56,34 +58,39 @@ def steady(integ, model, q0, v0, omega1, steps, duration, gamma):
 
 
 def main():
-    from fem.integrators import GeneralizedAlpha, Newmark, discrete_frequency
+    from fem.integrators import GeneralizedAlpha, discrete_frequency
     from fem.modal import ModalModel, simulate_modal
     from fem.transient import Simulation, SimulationConfig
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--mesh", default="coarse")
-    ap.add_argument("--steps", type=int, nargs="+", default=[20, 40, 80, 160])
+    ap.add_argument("--steps", type=int, nargs="+", default=[25, 50, 100])
     ap.add_argument("--duration-us", type=float, default=40.0)
+    ap.add_argument("--modes", type=int, default=34)
+    ap.add_argument("--rho-inf", type=float, nargs="+", default=[0.9])
+    ap.add_argument("--no-uncorrected", action="store_true", help="skip the 2ω1 pump rows")
     args = ap.parse_args()
     cfg = SimulationConfig(mesh=args.mesh, delta_prime=0.1, duration_us=args.duration_us,
                            initial="ccw", initial_amplitude_nm=1.0, frequency_correction=False)
     sim = Simulation(cfg)
-    reference = float(np.mean(simulate_modal(cfg, n_modes=6, progress=False, sim=sim)
+    reference = float(np.mean(simulate_modal(cfg, n_modes=args.modes, progress=False, sim=sim)
                               .meta["results"]["steady_amplitude_nm"]))
-    model = ModalModel(sim, 6)
+    print(f"DOP853 reference ({args.modes} modes): {reference:.5f} nm", flush=True)
+    model = ModalModel(sim, args.modes)
     q0, v0 = model.project(*sim.initial_state())
     rows = []
-    for name, integ in (("generalized-alpha", GeneralizedAlpha(0.8)), ("trapezoidal", Newmark())):
-        for corrected in (True, False):
+    for rho in args.rho_inf:
+        name, integ = f"generalized-alpha {rho:g}", GeneralizedAlpha(rho)
+        for corrected in (True,) if args.no_uncorrected else (True, False):
             for n in args.steps:
                 dt = 2 * np.pi / sim.omega1 / n
                 gamma = 2 * (discrete_frequency(integ, sim.omega1, dt) if corrected else sim.omega1)
                 a = steady(integ, model, q0, v0, sim.omega1, n, args.duration_us, gamma)
                 rows.append({"method": name, "corrected": corrected, "steps_per_period": n,
                              "amplitude_nm": a, "relative_error": a / reference - 1})
-                print(f"{name:18s} corrected={corrected!s:5s} N={n:4d}: {a:.5f} nm "
+                print(f"{name:22s} corrected={corrected!s:5s} N={n:4d}: {a:.5f} nm "
                       f"({100 * (a / reference - 1):+.3f} %)", flush=True)
-    print(json.dumps({"benchmark": "step_convergence", "mesh": args.mesh,
+    print(json.dumps({"benchmark": "step_convergence", "mesh": args.mesh, "modes": args.modes,
                       "reference_nm": reference, "rows": rows}))
 
 

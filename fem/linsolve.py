@@ -25,8 +25,10 @@ class Factorized:
                 self._solver = pypardiso.PyPardisoSolver()
                 self._solver.set_matrix_type(2)   # real symmetric positive definite
                 self._matrix = sparse.triu(matrix, format="csr")
+                self._matrix.sort_indices()
                 self._solver.factorize(self._matrix)
                 self.backend = "pardiso"
+                self._fast = _FastPardiso.attach(self._solver, self._matrix)
                 return
             except ImportError:
                 if backend == "pardiso":
@@ -36,5 +38,43 @@ class Factorized:
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         if self.backend == "pardiso":
+            if self._fast is not None:
+                return self._fast.solve(b)
             return self._solver.solve(self._matrix, np.ascontiguousarray(b))
         return self._lu.solve(b)
+
+
+class _FastPardiso:
+    """PARDISO's solve phase (33) on a stored factorisation, without pypardiso's per-call
+    checks: it compares the whole matrix with the factorised one and re-indexes it on
+    every call, which costs about as much as the back-substitution itself."""
+
+    def __init__(self, solver, matrix):
+        import ctypes
+
+        self._ct, self._s, self._a = ctypes, solver, matrix
+        self._ia = np.ascontiguousarray(matrix.indptr.astype(np.int32) + 1)
+        self._ja = np.ascontiguousarray(matrix.indices.astype(np.int32) + 1)
+
+    @classmethod
+    def attach(cls, solver, matrix):
+        needed = ("_mkl_pardiso", "pt", "_pt_type", "perm", "iparm", "mtype", "msglvl")
+        return cls(solver, matrix) if all(hasattr(solver, k) for k in needed) else None
+
+    def solve(self, b):
+        ct, s = self._ct, self._s
+        b = np.asfortranarray(b, dtype=float)
+        x = np.zeros_like(b)
+        err = ct.c_int32(0)
+        i32, f64 = ct.POINTER(ct.c_int32), ct.POINTER(ct.c_double)
+        s._mkl_pardiso(s.pt.ctypes.data_as(ct.POINTER(s._pt_type[0])), ct.byref(ct.c_int32(1)),
+                       ct.byref(ct.c_int32(1)), ct.byref(ct.c_int32(s.mtype)),
+                       ct.byref(ct.c_int32(33)), ct.byref(ct.c_int32(self._a.shape[0])),
+                       self._a.data.ctypes.data_as(f64), self._ia.ctypes.data_as(i32),
+                       self._ja.ctypes.data_as(i32), s.perm.ctypes.data_as(i32),
+                       ct.byref(ct.c_int32(1 if b.ndim == 1 else b.shape[1])),
+                       s.iparm.ctypes.data_as(i32), ct.byref(ct.c_int32(s.msglvl)),
+                       b.ctypes.data_as(f64), x.ctypes.data_as(f64), ct.byref(err))
+        if err.value != 0:
+            raise RuntimeError(f"PARDISO solve failed (error {err.value})")
+        return np.ascontiguousarray(x)

@@ -13,72 +13,111 @@ models, Rayleigh damping. Integrated by DOP853 (8th order, adaptive).
 """
 from __future__ import annotations
 
+import hashlib
+import json
 import time
 
 import numpy as np
 from scipy.integrate import solve_ivp
+from scipy.linalg.blas import dspmv
 
 from .transient import (NM_PER_UM, RunResult, Simulation, SimulationConfig, _metadata,
                         _paths, _write_outputs)
 from .integrators import NewtonStats, State
+from .operators import cached
+
+
+DEFAULT_MODES = 34
+"""The lowest 34 modes include mode 33, the singlet at 1.007·3ω1 that the third harmonic
+of the chiral state drives nearly resonantly (a 1:3 internal resonance): with 30 modes
+the steady amplitude is 0.5 % high, with 34/40/50 it stays within 0.05 %
+(docs/modal.md)."""
 
 
 class StretchingQuartic:
-    """U_nl(q) = ½ Σ q_l q_m q_n q_p A[(l,m),(n,p)] on the basis ``phi`` (columns, free coords)."""
+    """U_nl(q) = ½ Σ q_l q_m q_n q_p A[(l,m),(n,p)] on the basis ``phi`` (columns, free coords).
 
-    def __init__(self, p, phi):
+    ``matrix`` may be given (a cached A for the same basis) instead of being built.
+    """
+
+    def __init__(self, p, phi, matrix: np.ndarray | None = None):
         n = phi.shape[1]
-        gx, gy = p.gx @ phi, p.gy @ phi                      # (points, n)
         self.pairs = [(l, m) for l in range(n) for m in range(l, n)]
+        self.matrix = self.build(p, phi, self.pairs) if matrix is None else np.asarray(matrix)
+        # q_l q_m summed over ordered pairs: off-diagonal pairs count twice
+        self.index = np.zeros((n, n), int)
+        for i, (l, m) in enumerate(self.pairs):
+            self.index[l, m] = self.index[m, l] = i
+        self.weight = np.array([1.0 if l == m else 2.0 for l, m in self.pairs])
+        self._left, self._right = np.array(self.pairs).T
+        # A is symmetric: packed storage halves the memory the hot matrix-vector product reads
+        self._packed = np.ascontiguousarray(self.matrix[np.tril_indices(len(self.pairs))])
+        self.n = n
+
+    @staticmethod
+    def build(p, phi, pairs) -> np.ndarray:
+        """A = ∫ E_lm · hC · E_np from one in-plane solve per mode pair."""
+        gx, gy = p.gx @ phi, p.gy @ phi                      # (points, n)
         strains = []
-        for l, m in self.pairs:
+        for l, m in pairs:
             e = (0.5 * gx[:, l] * gx[:, m], 0.5 * gy[:, l] * gy[:, m],
                  0.5 * (gx[:, l] * gy[:, m] + gy[:, l] * gx[:, m]))
             u = p.kuu_solve(-p.inplane.load(p.dx, *p._resultants(*e)))
             eu = p.inplane.strains(u)
             strains.append([e[i] + eu[i] for i in range(3)])
         s = np.array(strains)                                  # (pairs, 3, points)
-        ns = np.array([p._resultants(*x) for x in s])          # hC : E
-        self.matrix = np.einsum("aip,bip,p->ab", s, ns, p.dx)
-        # q_l q_m summed over ordered pairs: off-diagonal pairs count twice
-        self.index = np.zeros((n, n), int)
-        for i, (l, m) in enumerate(self.pairs):
-            self.index[l, m] = self.index[m, l] = i
-        self.weight = np.array([1.0 if l == m else 2.0 for l, m in self.pairs])
-        self.n = n
+        ns = np.array([p._resultants(*x) for x in s]) * p.dx   # hC : E, weighted
+        a = s.reshape(len(pairs), -1) @ ns.reshape(len(pairs), -1).T   # one BLAS product
+        return 0.5 * (a + a.T)
 
     def pair_products(self, q):
-        return np.array([q[l] * q[m] for l, m in self.pairs]) * self.weight
+        return q[self._left] * q[self._right] * self.weight
 
     def energy(self, q) -> float:
         pp = self.pair_products(q)
         return 0.5 * pp @ self.matrix @ pp
 
     def force(self, q) -> np.ndarray:
-        s = self.matrix @ self.pair_products(q)
-        return 2 * np.array([q @ s[self.index[k]] for k in range(self.n)])
+        s = dspmv(len(self.pairs), 1.0, self._packed, self.pair_products(q))
+        return 2 * (s[self.index] @ q)
+
+
+def modal_basis(sim: Simulation, n_modes: int, use_cache: bool = True):
+    """The lowest ``n_modes`` M-orthonormal modes in free coordinates and their quartic
+    matrix A, memoised on disk per mesh, material, prestress and N (A costs one in-plane
+    solve per mode pair: ~N²/2)."""
+    p = sim.plate
+    key = json.dumps([p.material.to_dict(), sim.modes.prestress.sigma0_pa, n_modes,
+                      p.dx.size], sort_keys=True)
+    tag = "modal-" + hashlib.sha256(key.encode()).hexdigest()[:12]
+
+    def build():
+        modes = sim.modes
+        if n_modes > modes.modes.shape[1]:
+            from .eigen import eigen_study
+            modes = eigen_study(sim.trimesh, n=n_modes, material=p.material,
+                                prestress=sim.modes.prestress, operators=sim.ops)
+        T = sim.ops.clamp
+        from scipy.sparse.linalg import factorized
+        # the modes lie in the clamped space w = T y: y by the normal equations (T full rank)
+        solve = factorized((T.T @ T).tocsc())
+        phi = np.column_stack([solve(T.T @ modes.modes[:, i]) for i in range(n_modes)])
+        # re-orthonormalise in the free coordinates (exact M-orthonormal basis)
+        lchol = np.linalg.cholesky(phi.T @ (p.mass @ phi))
+        phi = phi @ np.linalg.inv(lchol).T
+        pairs = [(l, m) for l in range(n_modes) for m in range(l, n_modes)]
+        return {}, {"phi": phi, "quartic": StretchingQuartic.build(p, phi, pairs)}
+    _, dense, _ = cached(sim.trimesh, tag, build, use_cache)
+    return dense["phi"], dense["quartic"]
 
 
 class ModalModel:
     """q̈ + C q̇ + [Ω² + δ′(cos Γt K_c − sin Γt K_s)] q + f_nl(q) = 0."""
 
-    def __init__(self, sim: Simulation, n_modes: int = 6):
+    def __init__(self, sim: Simulation, n_modes: int = 6, use_cache: bool = True):
         p = sim.plate
-        n_avail = sim.modes.modes.shape[1]
-        if n_modes > n_avail:
-            from .eigen import eigen_study
-            sim.modes = eigen_study(sim.trimesh, n=n_modes, material=p.material,
-                                    prestress=sim.modes.prestress, operators=sim.ops)
         self.sim, self.n = sim, n_modes
-        T = sim.ops.clamp
-        from scipy.sparse.linalg import lsqr
-        full = sim.modes.modes[:, :n_modes]
-        phi = np.column_stack([lsqr(T, full[:, i], atol=1e-14, btol=1e-14)[0]
-                               for i in range(n_modes)])
-        mass = phi.T @ (p.mass @ phi)
-        # re-orthonormalise in the free coordinates (exact M-orthonormal basis)
-        lchol = np.linalg.cholesky(mass)
-        phi = phi @ np.linalg.inv(lchol).T
+        phi, quartic = modal_basis(sim, n_modes, use_cache)
         self.phi = phi
         self.k0 = phi.T @ (p.k_lin0 @ phi)
         self.kc = phi.T @ (p.k_cos @ phi)
@@ -86,7 +125,9 @@ class ModalModel:
         self.c = phi.T @ (p.damping @ phi)
         self.probe = p.probe @ phi
         self.delta_prime, self.gamma = p.modulation.delta_prime, p.modulation.gamma_rad_per_us
-        self.stretch = StretchingQuartic(p, phi)
+        self.stretch = StretchingQuartic(p, phi, quartic)
+        # [K0; δ′K_c; −δ′K_s] and [−C | ·]: the linear right-hand side in two products
+        self._k3 = np.vstack([self.k0, self.delta_prime * self.kc, -self.delta_prime * self.ks])
 
     def stretching_energy(self, q) -> float:
         return self.stretch.energy(q)
@@ -99,10 +140,13 @@ class ModalModel:
         return self.k0 + self.delta_prime * (np.cos(g) * self.kc - np.sin(g) * self.ks)
 
     def rhs(self, t, z, nonlinear=True):
-        q, v = z[: self.n], z[self.n:]
-        acc = -(self.c @ v) - self.linear_matrix(t) @ q
+        n = self.n
+        q, v = z[:n], z[n:]
+        g = self.gamma * t
+        kq = (self._k3 @ q).reshape(3, n)
+        acc = -(self.c @ v) - kq[0] - np.cos(g) * kq[1] - np.sin(g) * kq[2]
         if nonlinear:
-            acc -= self.stretching_force(q)
+            acc -= self.stretch.force(q)
         return np.concatenate([v, acc])
 
     def project(self, y, v):
@@ -126,8 +170,8 @@ def linear_floquet_growth(sim: Simulation, n_modes: int = 6) -> float:
 
 
 def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = None,
-                   progress: bool = True, sim: Simulation | None = None, rtol: float = 1e-10
-                   ) -> RunResult:
+                   progress: bool = True, sim: Simulation | None = None, rtol: float = 1e-8,
+                   use_cache: bool = True) -> RunResult:
     """The transient of ``cfg`` on the modal model (same files and JSON as the full run).
 
     The pump Γ is 2ω1 unless given: the modal model has no time-step frequency error.
@@ -138,8 +182,8 @@ def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = Non
     if sim is None or sim.cfg != cfg_pump:   # a prepared run may pump at a corrected Γ
         sim = Simulation(cfg_pump, modes=sim.modes if sim else None,
                          operators=sim.ops if sim else None)
-    n_modes = n_modes or 6
-    model = ModalModel(sim, n_modes)
+    n_modes = n_modes or DEFAULT_MODES
+    model = ModalModel(sim, n_modes, use_cache)
     y0, v0 = sim.initial_state()
     q0, qv0 = model.project(y0, v0)
     n_out = int(np.floor(cfg.duration_us / cfg.output_interval_us + 1e-9)) + 1

@@ -50,10 +50,10 @@ class SimulationConfig:
     stiffness_damping_us: float = 0.0
     prestress_model: str = "equilibrated"
     method: str = "generalized-alpha"
-    rho_inf: float = 0.8
+    rho_inf: float = 0.9
     newmark_beta: float = 0.25
     newmark_gamma: float = 0.5
-    steps_per_period: int = 60
+    steps_per_period: int = 100
     frequency_correction: bool = True
     gamma_rad_per_us: float | None = None
     initial: str = "mode1"

@@ -90,6 +90,7 @@ class VonKarmanPlate:
         self.n0 = prestress.resultants(material)[0]          # hσ0, nN/µm
         self.c_mod, self.nu = material.membrane_stiffness, material.poisson_ratio
         self.mass = reduce(operators.mass_matrix(material))
+        self.norm_weights = self.mass.diagonal()      # the integrators' Newton norm
         self.bending = reduce(operators.bending_matrix(material))
         # in-plane responses to unit prestress per region, on the exact (mass) quadrature
         from .operators import INTORDER

@@ -497,8 +497,8 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--q-factor", type=float, help="Q at ω1 (default 100: α_dM = ω1/Q)")
     sm.add_argument("--prestress", choices=["equilibrated", "prescribed"])
     sm.add_argument("--method", choices=["newmark", "generalized-alpha"])
-    sm.add_argument("--rho-inf", type=float, help="generalized-α ρ∞ (default 0.8)")
-    sm.add_argument("--steps-per-period", type=int, help="steps per period 2π/ω1 (default 60)")
+    sm.add_argument("--rho-inf", type=float, help="generalized-α ρ∞ (default 0.9)")
+    sm.add_argument("--steps-per-period", type=int, help="steps per period 2π/ω1 (default 100)")
     sm.add_argument("--no-frequency-correction", action="store_true",
                     help="pump at 2ω1 instead of twice the integrator's discrete ω1")
     sm.add_argument("--gamma-rad-per-us", type=float, help="pump frequency Γ (overrides)")

@@ -5,7 +5,8 @@ A problem is M ẍ + C ẋ + f(x, t) = 0 with constant M and C. It supplies ``ma
 ∂f/∂x; the Newton matrix is built from it, factorised, and reused across iterations
 and steps until convergence slows). Newton stops when the update is below ``tol``
 relative to the state in the norm weighted by diag(M) (a lumped kinetic norm: it
-weighs the physical, low modes and not the stiff, numerically damped ones).
+weighs the physical, low modes and not the stiff, numerically damped ones); a problem
+may hold these weights as ``norm_weights``.
 """
 from __future__ import annotations
 
@@ -84,7 +85,9 @@ class Integrator(ABC):
         x = x_n.copy()
         t_mid = s.t + (1 - af) * dt
         mass_damping = getattr(problem, "mass_damping", None)
-        wts = problem.mass.diagonal()
+        wts = getattr(problem, "norm_weights", None)
+        if wts is None:
+            wts = problem.mass.diagonal()
         norm = lambda z: np.sqrt(wts @ (z * z))  # noqa: E731
         scale = max(norm(x), norm(x_n), 1e-300)
         for it in range(1, max_iterations + 1):
