@@ -22,7 +22,7 @@ from scipy.integrate import solve_ivp
 from scipy.linalg.blas import dspmv
 
 from .transient import (NM_PER_UM, RunResult, Simulation, SimulationConfig, _metadata,
-                        _paths, _write_outputs)
+                        _paths, _write_outputs, _write_snapshots)
 from .integrators import NewtonStats, State
 from .operators import cached
 
@@ -189,8 +189,9 @@ def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = Non
     n_out = int(np.floor(cfg.duration_us / cfg.output_interval_us + 1e-9)) + 1
     t_out = np.minimum(np.arange(n_out) * cfg.output_interval_us, cfg.duration_us)
     scale = max(np.abs(q0).max(), 1e-30)
+    snapshots = cfg.snapshot_interval_us > 0
     sol = solve_ivp(model.rhs, (0.0, cfg.duration_us), np.concatenate([q0, qv0]), method="DOP853",
-                    t_eval=t_out, rtol=rtol, atol=rtol * scale * 1e-3)
+                    t_eval=t_out, rtol=rtol, atol=rtol * scale * 1e-3, dense_output=snapshots)
     status = "completed" if sol.success else "failed"
     w = (model.probe @ sol.y[:n_modes]) * NM_PER_UM
     stats = NewtonStats()
@@ -205,6 +206,13 @@ def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = Non
     if output:
         paths = _paths(output)
         meta["files"] = [str(paths[k]) for k in ("npz", "csv", "json")]
+        if snapshots and sol.success:
+            n_snap = int(np.floor(cfg.duration_us / cfg.snapshot_interval_us + 1e-9)) + 1
+            t_snap = np.minimum(np.arange(n_snap) * cfg.snapshot_interval_us, cfg.duration_us)
+            vertex = sim.ops.clamp[sim.ops.vertex_dofs] @ model.phi
+            w_snap = (vertex @ sol.sol(t_snap)[:n_modes]).T * NM_PER_UM
+            _write_snapshots(paths["xdmf"], sim, t_snap, w_snap)
+            meta["files"].append(str(paths["xdmf"]))
         _write_outputs(paths, result, sim)
     return result
 

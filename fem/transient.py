@@ -61,6 +61,7 @@ class SimulationConfig:
     initial_rotation_deg: float = 0.0
     output_interval_us: float = 0.01
     checkpoint_interval_us: float = 2.0
+    snapshot_interval_us: float = 0.0
     newton_tol: float = 1e-6
     nonlinear: bool = True
     sigma0_pa: float = 1e7
@@ -72,6 +73,7 @@ class SimulationConfig:
                   (self.q_factor > 0, "q_factor must be positive"),
                   (self.steps_per_period >= 4, "steps_per_period must be at least 4"),
                   (self.output_interval_us > 0, "output_interval_us must be positive"),
+                  (self.snapshot_interval_us >= 0, "snapshot_interval_us must be ≥ 0 (0: none)"),
                   (self.initial_amplitude_nm > 0, "initial_amplitude_nm must be positive"),
                   (self.prestress_model in ("equilibrated", "prescribed"),
                    "prestress_model must be equilibrated or prescribed"),
@@ -219,7 +221,8 @@ def _versions() -> dict:
 def _paths(prefix) -> dict:
     p = Path(prefix)
     stem = p.with_suffix("") if p.suffix in (".npz", ".csv", ".json") else p
-    return {k: Path(f"{stem}.{k}") for k in ("npz", "csv", "json")} | {"ckpt": Path(f"{stem}.ckpt.npz")}
+    return {k: Path(f"{stem}.{k}") for k in ("npz", "csv", "json")} | \
+        {"ckpt": Path(f"{stem}.ckpt.npz"), "xdmf": Path(f"{stem}_fields.xdmf")}
 
 
 def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, resume: bool = False,
@@ -235,6 +238,13 @@ def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, res
     t_out = np.minimum(np.arange(n_out) * cfg.output_interval_us, cfg.duration_us)
     w_out = np.full((3, n_out), np.nan)
     probe = plate.probe
+    # field snapshots: w at the mesh vertices every snapshot_interval_us (XDMF time series)
+    vertex = None
+    if cfg.snapshot_interval_us > 0:
+        vertex = sim.ops.clamp[sim.ops.vertex_dofs].tocsr()
+        n_snap = int(np.floor(cfg.duration_us / cfg.snapshot_interval_us + 1e-9)) + 1
+        t_snap = np.minimum(np.arange(n_snap) * cfg.snapshot_interval_us, cfg.duration_us)
+        w_snap = np.full((n_snap, vertex.shape[0]), np.nan, dtype=np.float32)
     stats = NewtonStats()
     mass_solve = Factorized(plate.mass).solve
 
@@ -250,6 +260,8 @@ def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, res
             state = State(float(c["t"]), c["x"].copy(), c["v"].copy(), c["a"].copy())
             start_step = int(c["step"])
             w_out[:] = c["w_out"]
+            if vertex is not None:
+                w_snap[:] = c["w_snap"]
             for k in ("steps", "iterations", "max_iterations", "factorizations"):
                 setattr(stats, k, int(c[f"stats_{k}"]))
             stats.factorizations -= 1  # the rebuild below counts again
@@ -260,6 +272,8 @@ def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, res
         state = integ.init(plate, y0, v0, 0.0, mass_solve, a0)
         factor, fact_at = factorization(np.zeros_like(y0), 0.0)
         w_out[:, 0] = (probe @ state.x) * NM_PER_UM
+        if vertex is not None:
+            w_snap[0] = (vertex @ state.x) * NM_PER_UM
 
     bar = None
     if progress:
@@ -287,11 +301,18 @@ def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, res
             sel = np.flatnonzero((t_out > state.t) & (t_out <= new.t + 1e-12))
             if len(sel):
                 w_out[:, sel] = hermite(state.t, new.t, cx0, cv0, cx1, cv1, t_out[sel]) * NM_PER_UM
+            if vertex is not None:
+                sel = np.flatnonzero((t_snap > state.t) & (t_snap <= new.t + 1e-12))
+                if len(sel):
+                    w_snap[sel] = NM_PER_UM * hermite(
+                        state.t, new.t, vertex @ state.x, vertex @ state.v, vertex @ new.x,
+                        vertex @ new.v, t_snap[sel]).T
             state = new
             if bar is not None:
                 bar.update(min(new.t, cfg.duration_us) - bar.n)
             if paths and state.t >= next_ckpt and step + 1 < n_steps:
-                _checkpoint(paths["ckpt"], cfg, state, step + 1, w_out, stats, fact_at)
+                _checkpoint(paths["ckpt"], cfg, state, step + 1, w_out, stats, fact_at,
+                            w_snap if vertex is not None else None)
                 next_ckpt += cfg.checkpoint_interval_us
     except StepFailure as exc:
         status, message = "failed", str(exc)
@@ -304,15 +325,50 @@ def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, res
     result = RunResult(t_rec, w_rec, meta, state)
     if paths:
         meta["files"] = [str(paths[k]) for k in ("npz", "csv", "json")]
+        if vertex is not None:
+            done = np.isfinite(w_snap[:, 0])
+            _write_snapshots(paths["xdmf"], sim, t_snap[done], w_snap[done])
+            meta["files"].append(str(paths["xdmf"]))
         _write_outputs(paths, result, sim)
         if status == "completed" and paths["ckpt"].exists():
             paths["ckpt"].unlink()
     return result
 
 
-def _checkpoint(path, cfg, state, step, w_out, stats, fact_at):
+def _write_snapshots(path: Path, sim: Simulation, t_us, w_nm):
+    """XDMF time series of ``w_nm`` at the vertices (ParaView), with the ``region`` field.
+
+    The writer puts its heavy data in an .h5 beside it (named inside the .xdmf, and
+    placed in the working directory by meshio), so both are written in a temporary
+    folder and moved in place, the .xdmf last.
+    """
+    import tempfile
+
+    import meshio
+
+    m, tm = sim.trimesh.mesh, sim.trimesh
+    points = np.column_stack([m.p.T, np.zeros(m.p.shape[1])])
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path = path.resolve()
+    cwd = os.getcwd()
+    with tempfile.TemporaryDirectory(dir=path.parent) as tmp:
+        os.chdir(tmp)
+        try:
+            with meshio.xdmf.TimeSeriesWriter(path.name) as writer:
+                writer.write_points_cells(points, [("triangle", m.t.T)])
+                for i, t in enumerate(t_us):
+                    writer.write_data(float(t), point_data={"w_nm": w_nm[i].astype(float)},
+                                      cell_data={"region": [tm.region.astype(float)]})
+        finally:
+            os.chdir(cwd)
+        os.replace(Path(tmp) / path.with_suffix(".h5").name, path.with_suffix(".h5"))
+        os.replace(Path(tmp) / path.name, path)
+
+
+def _checkpoint(path, cfg, state, step, w_out, stats, fact_at, w_snap=None):
+    extra = {} if w_snap is None else {"w_snap": w_snap}
     arrays = dict(config_key=cfg.key(), t=state.t, x=state.x, v=state.v, a=state.a, step=step,
-                  w_out=w_out, fact_t=fact_at[0], fact_y=fact_at[1],
+                  w_out=w_out, fact_t=fact_at[0], fact_y=fact_at[1], **extra,
                   **{f"stats_{k}": getattr(stats, k) for k in
                      ("steps", "iterations", "max_iterations", "factorizations")})
 

@@ -116,6 +116,7 @@ _SIM_FLAGS = {  # CLI flag → SimulationConfig field
     "initial_amplitude_nm": "initial_amplitude_nm", "initial_rotation_deg": "initial_rotation_deg",
     "output_interval_us": "output_interval_us", "gamma_rad_per_us": "gamma_rad_per_us",
     "checkpoint_interval_us": "checkpoint_interval_us", "sigma0_pa": "sigma0_pa",
+    "snapshot_interval_us": "snapshot_interval_us",
 }
 
 
@@ -508,6 +509,9 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--initial-rotation-deg", type=float,
                     help="rotate the start within the degenerate pair")
     sm.add_argument("--output-interval-us", type=float, help="trace sampling (default 0.01 µs)")
+    sm.add_argument("--snapshot-interval-us", type=float,
+                    help="also write w at the vertices every this many µs to RUN_fields.xdmf "
+                         "(+ .h5, a ParaView time series; default 0: none)")
     sm.add_argument("--checkpoint-interval-us", type=float, help="checkpoint spacing (µs)")
     sm.add_argument("--sigma0-pa", type=float, help="base prestress (Pa)")
     sm.add_argument("--linear", action="store_true", help="drop the geometric nonlinearity")

@@ -55,10 +55,16 @@ def test_modal_run_files_and_cli(tmp_path):
     r = subprocess.run([sys.executable, "-m", "studies", "simulate", "--model", "modal", "--modes",
                         "6", "--mesh", "coarse", "--delta-prime", "0.1", "--duration-us", "20",
                         "--initial", "ccw", "--initial-amplitude-nm", "1", "-o",
-                        str(tmp_path / "run"), "--json"], capture_output=True, text=True, env=env,
-                       timeout=600)
+                        str(tmp_path / "run"), "--snapshot-interval-us", "5", "--json"],
+                       capture_output=True, text=True, env=env, timeout=600)
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout.strip().splitlines()[-1])
+    import meshio
+    with meshio.xdmf.TimeSeriesReader(tmp_path / "run_fields.xdmf") as reader:
+        reader.read_points_cells()
+        assert reader.num_steps == 5
+        t, data, _ = reader.read_data(4)
+    assert t == pytest.approx(20.0) and np.abs(data["w_nm"]).max() > 1.0   # the grown state
     assert out["model"] == "modal" and out["steady_amplitude_nm"] is not None
     assert np.allclose(out["phase_steps_rad"], -2 * np.pi / 3, atol=0.05)
     assert (tmp_path / "run.csv").read_text().startswith("time_us,w0_nm,w1_nm,w2_nm")

@@ -133,7 +133,7 @@ def test_run_files_resume_and_contract(sim, tmp_path, monkeypatch):
     from fem import transient
 
     cfg, s = _with(sim, delta_prime=0.1, q_factor=100.0, duration_us=0.6,
-                   checkpoint_interval_us=0.2, newton_tol=1e-8)
+                   checkpoint_interval_us=0.2, newton_tol=1e-8, snapshot_interval_us=0.05)
     full = simulate(cfg, tmp_path / "full", progress=False, sim=s)
 
     class Interrupted(Exception):
@@ -154,6 +154,21 @@ def test_run_files_resume_and_contract(sim, tmp_path, monkeypatch):
     resumed = simulate(cfg, tmp_path / "cut", resume=True, progress=False, sim=s)
     assert np.allclose(resumed.w_nm, full.w_nm, rtol=0, atol=1e-9 * np.abs(full.w_nm).max())
     assert not (tmp_path / "cut.ckpt.npz").exists()
+    # field snapshots: a ParaView time series whose vertex values match the centroid-free
+    # state at t = 0 and survive the interruption
+    import meshio
+    series = {}
+    for name in ("full", "cut"):
+        with meshio.xdmf.TimeSeriesReader(tmp_path / f"{name}_fields.xdmf") as reader:
+            points, cells = reader.read_points_cells()
+            series[name] = [reader.read_data(k) for k in range(reader.num_steps)]
+    assert len(series["full"]) == 13 and len(points) == s.trimesh.mesh.p.shape[1]
+    assert np.allclose([t for t, _, _ in series["full"]], np.arange(13) * 0.05)
+    w0 = s.ops.clamp[s.ops.vertex_dofs] @ s.initial_state()[0] * 1e3
+    assert np.allclose(series["full"][0][1]["w_nm"], w0, atol=1e-6 * np.abs(w0).max())
+    for (_, a, _), (_, b, _) in zip(series["full"], series["cut"]):
+        assert np.allclose(a["w_nm"], b["w_nm"], atol=1e-6 * np.abs(w0).max())
+    assert str(tmp_path / "full_fields.xdmf") in json.loads((tmp_path / "full.json").read_text())["files"]
     meta = json.loads((tmp_path / "full.json").read_text())
     assert {"omega0_rad_per_us", "omega1_rad_per_us", "gamma_rad_per_us", "newton", "wall_s",
             "versions", "config", "mesh"} <= set(meta)
