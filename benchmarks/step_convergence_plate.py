@@ -22,8 +22,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-DEFAULT_SETTINGS = [{"steps_per_period": n} for n in (50, 100, 200, 400)] + \
-    [{"steps_per_period": 100, "frequency_correction": False}]
+DEFAULT_SETTINGS = [{"steps_per_period": n, "rho_inf": 0.9, "prewarp_modes": 0} for n in (50, 100, 200)] + \
+    [{"steps_per_period": 100, "rho_inf": 0.9, "prewarp_modes": 0, "frequency_correction": False}] + \
+    [{"steps_per_period": n, "rho_inf": 0.9, "prewarp_modes": 40} for n in (50, 100)]
 
 
 def continue_run(source: str, override: dict, duration_us: float) -> dict:
@@ -59,7 +60,7 @@ def continue_run(source: str, override: dict, duration_us: float) -> dict:
         m = (t_out >= t0 + t_hi - 2) & (t_out <= t0 + t_hi)
         windows.append(float(np.mean(steady_amplitudes(t_out[m], w[:, m], fraction=1.0))))
     return {"settings": override, "steps_per_period": cfg.steps_per_period,
-            "rho_inf": cfg.rho_inf, "method": cfg.method,
+            "rho_inf": cfg.rho_inf, "method": cfg.method, "prewarp_modes": cfg.prewarp_modes,
             "frequency_correction": cfg.frequency_correction, "amplitude_nm": windows[-1],
             "windows_nm": windows, "iterations_per_step": iterations / n_steps,
             "wall_s": time.perf_counter() - wall, "ms_per_step": 1e3 * (time.perf_counter() - wall) / n_steps}

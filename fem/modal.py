@@ -22,7 +22,7 @@ from scipy.integrate import solve_ivp
 from scipy.linalg.blas import dspmv
 
 from .transient import (NM_PER_UM, RunResult, Simulation, SimulationConfig, _metadata,
-                        _paths, _write_outputs, _write_snapshots)
+                        _paths, _write_outputs, _write_snapshots, free_coordinates)
 from .integrators import NewtonStats, State
 from .operators import cached
 
@@ -97,11 +97,7 @@ def modal_basis(sim: Simulation, n_modes: int, use_cache: bool = True):
             from .eigen import eigen_study
             modes = eigen_study(sim.trimesh, n=n_modes, material=p.material,
                                 prestress=sim.modes.prestress, operators=sim.ops)
-        T = sim.ops.clamp
-        from scipy.sparse.linalg import factorized
-        # the modes lie in the clamped space w = T y: y by the normal equations (T full rank)
-        solve = factorized((T.T @ T).tocsc())
-        phi = np.column_stack([solve(T.T @ modes.modes[:, i]) for i in range(n_modes)])
+        phi = free_coordinates(sim.ops.clamp, modes.modes[:, :n_modes])
         # re-orthonormalise in the free coordinates (exact M-orthonormal basis)
         lchol = np.linalg.cholesky(phi.T @ (p.mass @ phi))
         phi = phi @ np.linalg.inv(lchol).T
@@ -178,7 +174,8 @@ def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = Non
     """
     t_wall = time.perf_counter()
     cfg_pump = cfg if cfg.gamma_rad_per_us is not None else \
-        SimulationConfig.from_dict({**cfg.to_dict(), "frequency_correction": False})
+        SimulationConfig.from_dict({**cfg.to_dict(), "frequency_correction": False,
+                                    "prewarp_modes": 0})
     if sim is None or sim.cfg != cfg_pump:   # a prepared run may pump at a corrected Γ
         sim = Simulation(cfg_pump, modes=sim.modes if sim else None,
                          operators=sim.ops if sim else None)

@@ -28,7 +28,9 @@ from meshes import load_mesh
 from meshes.io import atomic_write
 
 from .eigen import eigen_study
-from .integrators import NewtonStats, State, StepFailure, discrete_frequency, make_integrator
+from .integrators import (NewtonStats, State, StepFailure, discrete_frequency,
+                          inertia_correction, make_integrator)
+from .integrators.prewarp import LowRankUpdated
 from .linsolve import Factorized
 from .material import Material, Prestress
 from .operators import plate_operators
@@ -55,6 +57,7 @@ class SimulationConfig:
     newmark_gamma: float = 0.5
     steps_per_period: int = 100
     frequency_correction: bool = True
+    prewarp_modes: int = 40
     gamma_rad_per_us: float | None = None
     initial: str = "mode1"
     initial_amplitude_nm: float = 0.005
@@ -72,6 +75,7 @@ class SimulationConfig:
                   (self.delta_prime >= 0, "delta_prime must be non-negative"),
                   (self.q_factor > 0, "q_factor must be positive"),
                   (self.steps_per_period >= 4, "steps_per_period must be at least 4"),
+                  (self.prewarp_modes >= 0, "prewarp_modes must be ≥ 0 (0: off)"),
                   (self.output_interval_us > 0, "output_interval_us must be positive"),
                   (self.snapshot_interval_us >= 0, "snapshot_interval_us must be ≥ 0 (0: none)"),
                   (self.initial_amplitude_nm > 0, "initial_amplitude_nm must be positive"),
@@ -120,6 +124,26 @@ def _material(cfg: SimulationConfig) -> Material:
     return Material(**cfg.material)
 
 
+def free_coordinates(clamp, fields: np.ndarray) -> np.ndarray:
+    """y with T y = w for fields w (columns) in the clamped space (T has full column rank)."""
+    from scipy.sparse.linalg import factorized
+    solve = factorized((clamp.T @ clamp).tocsc())
+    fields = np.asarray(fields)
+    cols = fields.reshape(fields.shape[0], -1)
+    out = np.column_stack([solve(clamp.T @ cols[:, i]) for i in range(cols.shape[1])])
+    return out.reshape((clamp.shape[1],) + fields.shape[1:])
+
+
+class _Prewarped:
+    """The plate as the integrators see it, with the prewarped inertia."""
+
+    def __init__(self, plate, correction):
+        self._plate, self.inertia_correction = plate, correction
+
+    def __getattr__(self, name):
+        return getattr(self._plate, name)
+
+
 class Simulation:
     """A prepared run: operators, modes, plate model, integrator, initial state."""
 
@@ -129,8 +153,11 @@ class Simulation:
         self.ops = operators or plate_operators(self.trimesh)
         material = _material(cfg)
         prestress = Prestress(cfg.sigma0_pa)
-        self.modes = modes or eigen_study(self.trimesh, n=6, material=material,
-                                          prestress=prestress, operators=self.ops)
+        n_modes = max(6, cfg.prewarp_modes + 1)   # one more: do not cut a degenerate pair
+        if modes is None or modes.modes.shape[1] < n_modes:
+            modes = eigen_study(self.trimesh, n=n_modes, material=material,
+                                prestress=prestress, operators=self.ops)
+        self.modes = modes
         w = self.modes.omega_rad_per_us
         self.omega0, self.omega1 = float(w[0]), float(w[1])
         self.dt = 2 * np.pi / self.omega1 / cfg.steps_per_period
@@ -138,6 +165,8 @@ class Simulation:
                                           cfg.newmark_gamma)
         if cfg.gamma_rad_per_us is not None:
             self.gamma = float(cfg.gamma_rad_per_us)
+        elif cfg.prewarp_modes:      # the scheme rings ω1 exactly
+            self.gamma = 2 * self.omega1
         elif cfg.frequency_correction:
             self.gamma = 2 * discrete_frequency(self.integrator, self.omega1, self.dt)
         else:
@@ -147,6 +176,22 @@ class Simulation:
                                     damping_mass=self.omega1 / cfg.q_factor,
                                     damping_stiffness=cfg.stiffness_damping_us,
                                     prestress_model=cfg.prestress_model, nonlinear=cfg.nonlinear)
+        self.correction, self.problem = None, self.plate
+        if cfg.prewarp_modes:
+            self.correction = self._prewarp(cfg.prewarp_modes)
+            self.problem = _Prewarped(self.plate, self.correction)
+
+    def _prewarp(self, n: int):
+        """Inertia correction of the lowest ``n`` modes (of k_lin0, the operator the
+        integrator steps), extended to the end of a degenerate pair."""
+        w = self.modes.omega_rad_per_us
+        while n < len(w) and abs(w[n] - w[n - 1]) < 1e-6 * w[n]:
+            n += 1
+        p = self.plate
+        phi = free_coordinates(self.ops.clamp, self.modes.modes[:, :n])
+        phi = phi @ np.linalg.inv(np.linalg.cholesky(phi.T @ (p.mass @ phi))).T
+        lam, rot = np.linalg.eigh(phi.T @ (p.k_lin0 @ phi))
+        return inertia_correction(p.mass, phi @ rot, np.sqrt(lam), self.integrator, self.dt)
 
     # --- initial conditions --------------------------------------------------
     def initial_field(self):
@@ -185,6 +230,8 @@ class Simulation:
             return None
         i = 1 if self.cfg.initial in ("ccw", "cw") else int(self.cfg.initial[4:])
         lam = self.modes.omega_rad_per_us[i] ** 2
+        if self.correction is not None and i < len(self.correction.c):
+            lam /= 1 - self.correction.c[i]       # φ_i's inertia is (1 − c_i) M φ_i
         p = self.plate
         rest = p.force(y0, 0.0) - p.k_static @ y0 + p.damping @ v0
         return -lam * y0 - solve_mass(rest)
@@ -198,11 +245,8 @@ class Simulation:
                 return d["final_y"].copy(), d["final_v"].copy()
         w, v = self.initial_field()
         # the modes lie in the clamped space: recover free coordinates by least squares on T
-        T = self.ops.clamp
-        from scipy.sparse.linalg import lsqr
-        y = lsqr(T, w, atol=1e-14, btol=1e-14)[0]
-        yv = lsqr(T, v, atol=1e-14, btol=1e-14)[0] if np.any(v) else np.zeros_like(y)
-        return y, yv
+        y, yv = free_coordinates(self.ops.clamp, np.column_stack([w, v])).T
+        return y.copy(), yv.copy()
 
 
 def _versions() -> dict:
@@ -231,7 +275,7 @@ def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, res
     """Run the transient; write the run files under ``output`` (a path prefix) if given."""
     t_wall = time.perf_counter()
     sim = sim or Simulation(cfg)
-    plate, integ, dt = sim.plate, sim.integrator, sim.dt
+    plate, integ, dt = sim.problem, sim.integrator, sim.dt
     paths = _paths(output) if output else None
     n_steps = int(np.ceil(cfg.duration_us / dt - 1e-9))
     n_out = int(np.floor(cfg.duration_us / cfg.output_interval_us + 1e-9)) + 1
@@ -247,10 +291,12 @@ def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, res
         w_snap = np.full((n_snap, vertex.shape[0]), np.nan, dtype=np.float32)
     stats = NewtonStats()
     mass_solve = Factorized(plate.mass).solve
+    if sim.correction is not None:
+        mass_solve = LowRankUpdated(mass_solve, sim.correction.basis, sim.correction.c)
 
     def factorization(y, t):
         stats.factorizations += 1
-        return Factorized(integ.step_matrix(plate, y, t, dt)).solve, (t, y.copy())
+        return integ.factorize(plate, y, t, dt, Factorized), (t, y.copy())
 
     start_step = 0
     if resume and paths and paths["ckpt"].exists():
@@ -397,6 +443,9 @@ def _metadata(cfg, sim, stats, status, message, wall_s, t, w) -> dict:
         "mesh": {"name": sim.trimesh.name, "triangles": sim.trimesh.n_triangles,
                  "dofs": sim.ops.n_dofs, "free_dofs": sim.ops.n_free, "key": sim.trimesh.key},
         "integrator": sim.integrator.describe(),
+        "prewarp": None if sim.correction is None else {
+            "modes": int(len(sim.correction.c)), "c_min": float(sim.correction.c.min()),
+            "c_max": float(sim.correction.c.max())},
         "effective_modulation": {"own": float(eff[0, 0]), "neighbour": float(eff[1, 0]),
                                  "matrix": eff.tolist()},
         "newton": stats.to_dict(), "steps": stats.steps, "wall_s": wall_s,

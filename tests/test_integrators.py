@@ -92,3 +92,25 @@ def test_bad_parameters():
         GeneralizedAlpha(1.5)
     with pytest.raises(ValueError):
         Newmark(beta=0.0)
+
+
+@pytest.mark.parametrize("integ", [Newmark(), GeneralizedAlpha(0.9)], ids=["trap", "galpha0.9"])
+def test_prewarp_factors_give_exact_discrete_frequencies(integ):
+    from fem.integrators import prewarp_factors
+    dt = 2 * np.pi / 50
+    omegas = np.array([1.0, 2.5, 3.02])
+    c = prewarp_factors(integ, omegas, dt)
+    assert np.all(c > 0)
+    for w, ck in zip(omegas, c):
+        assert discrete_frequency(integ, w / np.sqrt(1 - ck), dt) == pytest.approx(w, rel=1e-12)
+
+
+def test_low_rank_updated_solve_is_the_woodbury_inverse():
+    from fem.integrators import LowRankUpdated
+    rng = np.random.default_rng(1)
+    s0 = np.diag(rng.uniform(5, 10, 30))
+    b = rng.standard_normal((30, 4))
+    d = rng.uniform(0.1, 0.5, 4)
+    solve = LowRankUpdated(lambda r: np.linalg.solve(s0, r), b, d)
+    rhs = rng.standard_normal(30)
+    assert np.allclose(solve(rhs), np.linalg.solve(s0 - b @ np.diag(d) @ b.T, rhs), rtol=1e-12)

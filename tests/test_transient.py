@@ -10,7 +10,7 @@ from fem.transient import Simulation, SimulationConfig, simulate
 
 BASE = SimulationConfig(mesh="coarse", delta_prime=0.0, duration_us=1.0, q_factor=1e12,
                         steps_per_period=40, initial="mode1", initial_amplitude_nm=0.001,
-                        frequency_correction=False, newton_tol=1e-10)
+                        frequency_correction=False, prewarp_modes=0, newton_tol=1e-10)
 
 
 @pytest.fixture(scope="module")
@@ -36,6 +36,19 @@ def test_linear_mode_rings_at_its_discrete_frequency(sim):
     measured = _frequency(r.time_us, r.w_nm[0])
     assert measured == pytest.approx(discrete_frequency(s.integrator, s.omega1, s.dt), rel=2e-4)
     assert measured == pytest.approx(s.omega1, rel=2e-2)
+
+
+def test_prewarped_modes_ring_at_their_exact_frequencies(sim):
+    """With the lowest modes prewarped the scheme rings mode 1 at ω1 itself, where the
+    plain trapezoidal rule at 40 steps per period is 2e-3 slow."""
+    for start, k in (("mode1", 1), ("mode3", 3)):
+        cfg, s = _with(sim, nonlinear=False, method="newmark", duration_us=1.5,
+                       prewarp_modes=6, initial=start)
+        r = simulate(cfg, progress=False, sim=s)
+        exact = s.modes.omega_rad_per_us[k]
+        assert discrete_frequency(s.integrator, exact, s.dt) < exact * (1 - 1e-3)
+        assert _frequency(r.time_us, r.w_nm[0]) == pytest.approx(exact, rel=1e-4)
+        assert r.meta["prewarp"]["modes"] == 6 and s.gamma == 2 * s.omega1
 
 
 def _energy_drift(sim, steps_per_period):

@@ -2,6 +2,7 @@
 from .base import Integrator, NewtonStats, State, StepFailure, discrete_frequency, spectral_radius
 from .generalized_alpha import GeneralizedAlpha
 from .newmark import Newmark
+from .prewarp import InertiaCorrection, LowRankUpdated, inertia_correction, prewarp_factors
 
 
 def make_integrator(method: str = "generalized-alpha", rho_inf: float = 0.8,
@@ -14,4 +15,5 @@ def make_integrator(method: str = "generalized-alpha", rho_inf: float = 0.8,
 
 
 __all__ = ["Integrator", "State", "StepFailure", "NewtonStats", "Newmark", "GeneralizedAlpha",
-           "discrete_frequency", "spectral_radius", "make_integrator"]
+           "discrete_frequency", "spectral_radius", "make_integrator", "InertiaCorrection",
+           "LowRankUpdated", "inertia_correction", "prewarp_factors"]

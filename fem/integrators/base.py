@@ -69,6 +69,17 @@ class Integrator(ABC):
         return ((1 - am) / (beta * dt * dt)) * problem.mass + \
             ((1 - af) * gamma / (beta * dt)) * problem.damping + (1 - af) * problem.tangent(x, t)
 
+    def factorize(self, problem, x, t, dt, factorized):
+        """A solver of the step matrix: ``factorized(S).solve`` on the sparse S, with the
+        low-rank inertia change of a prewarped problem (``inertia_correction``) folded in."""
+        solve = factorized(self.step_matrix(problem, x, t, dt)).solve
+        corr = getattr(problem, "inertia_correction", None)
+        if corr is None:
+            return solve
+        from .prewarp import LowRankUpdated
+        am, _, beta, _ = self.coefficients()
+        return LowRankUpdated(solve, corr.basis, (1 - am) / (beta * dt * dt) * corr.c)
+
     def step(self, problem, s: State, dt: float, factor, tol: float = 1e-8,
              max_iterations: int = 25) -> State:
         """One step from ``s``; ``factor`` solves with the (frozen) step matrix.
@@ -85,11 +96,13 @@ class Integrator(ABC):
         x = x_n.copy()
         t_mid = s.t + (1 - af) * dt
         mass_damping = getattr(problem, "mass_damping", None)
+        corr = getattr(problem, "inertia_correction", None)
         wts = getattr(problem, "norm_weights", None)
         if wts is None:
             wts = problem.mass.diagonal()
         norm = lambda z: np.sqrt(wts @ (z * z))  # noqa: E731
-        scale = max(norm(x), norm(x_n), 1e-300)
+        # relative to the state, or to its motion over a step where it passes through 0
+        scale = max(norm(x_n), dt * norm(v_n), 1e-300)
         for it in range(1, max_iterations + 1):
             a = (x - base) / (beta * dt * dt)
             v = v_n + dt * ((1 - gamma) * a_n + gamma * a)
@@ -100,6 +113,8 @@ class Integrator(ABC):
             else:  # C = α M: one product with M
                 r += problem.mass @ ((1 - am) * a + am * a_n
                                      + mass_damping * ((1 - af) * v + af * v_n))
+            if corr is not None:   # prewarped inertia M' = M − B diag(c) Bᵀ
+                r += corr.apply((1 - am) * a + am * a_n)
             dx = -factor(r)
             x = x + dx
             if not np.all(np.isfinite(dx)):
