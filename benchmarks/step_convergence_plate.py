@@ -28,6 +28,7 @@ DEFAULT_SETTINGS = [{"steps_per_period": n, "rho_inf": 0.9, "prewarp_modes": 0} 
 
 
 def continue_run(source: str, override: dict, duration_us: float) -> dict:
+    from fem.integrators import LowRankUpdated
     from fem.linsolve import Factorized
     from fem.probes import hermite, steady_amplitudes
     from fem.transient import NM_PER_UM, Simulation, SimulationConfig
@@ -35,12 +36,15 @@ def continue_run(source: str, override: dict, duration_us: float) -> dict:
     meta = json.loads(Path(source).with_suffix(".json").read_text())
     cfg = SimulationConfig.from_dict({**meta["config"], **override})
     sim = Simulation(cfg)
-    plate, integ, dt = sim.plate, sim.integrator, sim.dt
+    plate, integ, dt = sim.problem, sim.integrator, sim.dt     # prewarped where configured
     with np.load(source) as d:
         y, v, t_end = d["final_y"].copy(), d["final_v"].copy(), float(d["final_t_us"])
     t0 = t_end * meta["gamma_rad_per_us"] / sim.gamma
-    s = integ.init(plate, y, v, t0, Factorized(plate.mass).solve)
-    factor = Factorized(integ.step_matrix(plate, np.zeros_like(y), t0, dt)).solve
+    mass_solve = Factorized(plate.mass).solve
+    if sim.correction is not None:
+        mass_solve = LowRankUpdated(mass_solve, sim.correction.basis, sim.correction.c)
+    s = integ.init(plate, y, v, t0, mass_solve)
+    factor = integ.factorize(plate, np.zeros_like(y), t0, dt, Factorized)
     t_out = t0 + np.arange(0.0, duration_us + 1e-9, 0.01)
     w = np.full((3, len(t_out)), np.nan)
     wall, iterations = time.perf_counter(), 0
@@ -58,7 +62,8 @@ def continue_run(source: str, override: dict, duration_us: float) -> dict:
     windows = []
     for t_hi in np.arange(2.0, duration_us + 1e-9, 2.0):
         m = (t_out >= t0 + t_hi - 2) & (t_out <= t0 + t_hi)
-        windows.append(float(np.mean(steady_amplitudes(t_out[m], w[:, m], fraction=1.0))))
+        amp = steady_amplitudes(t_out[m], w[:, m], fraction=1.0, settled=[True] * 3)
+        windows.append(float(np.mean(amp)))
     return {"settings": override, "steps_per_period": cfg.steps_per_period,
             "rho_inf": cfg.rho_inf, "method": cfg.method, "prewarp_modes": cfg.prewarp_modes,
             "frequency_correction": cfg.frequency_correction, "amplitude_nm": windows[-1],
