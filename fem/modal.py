@@ -166,7 +166,7 @@ def linear_floquet_growth(sim: Simulation, n_modes: int = 6) -> float:
 
 
 def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = None,
-                   progress: bool = True, sim: Simulation | None = None, rtol: float = 1e-8,
+                   progress: bool = True, sim: Simulation | None = None, rtol: float = 1e-7,
                    use_cache: bool = True) -> RunResult:
     """The transient of ``cfg`` on the modal model (same files and JSON as the full run).
 
