@@ -37,9 +37,9 @@ def main():
     modal_s = time.perf_counter() - t0
     full_us = args.full_us or args.duration_us
     full_cfg = SimulationConfig.from_dict({**cfg.to_dict(), "duration_us": full_us})
+    full_sim = Simulation(full_cfg, modes=sim.modes, operators=sim.ops)   # set-up not scaled
     t0 = time.perf_counter()
-    full = simulate(full_cfg, progress=True, sim=Simulation(full_cfg, modes=sim.modes,
-                                                              operators=sim.ops))
+    full = simulate(full_cfg, progress=False, sim=full_sim)
     full_s = (time.perf_counter() - t0) * args.duration_us / full_us
     out = {"benchmark": "modal", "mesh": args.mesh, "modes": modal.meta["model"]["n_modes"],
            "duration_us": args.duration_us, "modal_s": round(modal_s, 2),
