@@ -167,7 +167,7 @@ def linear_floquet_growth(sim: Simulation, n_modes: int = 6) -> float:
 
 def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = None,
                    progress: bool = True, sim: Simulation | None = None, rtol: float = 1e-7,
-                   use_cache: bool = True) -> RunResult:
+                   use_cache: bool = True, previous_run: str | None = None) -> RunResult:
     """The transient of ``cfg`` on the modal model (same files and JSON as the full run).
 
     The pump Γ is 2ω1 unless given: the modal model has no time-step frequency error.
@@ -181,7 +181,7 @@ def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = Non
                          operators=sim.ops if sim else None)
     n_modes = n_modes or DEFAULT_MODES
     model = ModalModel(sim, n_modes, use_cache)
-    y0, v0 = sim.initial_state()
+    y0, v0 = sim.initial_state(previous_run)     # a previous run's end: projected on the basis
     q0, qv0 = model.project(y0, v0)
     n_out = int(np.floor(cfg.duration_us / cfg.output_interval_us + 1e-9)) + 1
     t_out = np.minimum(np.arange(n_out) * cfg.output_interval_us, cfg.duration_us)

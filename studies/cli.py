@@ -158,7 +158,8 @@ def cmd_simulate(args) -> int:
     cfg = simulation_config(args)
     if args.model == "modal":
         from fem.modal import simulate_modal
-        result = simulate_modal(cfg, args.output, n_modes=args.modes, progress=not args.quiet)
+        result = simulate_modal(cfg, args.output, n_modes=args.modes, progress=not args.quiet,
+                                previous_run=args.initial_run)
     else:
         result = simulate(cfg, args.output, resume=args.resume, progress=not args.quiet,
                           previous_run=args.initial_run)

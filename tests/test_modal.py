@@ -65,6 +65,14 @@ def test_modal_run_files_and_cli(tmp_path):
         assert reader.num_steps == 5
         t, data, _ = reader.read_data(4)
     assert t == pytest.approx(20.0) and np.abs(data["w_nm"]).max() > 1.0   # the grown state
+    # continue from the end state, as the full transient does
+    r = subprocess.run([sys.executable, "-m", "studies", "simulate", "--model", "modal", "--modes",
+                        "6", "--mesh", "coarse", "--delta-prime", "0.1", "--duration-us", "0.05",
+                        "--initial-run", str(tmp_path / "run.npz"), "-o", str(tmp_path / "more"),
+                        "--json"], capture_output=True, text=True, env=env, timeout=600)
+    assert r.returncode == 0, r.stderr
+    with np.load(tmp_path / "run.npz") as a, np.load(tmp_path / "more.npz") as b:
+        assert np.allclose(b["w_nm"][:, 0], a["w_nm"][:, -1], rtol=1e-9, atol=1e-12)
     assert out["model"] == "modal" and out["steady_amplitude_nm"] is not None
     assert np.allclose(out["phase_steps_rad"], -2 * np.pi / 3, atol=0.05)
     assert (tmp_path / "run.csv").read_text().startswith("time_us,w0_nm,w1_nm,w2_nm")
