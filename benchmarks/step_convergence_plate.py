@@ -28,7 +28,6 @@ DEFAULT_SETTINGS = [{"steps_per_period": n, "rho_inf": 0.9, "prewarp_modes": 0} 
 
 
 def continue_run(source: str, override: dict, duration_us: float) -> dict:
-    from fem.integrators import LowRankUpdated
     from fem.linsolve import Factorized
     from fem.probes import hermite, steady_amplitudes
     from fem.transient import NM_PER_UM, Simulation, SimulationConfig
@@ -40,10 +39,7 @@ def continue_run(source: str, override: dict, duration_us: float) -> dict:
     with np.load(source) as d:
         y, v, t_end = d["final_y"].copy(), d["final_v"].copy(), float(d["final_t_us"])
     t0 = t_end * meta["gamma_rad_per_us"] / sim.gamma
-    mass_solve = Factorized(plate.mass).solve
-    if sim.correction is not None:
-        mass_solve = LowRankUpdated(mass_solve, sim.correction.basis, sim.correction.c)
-    s = integ.init(plate, y, v, t0, mass_solve)
+    s = integ.init(plate, y, v, t0, sim.solve_mass())
     factor = integ.factorize(plate, np.zeros_like(y), t0, dt, Factorized)
     t_out = t0 + np.arange(0.0, duration_us + 1e-9, 0.01)
     w = np.full((3, len(t_out)), np.nan)

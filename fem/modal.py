@@ -22,7 +22,7 @@ from scipy.integrate import solve_ivp
 from scipy.linalg.blas import dspmv
 
 from .transient import (NM_PER_UM, RunResult, Simulation, SimulationConfig, _metadata,
-                        _paths, _write_outputs, _write_snapshots, free_coordinates)
+                        _paths, _write_outputs, _write_snapshots, sample_times)
 from .integrators import NewtonStats, State
 from .operators import cached
 
@@ -42,8 +42,8 @@ class StretchingQuartic:
 
     def __init__(self, p, phi, matrix: np.ndarray | None = None):
         n = phi.shape[1]
-        self.pairs = [(l, m) for l in range(n) for m in range(l, n)]
-        self.matrix = self.build(p, phi, self.pairs) if matrix is None else np.asarray(matrix)
+        self.pairs = self.mode_pairs(n)
+        self.matrix = self.build(p, phi) if matrix is None else np.asarray(matrix)
         # q_l q_m summed over ordered pairs: off-diagonal pairs count twice
         self.index = np.zeros((n, n), int)
         for i, (l, m) in enumerate(self.pairs):
@@ -55,8 +55,13 @@ class StretchingQuartic:
         self.n = n
 
     @staticmethod
-    def build(p, phi, pairs) -> np.ndarray:
+    def mode_pairs(n: int) -> list[tuple[int, int]]:
+        return [(l, m) for l in range(n) for m in range(l, n)]
+
+    @classmethod
+    def build(cls, p, phi) -> np.ndarray:
         """A = ∫ E_lm · hC · E_np from one in-plane solve per mode pair."""
+        pairs = cls.mode_pairs(phi.shape[1])
         gx, gy = p.gx @ phi, p.gy @ phi                      # (points, n)
         strains = []
         for l, m in pairs:
@@ -97,12 +102,8 @@ def modal_basis(sim: Simulation, n_modes: int, use_cache: bool = True):
             from .eigen import eigen_study
             modes = eigen_study(sim.trimesh, n=n_modes, material=p.material,
                                 prestress=sim.modes.prestress, operators=sim.ops)
-        phi = free_coordinates(sim.ops.clamp, modes.modes[:, :n_modes])
-        # re-orthonormalise in the free coordinates (exact M-orthonormal basis)
-        lchol = np.linalg.cholesky(phi.T @ (p.mass @ phi))
-        phi = phi @ np.linalg.inv(lchol).T
-        pairs = [(l, m) for l in range(n_modes) for m in range(l, n_modes)]
-        return {}, {"phi": phi, "quartic": StretchingQuartic.build(p, phi, pairs)}
+        phi = sim.free_modes(n_modes, modes)
+        return {}, {"phi": phi, "quartic": StretchingQuartic.build(p, phi)}
     _, dense, _ = cached(sim.trimesh, tag, build, use_cache)
     return dense["phi"], dense["quartic"]
 
@@ -122,7 +123,7 @@ class ModalModel:
         self.probe = p.probe @ phi
         self.delta_prime, self.gamma = p.modulation.delta_prime, p.modulation.gamma_rad_per_us
         self.stretch = StretchingQuartic(p, phi, quartic)
-        # [K0; δ′K_c; −δ′K_s] and [−C | ·]: the linear right-hand side in two products
+        # [K0; δ′K_c; −δ′K_s] stacked: the modulated stiffness force in one product
         self._k3 = np.vstack([self.k0, self.delta_prime * self.kc, -self.delta_prime * self.ks])
 
     def stretching_energy(self, q) -> float:
@@ -130,10 +131,6 @@ class ModalModel:
 
     def stretching_force(self, q) -> np.ndarray:
         return self.stretch.force(q)
-
-    def linear_matrix(self, t):
-        g = self.gamma * t
-        return self.k0 + self.delta_prime * (np.cos(g) * self.kc - np.sin(g) * self.ks)
 
     def rhs(self, t, z, nonlinear=True):
         n = self.n
@@ -183,8 +180,7 @@ def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = Non
     model = ModalModel(sim, n_modes, use_cache)
     y0, v0 = sim.initial_state(previous_run)     # a previous run's end: projected on the basis
     q0, qv0 = model.project(y0, v0)
-    n_out = int(np.floor(cfg.duration_us / cfg.output_interval_us + 1e-9)) + 1
-    t_out = np.minimum(np.arange(n_out) * cfg.output_interval_us, cfg.duration_us)
+    t_out = sample_times(cfg.duration_us, cfg.output_interval_us)
     scale = max(np.abs(q0).max(), 1e-30)
     snapshots = cfg.snapshot_interval_us > 0
     sol = solve_ivp(model.rhs, (0.0, cfg.duration_us), np.concatenate([q0, qv0]), method="DOP853",
@@ -204,8 +200,7 @@ def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = Non
         paths = _paths(output)
         meta["files"] = [str(paths[k]) for k in ("npz", "csv", "json")]
         if snapshots and sol.success:
-            n_snap = int(np.floor(cfg.duration_us / cfg.snapshot_interval_us + 1e-9)) + 1
-            t_snap = np.minimum(np.arange(n_snap) * cfg.snapshot_interval_us, cfg.duration_us)
+            t_snap = sample_times(cfg.duration_us, cfg.snapshot_interval_us)
             vertex = sim.ops.clamp[sim.ops.vertex_dofs] @ model.phi
             w_snap = (vertex @ sol.sol(t_snap)[:n_modes]).T * NM_PER_UM
             _write_snapshots(paths["xdmf"], sim, t_snap, w_snap)

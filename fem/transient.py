@@ -188,10 +188,23 @@ class Simulation:
         while n < len(w) and abs(w[n] - w[n - 1]) < 1e-6 * w[n]:
             n += 1
         p = self.plate
-        phi = free_coordinates(self.ops.clamp, self.modes.modes[:, :n])
-        phi = phi @ np.linalg.inv(np.linalg.cholesky(phi.T @ (p.mass @ phi))).T
+        phi = self.free_modes(n)
         lam, rot = np.linalg.eigh(phi.T @ (p.k_lin0 @ phi))
         return inertia_correction(p.mass, phi @ rot, np.sqrt(lam), self.integrator, self.dt)
+
+    def free_modes(self, n: int, modes=None) -> np.ndarray:
+        """The lowest ``n`` of ``modes`` (default: this run's) in free coordinates,
+        re-orthonormalised against the plate's M there (an exactly M-orthonormal basis)."""
+        modes = self.modes if modes is None else modes
+        phi = free_coordinates(self.ops.clamp, modes.modes[:, :n])
+        return phi @ np.linalg.inv(np.linalg.cholesky(phi.T @ (self.plate.mass @ phi))).T
+
+    def solve_mass(self):
+        """A solver of the inertia the integrator steps (M, or the prewarped M')."""
+        solve = Factorized(self.plate.mass).solve
+        if self.correction is None:
+            return solve
+        return LowRankUpdated(solve, self.correction.basis, self.correction.c)
 
     # --- initial conditions --------------------------------------------------
     def initial_field(self):
@@ -262,6 +275,12 @@ def _versions() -> dict:
             "scikit-fem": skfem.__version__, "python": platform.python_version()}
 
 
+def sample_times(duration_us: float, interval_us: float) -> np.ndarray:
+    """0, interval, 2·interval, … up to and including ``duration_us`` (µs)."""
+    n = int(np.floor(duration_us / interval_us + 1e-9)) + 1
+    return np.minimum(np.arange(n) * interval_us, duration_us)
+
+
 def _paths(prefix) -> dict:
     p = Path(prefix)
     stem = p.with_suffix("") if p.suffix in (".npz", ".csv", ".json") else p
@@ -278,21 +297,17 @@ def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, res
     plate, integ, dt = sim.problem, sim.integrator, sim.dt
     paths = _paths(output) if output else None
     n_steps = int(np.ceil(cfg.duration_us / dt - 1e-9))
-    n_out = int(np.floor(cfg.duration_us / cfg.output_interval_us + 1e-9)) + 1
-    t_out = np.minimum(np.arange(n_out) * cfg.output_interval_us, cfg.duration_us)
-    w_out = np.full((3, n_out), np.nan)
+    t_out = sample_times(cfg.duration_us, cfg.output_interval_us)
+    w_out = np.full((3, len(t_out)), np.nan)
     probe = plate.probe
     # field snapshots: w at the mesh vertices every snapshot_interval_us (XDMF time series)
     vertex = None
     if cfg.snapshot_interval_us > 0:
         vertex = sim.ops.clamp[sim.ops.vertex_dofs].tocsr()
-        n_snap = int(np.floor(cfg.duration_us / cfg.snapshot_interval_us + 1e-9)) + 1
-        t_snap = np.minimum(np.arange(n_snap) * cfg.snapshot_interval_us, cfg.duration_us)
-        w_snap = np.full((n_snap, vertex.shape[0]), np.nan, dtype=np.float32)
+        t_snap = sample_times(cfg.duration_us, cfg.snapshot_interval_us)
+        w_snap = np.full((len(t_snap), vertex.shape[0]), np.nan, dtype=np.float32)
     stats = NewtonStats()
-    mass_solve = Factorized(plate.mass).solve
-    if sim.correction is not None:
-        mass_solve = LowRankUpdated(mass_solve, sim.correction.basis, sim.correction.c)
+    mass_solve = sim.solve_mass()
 
     def factorization(y, t):
         stats.factorizations += 1
