@@ -122,6 +122,7 @@ class ModalModel:
         self.c = phi.T @ (p.damping @ phi)
         self.probe = p.probe @ phi
         self.delta_prime, self.gamma = p.modulation.delta_prime, p.modulation.gamma_rad_per_us
+        self.pump_phase = p.modulation.phase
         self.stretch = StretchingQuartic(p, phi, quartic)
         # [K0; δ′K_c; −δ′K_s] stacked: the modulated stiffness force in one product
         self._k3 = np.vstack([self.k0, self.delta_prime * self.kc, -self.delta_prime * self.ks])
@@ -135,7 +136,7 @@ class ModalModel:
     def rhs(self, t, z, nonlinear=True):
         n = self.n
         q, v = z[:n], z[n:]
-        g = self.gamma * t
+        g = self.pump_phase(t)
         kq = (self._k3 @ q).reshape(3, n)
         acc = -(self.c @ v) - kq[0] - np.cos(g) * kq[1] - np.sin(g) * kq[2]
         if nonlinear:
@@ -164,10 +165,12 @@ def linear_floquet_growth(sim: Simulation, n_modes: int = 6) -> float:
 
 def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = None,
                    progress: bool = True, sim: Simulation | None = None, rtol: float = 1e-7,
-                   use_cache: bool = True, previous_run: str | None = None) -> RunResult:
+                   use_cache: bool = True) -> RunResult:
     """The transient of ``cfg`` on the modal model (same files and JSON as the full run).
 
     The pump Γ is 2ω1 unless given: the modal model has no time-step frequency error.
+    A continuation of ``cfg.initial_run`` (a full or modal run) projects its end state on
+    the basis and spans [t0, t0 + duration_us] with the pump phase continued.
     """
     t_wall = time.perf_counter()
     cfg_pump = cfg if cfg.gamma_rad_per_us is not None else \
@@ -178,12 +181,13 @@ def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = Non
                          operators=sim.ops if sim else None)
     n_modes = n_modes or DEFAULT_MODES
     model = ModalModel(sim, n_modes, use_cache)
-    y0, v0 = sim.initial_state(previous_run)     # a previous run's end: projected on the basis
+    y0, v0 = sim.initial_state()     # a previous run's end: projected on the basis
     q0, qv0 = model.project(y0, v0)
-    t_out = sample_times(cfg.duration_us, cfg.output_interval_us)
+    t0 = sim.t0
+    t_out = t0 + sample_times(cfg.duration_us, cfg.output_interval_us)
     scale = max(np.abs(q0).max(), 1e-30)
     snapshots = cfg.snapshot_interval_us > 0
-    sol = solve_ivp(model.rhs, (0.0, cfg.duration_us), np.concatenate([q0, qv0]), method="DOP853",
+    sol = solve_ivp(model.rhs, (t0, t_out[-1]), np.concatenate([q0, qv0]), method="DOP853",
                     t_eval=t_out, rtol=rtol, atol=rtol * scale * 1e-3, dense_output=snapshots)
     status = "completed" if sol.success else "failed"
     w = (model.probe @ sol.y[:n_modes]) * NM_PER_UM
@@ -194,13 +198,13 @@ def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = Non
     meta["model"] = {"kind": "modal", "n_modes": n_modes, "ode": "DOP853", "rtol": rtol,
                      "rhs_evaluations": int(sol.nfev)}
     final = State(float(sol.t[-1]), model.phi @ sol.y[:n_modes, -1],
-                  model.phi @ sol.y[n_modes:, -1], np.zeros(len(y0)))
+                  model.phi @ sol.y[n_modes:, -1], None)
     result = RunResult(sol.t, w, meta, final)
     if output:
         paths = _paths(output)
         meta["files"] = [str(paths[k]) for k in ("npz", "csv", "json")]
         if snapshots and sol.success:
-            t_snap = sample_times(cfg.duration_us, cfg.snapshot_interval_us)
+            t_snap = t0 + sample_times(cfg.duration_us, cfg.snapshot_interval_us)
             vertex = sim.ops.clamp[sim.ops.vertex_dofs] @ model.phi
             w_snap = (vertex @ sol.sol(t_snap)[:n_modes]).T * NM_PER_UM
             _write_snapshots(paths["xdmf"], sim, t_snap, w_snap)

@@ -62,6 +62,7 @@ class SimulationConfig:
     initial: str = "mode1"
     initial_amplitude_nm: float = 0.005
     initial_rotation_deg: float = 0.0
+    initial_run: str | None = None
     output_interval_us: float = 0.01
     checkpoint_interval_us: float = 2.0
     snapshot_interval_us: float = 0.0
@@ -171,8 +172,13 @@ class Simulation:
             self.gamma = 2 * discrete_frequency(self.integrator, self.omega1, self.dt)
         else:
             self.gamma = 2 * self.omega1
+        self.previous = _run_end(cfg.initial_run, self.trimesh.key) if cfg.initial_run else None
+        # a continuation starts at the previous end time t0 with the pump phase it reached there
+        self.t0 = 0.0 if self.previous is None else self.previous["t_us"]
+        phase = 0.0 if self.previous is None else \
+            self.previous["pump_phase_rad"] - self.gamma * self.t0
         self.plate = VonKarmanPlate(self.ops, material, prestress,
-                                    Modulation(cfg.delta_prime, self.gamma),
+                                    Modulation(cfg.delta_prime, self.gamma, phase),
                                     damping_mass=self.omega1 / cfg.q_factor,
                                     damping_stiffness=cfg.stiffness_damping_us,
                                     prestress_model=cfg.prestress_model, nonlinear=cfg.nonlinear)
@@ -233,12 +239,15 @@ class Simulation:
         return w * s, v * s
 
     def initial_acceleration(self, y0, v0, solve_mass):
-        """a0 for a start built from eigenmodes of frequency ω: −ω² y0 plus M⁻¹ of the rest.
+        """a0 for a start built from eigenmodes of frequency ω: −ω² y0 plus M⁻¹ of the rest;
+        for a continuation the previous run's own a (None where it kept none).
 
         M⁻¹K y0 would turn the eigensolver's tiny residual into large accelerations of
         the stiffest mesh modes (amplified by (ω_max/ω)²), which the undamped
         trapezoidal rule then carries along; −ω² y0 is exact for the eigen part.
         """
+        if self.previous is not None:
+            return self.previous["a"]
         if self.cfg.initial not in ("ccw", "cw") and not self.cfg.initial.startswith("mode"):
             return None
         i = 1 if self.cfg.initial in ("ccw", "cw") else int(self.cfg.initial[4:])
@@ -249,17 +258,33 @@ class Simulation:
         rest = p.force(y0, 0.0) - p.k_static @ y0 + p.damping @ v0
         return -lam * y0 - solve_mass(rest)
 
-    def initial_state(self, previous: str | None = None):
-        """Free-coordinate (y, ẏ) of the start: a mode, a chiral mode, or a previous run's end."""
-        if previous is not None:
-            with np.load(previous) as d:
-                if str(d["mesh_key"]) != self.trimesh.key:
-                    raise ValueError(f"{previous} was run on another mesh")
-                return d["final_y"].copy(), d["final_v"].copy()
+    def initial_state(self):
+        """Free-coordinate (y, ẏ) at t0: a mode, a chiral mode, or a previous run's end."""
+        if self.previous is not None:
+            return self.previous["y"].copy(), self.previous["v"].copy()
         w, v = self.initial_field()
         # the modes lie in the clamped space: recover free coordinates by least squares on T
         y, yv = free_coordinates(self.ops.clamp, np.column_stack([w, v])).T
         return y.copy(), yv.copy()
+
+
+def _run_end(path: str, mesh_key: str) -> dict:
+    """The end state of a previous run's RUN.npz: time, free-coordinate y, ẏ (and the
+    integrator's a where it kept one), and the pump phase it reached."""
+    try:
+        d = np.load(path)
+    except (OSError, ValueError):
+        raise ValueError(f"initial run '{path}': not a readable RUN.npz") from None
+    with d:
+        missing = {"final_y", "final_v", "final_t_us", "final_pump_phase_rad", "mesh_key"} - set(d)
+        if missing:
+            raise ValueError(f"initial run '{path}' lacks {', '.join(sorted(missing))} "
+                             "(not a run file of this version)")
+        if str(d["mesh_key"]) != mesh_key:
+            raise ValueError(f"initial run '{path}' was run on another mesh")
+        return {"t_us": float(d["final_t_us"]), "y": d["final_y"].copy(),
+                "v": d["final_v"].copy(), "a": d["final_a"].copy() if "final_a" in d else None,
+                "pump_phase_rad": float(d["final_pump_phase_rad"])}
 
 
 def _versions() -> dict:
@@ -289,22 +314,25 @@ def _paths(prefix) -> dict:
 
 
 def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, resume: bool = False,
-             progress: bool = True, previous_run: str | None = None, sim: Simulation | None = None
-             ) -> RunResult:
-    """Run the transient; write the run files under ``output`` (a path prefix) if given."""
+             progress: bool = True, sim: Simulation | None = None) -> RunResult:
+    """Run the transient; write the run files under ``output`` (a path prefix) if given.
+
+    A run continuing ``cfg.initial_run`` spans [t0, t0 + duration_us], t0 the previous
+    end; with the same configuration it reproduces the uninterrupted trace.
+    """
     t_wall = time.perf_counter()
     sim = sim or Simulation(cfg)
-    plate, integ, dt = sim.problem, sim.integrator, sim.dt
+    plate, integ, dt, t0 = sim.problem, sim.integrator, sim.dt, sim.t0
     paths = _paths(output) if output else None
     n_steps = int(np.ceil(cfg.duration_us / dt - 1e-9))
-    t_out = sample_times(cfg.duration_us, cfg.output_interval_us)
+    t_out = t0 + sample_times(cfg.duration_us, cfg.output_interval_us)
     w_out = np.full((3, len(t_out)), np.nan)
     probe = plate.probe
     # field snapshots: w at the mesh vertices every snapshot_interval_us (XDMF time series)
     vertex = None
     if cfg.snapshot_interval_us > 0:
         vertex = sim.ops.clamp[sim.ops.vertex_dofs].tocsr()
-        t_snap = sample_times(cfg.duration_us, cfg.snapshot_interval_us)
+        t_snap = t0 + sample_times(cfg.duration_us, cfg.snapshot_interval_us)
         w_snap = np.full((len(t_snap), vertex.shape[0]), np.nan, dtype=np.float32)
     stats = NewtonStats()
     mass_solve = sim.solve_mass()
@@ -328,10 +356,10 @@ def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, res
             stats.factorizations -= 1  # the rebuild below counts again
             factor, fact_at = factorization(c["fact_y"], float(c["fact_t"]))
     else:
-        y0, v0 = sim.initial_state(previous_run)
-        a0 = None if previous_run else sim.initial_acceleration(y0, v0, mass_solve)
-        state = integ.init(plate, y0, v0, 0.0, mass_solve, a0)
-        factor, fact_at = factorization(np.zeros_like(y0), 0.0)
+        y0, v0 = sim.initial_state()
+        state = integ.init(plate, y0, v0, t0, mass_solve,
+                           sim.initial_acceleration(y0, v0, mass_solve))
+        factor, fact_at = factorization(np.zeros_like(y0), t0)
         w_out[:, 0] = (probe @ state.x) * NM_PER_UM
         if vertex is not None:
             w_snap[0] = (vertex @ state.x) * NM_PER_UM
@@ -339,7 +367,7 @@ def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, res
     bar = None
     if progress:
         from tqdm import tqdm
-        bar = tqdm(total=round(cfg.duration_us, 6), initial=round(state.t, 6), unit="µs",
+        bar = tqdm(total=round(cfg.duration_us, 6), initial=round(state.t - t0, 6), unit="µs",
                    desc=f"simulate {cfg.mesh} δ′={cfg.delta_prime}", leave=False,
                    bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} µs [{elapsed}<{remaining}]")
     next_ckpt = (np.floor(state.t / cfg.checkpoint_interval_us) + 1) * cfg.checkpoint_interval_us
@@ -370,7 +398,7 @@ def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, res
                         vertex @ new.v, t_snap[sel]).T
             state = new
             if bar is not None:
-                bar.update(min(new.t, cfg.duration_us) - bar.n)
+                bar.update(min(new.t - t0, cfg.duration_us) - bar.n)
             if paths and state.t >= next_ckpt and step + 1 < n_steps:
                 _checkpoint(paths["ckpt"], cfg, state, step + 1, w_out, stats, fact_at,
                             w_snap if vertex is not None else None)
@@ -474,8 +502,10 @@ def _write_outputs(paths, result: RunResult, sim: Simulation):
 
     def write_npz(tmp):
         with open(tmp, "wb") as fh:
+            extra = {} if s.a is None else {"final_a": s.a}
             np.savez(fh, time_us=result.time_us, w_nm=result.w_nm, final_y=s.x, final_v=s.v,
-                     final_t_us=s.t, mesh_key=sim.trimesh.key)
+                     final_t_us=s.t, final_pump_phase_rad=sim.plate.modulation.phase(s.t),
+                     mesh_key=sim.trimesh.key, **extra)
     atomic_write(paths["npz"], write_npz)
     data = np.column_stack([result.time_us, result.w_nm.T])
     atomic_write(paths["csv"], lambda tmp: np.savetxt(tmp, data, delimiter=",", comments="",

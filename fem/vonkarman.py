@@ -39,14 +39,23 @@ from .operators import PlateOperators, pointwise_gradients
 
 @dataclass(frozen=True)
 class Modulation:
-    """N0_j(t) = hσ0 [1 + δ′ cos(Γ t + 2πj/3)] (eq:stressmod), Γ in rad/µs."""
+    """N0_j(t) = hσ0 [1 + δ′ cos(Γ t + φ + 2πj/3)] (eq:stressmod), Γ in rad/µs.
+
+    The offset φ (0 unless a run continues another) keeps the pump phase continuous
+    when a continuation pumps at a different Γ.
+    """
 
     delta_prime: float = 0.0
     gamma_rad_per_us: float = 0.0
+    phase_rad: float = 0.0
+
+    def phase(self, t: float) -> float:
+        """The pump phase Γt + φ of region 0 (rad)."""
+        return self.gamma_rad_per_us * t + self.phase_rad
 
     def factors(self, t: float) -> np.ndarray:
         j = np.arange(3)
-        return 1 + self.delta_prime * np.cos(self.gamma_rad_per_us * t + 2 * np.pi * j / 3)
+        return 1 + self.delta_prime * np.cos(self.phase(t) + 2 * np.pi * j / 3)
 
 
 NONLINEAR_ORDER = 6
@@ -144,7 +153,7 @@ class VonKarmanPlate:
         m = self.modulation
         f = self.k_lin0 @ y
         if m.delta_prime:
-            g = m.gamma_rad_per_us * t
+            g = m.phase(t)
             f = f + m.delta_prime * (np.cos(g) * (self.k_cos @ y) - np.sin(g) * (self.k_sin @ y))
         return f
 

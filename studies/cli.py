@@ -116,7 +116,7 @@ _SIM_FLAGS = {  # CLI flag → SimulationConfig field
     "initial_amplitude_nm": "initial_amplitude_nm", "initial_rotation_deg": "initial_rotation_deg",
     "output_interval_us": "output_interval_us", "gamma_rad_per_us": "gamma_rad_per_us",
     "checkpoint_interval_us": "checkpoint_interval_us", "sigma0_pa": "sigma0_pa",
-    "snapshot_interval_us": "snapshot_interval_us",
+    "snapshot_interval_us": "snapshot_interval_us", "initial_run": "initial_run",
 }
 
 
@@ -158,11 +158,9 @@ def cmd_simulate(args) -> int:
     cfg = simulation_config(args)
     if args.model == "modal":
         from fem.modal import simulate_modal
-        result = simulate_modal(cfg, args.output, n_modes=args.modes, progress=not args.quiet,
-                                previous_run=args.initial_run)
+        result = simulate_modal(cfg, args.output, n_modes=args.modes, progress=not args.quiet)
     else:
-        result = simulate(cfg, args.output, resume=args.resume, progress=not args.quiet,
-                          previous_run=args.initial_run)
+        result = simulate(cfg, args.output, resume=args.resume, progress=not args.quiet)
     meta = result.meta
     out = dict(meta["results"])
     out.update(status=meta["status"], message=meta["message"],
@@ -505,7 +503,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="pump at 2ω1 instead of twice the integrator's discrete ω1")
     sm.add_argument("--gamma-rad-per-us", type=float, help="pump frequency Γ (overrides)")
     sm.add_argument("--initial", help="mode0 … mode5, ccw, cw (default mode1)")
-    sm.add_argument("--initial-run", help="start from the end state of a previous RUN.npz")
+    sm.add_argument("--initial-run", help="continue a previous RUN.npz from its end state, time "
+                    "and pump phase (the run spans [t_end, t_end + duration])")
     sm.add_argument("--initial-amplitude-nm", type=float, help="peak of the initial shape (nm)")
     sm.add_argument("--initial-rotation-deg", type=float,
                     help="rotate the start within the degenerate pair")

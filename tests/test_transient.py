@@ -192,6 +192,34 @@ def test_run_files_resume_and_contract(sim, tmp_path, monkeypatch):
         assert np.allclose(np.diff(d["time_us"]), 0.01)
 
 
+def test_continuation_reproduces_the_uninterrupted_run(sim, tmp_path):
+    # the continuation factorises its step matrix at its own t0: equal to Newton's tolerance
+    cfg, s = _with(sim, delta_prime=0.1, q_factor=100.0, duration_us=0.6, newton_tol=1e-12)
+    full = simulate(cfg, tmp_path / "full", progress=False, sim=s)
+    n_first = 37                                     # whole steps: both meet at t0 = 37 Δt
+    first_cfg, first = _with(s, duration_us=n_first * s.dt)
+    head = simulate(first_cfg, tmp_path / "first", progress=False, sim=first)
+    more_cfg, more = _with(s, duration_us=0.6 - n_first * s.dt,
+                           initial_run=str(tmp_path / "first.npz"))
+    assert more.t0 == pytest.approx(n_first * s.dt, rel=1e-12)
+    rest = simulate(more_cfg, tmp_path / "more", progress=False, sim=more)
+    assert rest.time_us[0] == pytest.approx(more.t0)
+    assert np.allclose(rest.w_nm[:, 0], 1e3 * (s.plate.probe @ head.final_state.x), rtol=1e-12)
+    assert rest.final_state.t == pytest.approx(full.final_state.t, rel=1e-12)
+    for a, b in ((rest.final_state.x, full.final_state.x), (rest.final_state.v, full.final_state.v)):
+        assert np.allclose(a, b, rtol=0, atol=1e-9 * np.abs(b).max())
+    # another Γ continues the pump phase where the first run left it
+    _, other = _with(s, duration_us=0.1, gamma_rad_per_us=1.01 * s.gamma,
+                     initial_run=str(tmp_path / "first.npz"))
+    assert other.plate.modulation.phase(other.t0) == pytest.approx(
+        s.plate.modulation.phase(other.t0), abs=1e-9)
+    from fem.transient import _run_end
+    with pytest.raises(ValueError, match="another mesh"):
+        _run_end(str(tmp_path / "first.npz"), "not-this-mesh")
+    with pytest.raises(ValueError, match="not a readable"):
+        _run_end(str(tmp_path / "first.csv"), s.trimesh.key)
+
+
 def test_config_validation():
     with pytest.raises(ValueError, match="duration_us"):
         SimulationConfig(duration_us=-1)

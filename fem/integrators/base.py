@@ -25,7 +25,7 @@ class State:
     t: float
     x: np.ndarray
     v: np.ndarray
-    a: np.ndarray
+    a: np.ndarray | None      # None: not kept (the modal model's end state)
     iterations: int = 0
 
 
