@@ -14,35 +14,16 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from scipy import sparse
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 
-class ModalProblem:
-    """The modal model in the integrators' interface (M = I)."""
-
-    def __init__(self, model, gamma):
-        self.m, self.gamma = model, gamma
-        self.mass = sparse.identity(model.n, format="csr")
-        self.damping = sparse.csr_matrix(model.c)
-        self.mass_damping = None
-
-    def force(self, q, t):
-        g, m = self.gamma * t, self.m
-        return (m.k0 + m.delta_prime * (np.cos(g) * m.kc - np.sin(g) * m.ks)) @ q \
-            + m.stretching_force(q)
-
-    def tangent(self, q, t):
-        return sparse.csr_matrix(self.m.k0)
-
-
 def steady(integ, model, q0, v0, omega1, steps, duration, gamma):
-    from fem.linsolve import Factorized
+    from dynamics.linsolve import Factorized
     from fem.probes import hermite, steady_amplitudes
 
     dt = 2 * np.pi / omega1 / steps
-    p = ModalProblem(model, gamma)
+    p = model.with_pump(gamma_rad_per_us=gamma)
     factor = Factorized(integ.step_matrix(p, q0, 0.0, dt)).solve
     st = integ.init(p, q0, v0, 0.0, lambda b: b)
     t_out = np.arange(0.0, duration + 1e-9, 0.01)
@@ -58,9 +39,10 @@ def steady(integ, model, q0, v0, omega1, steps, duration, gamma):
 
 
 def main():
-    from fem.integrators import GeneralizedAlpha, discrete_frequency
+    from dynamics.integrators import GeneralizedAlpha, discrete_frequency
+    from fem.config import SimulationConfig
     from fem.modal import ModalModel, simulate_modal
-    from fem.transient import Simulation, SimulationConfig
+    from fem.simulation import Simulation
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--mesh", default="coarse")

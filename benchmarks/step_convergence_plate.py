@@ -30,7 +30,8 @@ DEFAULT_SETTINGS = [{"steps_per_period": n, "rho_inf": 0.9, "prewarp_modes": 0} 
 
 def continue_run(source: str, override: dict, duration_us: float) -> dict:
     from fem.probes import steady_amplitudes
-    from fem.transient import SimulationConfig, simulate
+    from fem.config import SimulationConfig
+    from fem.transient import simulate
 
     meta = json.loads(Path(source).with_suffix(".json").read_text())
     cfg = SimulationConfig.from_dict({**meta["config"], **override, "initial_run": str(source),

@@ -19,8 +19,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 
 def main():
-    from fem.linsolve import Factorized
-    from fem.transient import Simulation, SimulationConfig, simulate
+    from dynamics.linsolve import Factorized
+    from fem.config import SimulationConfig
+    from fem.simulation import Simulation
+    from fem.transient import simulate
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--mesh", default="paper")

@@ -56,6 +56,7 @@ class ElementTriArgyrisLocal(ElementTriArgyris):
             self._pbasis = pbasis
 
     def gbasis(self, mapping, X, i, tind=None):
+        """The global basis, evaluated in element-local scaled monomials."""
         if self.V is None:
             self._pbasis_init(self.maxdeg, self.dim, self.derivatives, self.tensorial_basis)
             self.V = np.linalg.inv(self._eval_dofs(mapping.mesh))

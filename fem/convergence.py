@@ -41,6 +41,8 @@ def richardson(f2: float, f3: float, ratio: float, p: float) -> float:
 
 @dataclass
 class ConvergenceTable:
+    """Frequencies on a mesh sequence, observed orders and extrapolated values."""
+
     scales: list
     triangles: list
     dofs: list
@@ -55,6 +57,7 @@ class ConvergenceTable:
         return np.abs(self.omega - self.extrapolated) / self.extrapolated
 
     def to_dict(self) -> dict:
+        """The table as JSON (``modes --convergence --json``)."""
         return {"scales": self.scales, "triangles": self.triangles, "dofs": self.dofs,
                 "omega_rad_per_us": self.omega.tolist(), "observed_order": self.order.tolist(),
                 "extrapolated_omega_rad_per_us": self.extrapolated.tolist(),

@@ -27,9 +27,15 @@ from .material import Material, Prestress
 from .operators import PlateOperators, plate_operators
 from .units import rad_per_us_to_mhz
 
-CCW_PATTERN = np.exp(-2j * np.pi * np.arange(3) / 3)
-SYMMETRIC_PATTERN = np.array([2.0, -1.0, -1.0]) / np.sqrt(6)
-ANTISYMMETRIC_PATTERN = np.array([0.0, 1.0, -1.0]) / np.sqrt(2)
+
+
+def region_patterns(n: int) -> dict:
+    """Centroid patterns of the first travelling pair on a ring of ``n`` regions: ``ccw``
+    e^{−2πij/N}, and its cosine (mirror-symmetric about region 0's axis) and sine parts,
+    normalised (for N = 3: (2, −1, −1)/√6 and (0, 1, −1)/√2)."""
+    th = 2 * np.pi * np.arange(n) / n
+    return {"ccw": np.exp(-1j * th), "symmetric": np.cos(th) / np.linalg.norm(np.cos(th)),
+            "antisymmetric": np.sin(th) / np.linalg.norm(np.sin(th))}
 
 
 @dataclass
@@ -57,6 +63,7 @@ class EigenResult:
 
     @property
     def f_MHz(self) -> np.ndarray:
+        """Ordinary frequencies (MHz)."""
         return rad_per_us_to_mhz(self.omega_rad_per_us)
 
     @property
@@ -79,6 +86,7 @@ class EigenResult:
         return np.angle(np.roll(c, -1) / c)
 
     def summary(self) -> dict:
+        """The JSON of ``chiral-plates modes``."""
         ops = self.operators
         return {
             "omega_rad_per_us": [float(w) for w in self.omega_rad_per_us],
@@ -110,15 +118,16 @@ def lowest_modes(stiffness, mass, transform, n: int):
 
 def _rotate_pair(pair: np.ndarray, probe) -> tuple[np.ndarray, dict]:
     """Canonical rotation of the travelling pair and its chiral combinations."""
-    c = probe @ pair  # (3, 2) centroid values
-    a_sym = np.linalg.lstsq(c, SYMMETRIC_PATTERN, rcond=None)[0]
+    c = probe @ pair  # (regions, 2) centroid values
+    pat = region_patterns(c.shape[0])
+    a_sym = np.linalg.lstsq(c, pat["symmetric"], rcond=None)[0]
     a_sym /= np.linalg.norm(a_sym)
     a_anti = np.array([-a_sym[1], a_sym[0]])
-    if (c @ a_anti) @ ANTISYMMETRIC_PATTERN < 0:
+    if (c @ a_anti) @ pat["antisymmetric"] < 0:
         a_anti = -a_anti
     sym, anti = pair @ a_sym, pair @ a_anti
     chiral = {}
-    for name, pattern in (("ccw", CCW_PATTERN), ("cw", CCW_PATTERN.conj())):
+    for name, pattern in (("ccw", pat["ccw"]), ("cw", pat["ccw"].conj())):
         cs = np.column_stack([probe @ sym, probe @ anti])
         a = np.linalg.lstsq(cs.astype(complex), pattern, rcond=None)[0]
         a /= np.linalg.norm(a)

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from meshes.io import atomic_write
+from runfiles import atomic_write
 
 from .eigen import EigenResult
 

@@ -27,6 +27,7 @@ class InPlaneOperators:
     n_dofs: int
 
     def strains(self, u: np.ndarray):
+        """(ε_xx, ε_yy, γ_xy) at the points for in-plane dofs ``u``."""
         return self.exx @ u, self.eyy @ u, self.gxy @ u
 
     def load(self, dx, n11, n22, n12) -> np.ndarray:

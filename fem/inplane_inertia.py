@@ -32,33 +32,37 @@ class VonKarmanPlateInPlaneInertia:
         self.nw = p.mass.shape[0]
         self.mass = sparse.block_diag([p.mass, m_u]).tocsr()
         self.damping = sparse.block_diag([p.damping, sparse.csr_matrix(m_u.shape)]).tocsr()
-        self.mass_damping = None
+        self.mass_damping, self.inertia_correction = None, None
+        self.norm_weights = self.mass.diagonal()
         self.kuu = p.inplane.stiffness(p.dx, p.c_mod, p.nu)
         # the prestress acts on w exactly (assembled G_j), its in-plane load pointwise
         T = p.T
         self.g_regions = [(p.n0 * (T.T @ p.ops.matrices[f"geometric_{j}"] @ T)).tocsr()
-                          for j in range(3)]
+                          for j in range(p.n_regions)]
         self.region = np.repeat(tm.region, p.dx.size // tm.n_triangles)
 
     def split(self, x):
+        """(y, u) of a state."""
         return x[: self.nw], x[self.nw:]
 
     def force(self, x: np.ndarray, t: float) -> np.ndarray:
+        """Flexural and in-plane internal forces."""
         p = self.plate
         y, u = self.split(x)
         factors = p.modulation.factors(t)
         wx, wy = p.gx @ y, p.gy @ y
         enl = (0.5 * wx * wx, 0.5 * wy * wy, wx * wy) if p.nonlinear else (0 * wx,) * 3
         eu = p.inplane.strains(u)
-        ne = p._resultants(*(eu[i] + enl[i] for i in range(3)))
+        ne = p.membrane_resultants(*(eu[i] + enl[i] for i in range(3)))
         dx = p.dx
-        fw = p.bending @ y + sum(factors[j] * (self.g_regions[j] @ y) for j in range(3))
+        fw = p.bending @ y + sum(f * (g @ y) for f, g in zip(factors, self.g_regions))
         fw = fw + p.gxT @ (dx * (ne[0] * wx + ne[2] * wy)) + p.gyT @ (dx * (ne[2] * wx + ne[1] * wy))
         n0 = p.s * p.n0 * factors[self.region]
         fu = p.inplane.load(dx, ne[0] + n0, ne[1] + n0, ne[2])
         return np.concatenate([fw, fu])
 
     def tangent(self, x, t):
+        """Block diagonal: K_lin(t) and K_uu (the coupling left to Newton)."""
         return sparse.block_diag([self.plate.linear_stiffness(t), self.kuu]).tocsr()
 
     def initial_inplane(self, y, t: float = 0.0) -> np.ndarray:
@@ -67,5 +71,5 @@ class VonKarmanPlateInPlaneInertia:
         wx, wy = p.gx @ y, p.gy @ y
         enl = (0.5 * wx * wx, 0.5 * wy * wy, wx * wy)
         n0 = p.s * p.n0 * (p.modulation.factors(t)[self.region])
-        nl = p._resultants(*enl)
-        return p.kuu_solve(-p.inplane.load(p.dx, nl[0] + n0, nl[1] + n0, nl[2]))
+        nl = p.membrane_resultants(*enl)
+        return p.solve_inplane(-p.inplane.load(p.dx, nl[0] + n0, nl[1] + n0, nl[2]))

@@ -36,6 +36,7 @@ class Material:
 
     @property
     def thickness_um(self) -> float:
+        """h in µm."""
         return self.thickness_nm * 1e-3
 
     @property
@@ -60,6 +61,7 @@ class Material:
         return self.youngs_modulus * self.thickness_um / (1 - self.poisson_ratio ** 2)
 
     def to_dict(self) -> dict:
+        """The four inputs (SI)."""
         return asdict(self)
 
 
@@ -72,32 +74,33 @@ class Prestress:
     sigma0_pa
         Base prestress σ0 (Pa).
     region_factors
-        Multipliers of σ0 in regions 0, 1, 2 (all 1 for the static study).
+        Multipliers of σ0 per region (empty: uniform, the static study).
     """
 
     sigma0_pa: float = 1e7
-    region_factors: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    region_factors: tuple[float, ...] = ()
 
     def __post_init__(self):
-        if not self.sigma0_pa > 0:
+        if not (np.isfinite(self.sigma0_pa) and self.sigma0_pa > 0):
             raise ValueError(f"sigma0_pa must be positive, got {self.sigma0_pa}")
-        if len(self.region_factors) != 3:
-            raise ValueError("region_factors needs one value per region (3)")
 
-    def resultants(self, material: Material) -> np.ndarray:
-        """Tension N0_j = σ_j h of each region, nN/µm."""
-        return (self.sigma0_pa * PA_TO_INTERNAL * material.thickness_um
-                * np.asarray(self.region_factors, float))
+    def base_tension(self, material: Material) -> float:
+        """N0 = σ0 h, nN/µm."""
+        return float(self.sigma0_pa * PA_TO_INTERNAL * material.thickness_um)
 
-    def modulated(self, delta_prime: float, phase: float) -> "Prestress":
-        """σ_j = σ0 [1 + δ′ cos(phase + 2πj/3)] (eq:stressmod at Γt = phase)."""
-        f = tuple(1 + delta_prime * np.cos(phase + 2 * np.pi * j / 3) for j in range(3))
-        return Prestress(self.sigma0_pa, f)
+    def resultants(self, material: Material, n_regions: int) -> np.ndarray:
+        """Tension N0_j = σ_j h of each of ``n_regions`` regions, nN/µm."""
+        factors = np.ones(n_regions) if not self.region_factors else \
+            np.asarray(self.region_factors, float)
+        if factors.shape != (n_regions,):
+            raise ValueError(f"region_factors needs one value per region ({n_regions})")
+        return self.base_tension(material) * factors
 
     def to_dict(self) -> dict:
+        """σ0 and the region factors."""
         return asdict(self)
 
 
 def boundary_layer_width_um(material: Material = Material(), prestress: Prestress = Prestress()) -> float:
     """√(D/N0): width of the clamped-edge bending boundary layer (µm)."""
-    return float(np.sqrt(material.bending_stiffness / prestress.resultants(material)[0]))
+    return float(np.sqrt(material.bending_stiffness / prestress.base_tension(material)))

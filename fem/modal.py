@@ -13,6 +13,8 @@ models, Rayleigh damping. Integrated by DOP853 (8th order, adaptive).
 """
 from __future__ import annotations
 
+import copy
+import dataclasses
 import hashlib
 import json
 import time
@@ -21,10 +23,15 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.linalg.blas import dspmv
 
-from .transient import (NM_PER_UM, RunResult, Simulation, SimulationConfig, _metadata,
-                        _paths, _write_outputs, _write_snapshots, sample_times)
-from .integrators import NewtonStats, State
+from dynamics.integrators import NewtonStats, State
+from runfiles import RunPaths
+
+from .config import SimulationConfig
+from .eigen import eigen_study
 from .operators import cached
+from .simulation import Simulation
+from .transient import RunResult, run_metadata, sample_times, write_run_files
+from .units import NM_PER_UM
 
 
 DEFAULT_MODES = 34
@@ -56,6 +63,7 @@ class StretchingQuartic:
 
     @staticmethod
     def mode_pairs(n: int) -> list[tuple[int, int]]:
+        """(l, m) with l ≤ m: the index of the packed quartic."""
         return [(l, m) for l in range(n) for m in range(l, n)]
 
     @classmethod
@@ -67,24 +75,35 @@ class StretchingQuartic:
         for l, m in pairs:
             e = (0.5 * gx[:, l] * gx[:, m], 0.5 * gy[:, l] * gy[:, m],
                  0.5 * (gx[:, l] * gy[:, m] + gy[:, l] * gx[:, m]))
-            u = p.kuu_solve(-p.inplane.load(p.dx, *p._resultants(*e)))
-            eu = p.inplane.strains(u)
-            strains.append([e[i] + eu[i] for i in range(3)])
+            strains.append(p.condensed_strain(e))
         s = np.array(strains)                                  # (pairs, 3, points)
-        ns = np.array([p._resultants(*x) for x in s]) * p.dx   # hC : E, weighted
+        ns = np.array([p.membrane_resultants(*x) for x in s]) * p.dx   # hC : E, weighted
         a = s.reshape(len(pairs), -1) @ ns.reshape(len(pairs), -1).T   # one BLAS product
         return 0.5 * (a + a.T)
 
     def pair_products(self, q):
+        """w_p q_l q_m over the packed pairs p = (l, m) (off-diagonal pairs count twice)."""
         return q[self._left] * q[self._right] * self.weight
 
     def energy(self, q) -> float:
+        """U_nl(q) (fJ)."""
         pp = self.pair_products(q)
         return 0.5 * pp @ self.matrix @ pp
 
     def force(self, q) -> np.ndarray:
+        """∂U_nl/∂q = 2 Σ A[(k,m),(n,p)] q_m q_n q_p."""
         s = dspmv(len(self.pairs), 1.0, self._packed, self.pair_products(q))
         return 2 * (s[self.index] @ q)
+
+    def jacobian(self, q) -> np.ndarray:
+        """∂f_nl/∂q = Dᵀ A D + 2 S, with D = ∂(pair products)/∂q and S[k, m] = (A pp)_{(k,m)}."""
+        pp = self.pair_products(q)
+        s = self.matrix @ pp
+        d = np.zeros((len(self.pairs), self.n))
+        rows = np.arange(len(self.pairs))
+        np.add.at(d, (rows, self._left), self.weight * q[self._right])
+        np.add.at(d, (rows, self._right), self.weight * q[self._left])
+        return d.T @ (self.matrix @ d) + 2 * s[self.index]
 
 
 def modal_basis(sim: Simulation, n_modes: int, use_cache: bool = True):
@@ -99,7 +118,6 @@ def modal_basis(sim: Simulation, n_modes: int, use_cache: bool = True):
     def build():
         modes = sim.modes
         if n_modes > modes.modes.shape[1]:
-            from .eigen import eigen_study
             modes = eigen_study(sim.trimesh, n=n_modes, material=p.material,
                                 prestress=sim.modes.prestress, operators=sim.ops)
         phi = sim.free_modes(n_modes, modes)
@@ -109,11 +127,18 @@ def modal_basis(sim: Simulation, n_modes: int, use_cache: bool = True):
 
 
 class ModalModel:
-    """q̈ + C q̇ + [Ω² + δ′(cos Γt K_c − sin Γt K_s)] q + f_nl(q) = 0."""
+    """q̈ + C q̇ + [Ω² + δ′(cos Γt K_c − sin Γt K_s)] q + f_nl(q) = 0.
 
-    def __init__(self, sim: Simulation, n_modes: int = 6, use_cache: bool = True):
+    A :class:`dynamics.SecondOrderModel` with M = I: the integrators, the explicit
+    first-order form (:func:`dynamics.first_order_rhs`) and the periodic-orbit solvers
+    all drive it through ``force`` and ``tangent``.
+    """
+
+    def __init__(self, sim: Simulation, n_modes: int = 6, use_cache: bool = True,
+                 nonlinear: bool | None = None):
         p = sim.plate
         self.sim, self.n = sim, n_modes
+        self.nonlinear = p.nonlinear if nonlinear is None else nonlinear
         phi, quartic = modal_basis(sim, n_modes, use_cache)
         self.phi = phi
         self.k0 = phi.T @ (p.k_lin0 @ phi)
@@ -126,41 +151,88 @@ class ModalModel:
         self.stretch = StretchingQuartic(p, phi, quartic)
         # [K0; δ′K_c; −δ′K_s] stacked: the modulated stiffness force in one product
         self._k3 = np.vstack([self.k0, self.delta_prime * self.kc, -self.delta_prime * self.ks])
+        # the model protocol (dynamics.SecondOrderModel)
+        self.mass, self.damping = np.eye(n_modes), self.c
+        self.mass_damping, self.inertia_correction = None, None
+        self.norm_weights = np.ones(n_modes)
+
+    def with_pump(self, delta_prime: float | None = None, gamma_rad_per_us: float | None = None,
+                  damping_mass: float | None = None) -> "ModalModel":
+        """A copy with another δ′, Γ (the pump phase stays continuous at t = 0) or mass
+        damping α_dM (1/µs); the basis and the quartic are shared."""
+        new = copy.copy(self)
+        mod = self.sim.plate.modulation
+        mod = dataclasses.replace(
+            mod, delta_prime=mod.delta_prime if delta_prime is None else float(delta_prime),
+            gamma_rad_per_us=self.gamma if gamma_rad_per_us is None else float(gamma_rad_per_us))
+        new.delta_prime, new.gamma, new.pump_phase = (mod.delta_prime, mod.gamma_rad_per_us,
+                                                      mod.phase)
+        new._k3 = np.vstack([self.k0, new.delta_prime * self.kc, -new.delta_prime * self.ks])
+        if damping_mass is not None:
+            new.c = new.damping = float(damping_mass) * np.eye(self.n)
+        return new
 
     def stretching_energy(self, q) -> float:
+        """U_nl(q) (fJ)."""
         return self.stretch.energy(q)
 
     def stretching_force(self, q) -> np.ndarray:
+        """f_nl(q)."""
         return self.stretch.force(q)
 
-    def rhs(self, t, z, nonlinear=True):
+    def stiffness(self, t: float) -> np.ndarray:
+        """Ω² + δ′(cos Γt K_c − sin Γt K_s): the modulated linear stiffness at t."""
+        g = self.pump_phase(t)
+        return self.k0 + self.delta_prime * (np.cos(g) * self.kc - np.sin(g) * self.ks)
+
+    def force(self, q, t: float) -> np.ndarray:
+        """K(t) q + f_nl(q)."""
+        g = self.pump_phase(t)
+        kq = (self._k3 @ q).reshape(3, self.n)
+        f = kq[0] + np.cos(g) * kq[1] + np.sin(g) * kq[2]
+        return f + self.stretch.force(q) if self.nonlinear else f
+
+    def tangent(self, q, t: float) -> np.ndarray:
+        """K(t) + ∂f_nl/∂q (exact)."""
+        k = self.stiffness(t)
+        return k + self.stretch.jacobian(q) if self.nonlinear else k
+
+    def rhs(self, t, z):
+        """ż of z = (q, q̇): the first-order form DOP853 integrates."""
         n = self.n
         q, v = z[:n], z[n:]
-        g = self.pump_phase(t)
-        kq = (self._k3 @ q).reshape(3, n)
-        acc = -(self.c @ v) - kq[0] - np.cos(g) * kq[1] - np.sin(g) * kq[2]
-        if nonlinear:
-            acc -= self.stretch.force(q)
-        return np.concatenate([v, acc])
+        return np.concatenate([v, -(self.c @ v) - self.force(q, t)])
 
     def project(self, y, v):
+        """Modal (q, q̇) of a free-coordinate state (M-orthogonal projection)."""
         m = self.sim.plate.mass
         return self.phi.T @ (m @ y), self.phi.T @ (m @ v)
 
 
 def linear_floquet_growth(sim: Simulation, n_modes: int = 6) -> float:
     """Growth rate ln|ρ|max / T of the linear modal system over one pump period T = 2π/Γ."""
-    model = ModalModel(sim, n_modes)
+    model = ModalModel(sim, n_modes, nonlinear=False)
     n = model.n
     period = 2 * np.pi / model.gamma
 
     def f(t, z):
         zz = z.reshape(2 * n, 2 * n)
-        return np.column_stack([model.rhs(t, zz[:, i], nonlinear=False) for i in range(2 * n)]).ravel()
+        return np.column_stack([model.rhs(t, zz[:, i]) for i in range(2 * n)]).ravel()
 
     sol = solve_ivp(f, (0, period), np.eye(2 * n).ravel(), method="DOP853", rtol=1e-11, atol=1e-13)
     rho = np.linalg.eigvals(sol.y[:, -1].reshape(2 * n, 2 * n).T)
     return float(np.log(np.abs(rho).max()) / period)
+
+
+def modal_simulation(cfg: SimulationConfig, sim: Simulation | None = None) -> Simulation:
+    """The Simulation a modal run uses: Γ = 2ω1 unless given (the modal model has no
+    time-step frequency error), no prewarping; ``sim``'s modes and operators reused."""
+    cfg_pump = cfg if cfg.gamma_rad_per_us is not None else \
+        cfg.replace(frequency_correction=False, prewarp_modes=0)
+    if sim is None or sim.cfg != cfg_pump:   # a prepared run may pump at a corrected Γ
+        sim = Simulation(cfg_pump, modes=sim.modes if sim else None,
+                         operators=sim.ops if sim else None)
+    return sim
 
 
 def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = None,
@@ -168,17 +240,11 @@ def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = Non
                    use_cache: bool = True) -> RunResult:
     """The transient of ``cfg`` on the modal model (same files and JSON as the full run).
 
-    The pump Γ is 2ω1 unless given: the modal model has no time-step frequency error.
     A continuation of ``cfg.initial_run`` (a full or modal run) projects its end state on
     the basis and spans [t0, t0 + duration_us] with the pump phase continued.
     """
     t_wall = time.perf_counter()
-    cfg_pump = cfg if cfg.gamma_rad_per_us is not None else \
-        SimulationConfig.from_dict({**cfg.to_dict(), "frequency_correction": False,
-                                    "prewarp_modes": 0})
-    if sim is None or sim.cfg != cfg_pump:   # a prepared run may pump at a corrected Γ
-        sim = Simulation(cfg_pump, modes=sim.modes if sim else None,
-                         operators=sim.ops if sim else None)
+    sim = modal_simulation(cfg, sim)
     n_modes = n_modes or DEFAULT_MODES
     model = ModalModel(sim, n_modes, use_cache)
     y0, v0 = sim.initial_state()     # a previous run's end: projected on the basis
@@ -193,23 +259,20 @@ def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = Non
     w = (model.probe @ sol.y[:n_modes]) * NM_PER_UM
     stats = NewtonStats()
     stats.steps = int(sol.nfev)
-    meta = _metadata(cfg_pump, sim, stats, status, "" if sol.success else sol.message,
-                     time.perf_counter() - t_wall, sol.t, w)
+    meta = run_metadata(sim.cfg, sim, stats, status, "" if sol.success else sol.message,
+                        time.perf_counter() - t_wall, sol.t, w)
     meta["model"] = {"kind": "modal", "n_modes": n_modes, "ode": "DOP853", "rtol": rtol,
                      "rhs_evaluations": int(sol.nfev)}
     final = State(float(sol.t[-1]), model.phi @ sol.y[:n_modes, -1],
                   model.phi @ sol.y[n_modes:, -1], None)
     result = RunResult(sol.t, w, meta, final)
     if output:
-        paths = _paths(output)
-        meta["files"] = [str(paths[k]) for k in ("npz", "csv", "json")]
+        fields = None
         if snapshots and sol.success:
             t_snap = t0 + sample_times(cfg.duration_us, cfg.snapshot_interval_us)
             vertex = sim.ops.clamp[sim.ops.vertex_dofs] @ model.phi
-            w_snap = (vertex @ sol.sol(t_snap)[:n_modes]).T * NM_PER_UM
-            _write_snapshots(paths["xdmf"], sim, t_snap, w_snap)
-            meta["files"].append(str(paths["xdmf"]))
-        _write_outputs(paths, result, sim)
+            fields = (t_snap, (vertex @ sol.sol(t_snap)[:n_modes]) * NM_PER_UM)
+        write_run_files(RunPaths.from_prefix(output), result, sim, fields)
     return result
 
 
@@ -219,31 +282,34 @@ def discrete_parameters(sim: Simulation) -> dict:
     Localised resonator coordinates from the three lowest modes (in-phase φ0, and the
     pair φ1 symmetric / φ2 antisymmetric about region 0's axis),
     ψ_j = [φ0 + √2 (cos(2πj/3) φ1 + sin(2πj/3) φ2)]/√3, M-orthonormal. In them
-    K = ω0²[(1 + 2k) I − k (J − I)] exactly, so Ω = ω0 (the time unit),
-    ω = ω1/ω0 and k = (ω1² − ω0²)/(3ω0²); the prestress modulation of region j gives
+    K = ω0²[(1 + 2k) I − k (J − I)] exactly, so Ω = ω0 (the time unit), ω = ω1/ω0 and k is
+    the off-diagonal of K/ω0²; the prestress modulation of region j gives
     δ = (ψ_jᵀ ΔK_j ψ_j)/ω0² per unit δ′; ε = α_dM/ω0; and α = A_jjjj/ω0² from the
     stretching quartic, with lengths measured as centroid displacement (1/nm²).
     """
-    model = ModalModel(sim, 3)
+    n = sim.trimesh.n_regions
+    if n != 3:
+        raise ValueError(f"the localised basis is built from one travelling pair: a trimer, "
+                         f"not {n} regions")
+    model = ModalModel(sim, n)
     phi = model.phi
-    th = 2 * np.pi * np.arange(3) / 3
-    B = np.vstack([np.ones(3), np.sqrt(2) * np.cos(th), np.sqrt(2) * np.sin(th)]) / np.sqrt(3)
+    th = 2 * np.pi * np.arange(n) / n
+    B = np.vstack([np.ones(n), np.sqrt(2) * np.cos(th), np.sqrt(2) * np.sin(th)]) / np.sqrt(n)
     psi = phi @ B                                        # columns ψ_j, free coordinates
     p = sim.plate
     w0, w1 = sim.omega0, sim.omega1
     k_psi = psi.T @ (p.k_lin0 @ psi) / w0 ** 2
-    d = [psi.T @ (p.delta_k[j] @ psi) / w0 ** 2 for j in range(3)]
-    delta = float(np.mean([d[j][j, j] for j in range(3)]))
-    neighbour = float(np.mean([d[j][(j + 1) % 3, (j + 1) % 3] for j in range(3)]))
+    d = [psi.T @ (p.delta_k[j] @ psi) / w0 ** 2 for j in range(n)]
+    delta = float(np.mean([d[j][j, j] for j in range(n)]))
+    neighbour = float(np.mean([d[j][(j + 1) % n, (j + 1) % n] for j in range(n)]))
     # quartic in ψ coordinates: U_nl(x) for x = e_j, and the cross terms for scale
     stretch = StretchingQuartic(p, psi)
-    cubic = np.array([stretch.force(e) for e in np.eye(3)])        # f(x = e_j)
+    cubic = np.array([stretch.force(e) for e in np.eye(n)])        # f(x = e_j)
     a_self = float(np.mean(np.diag(cubic)))
     centroid = np.abs(np.diag(p.probe @ psi)) * NM_PER_UM   # nm of centroid motion per unit x
     alpha = a_self / w0 ** 2 / float(np.mean(centroid)) ** 2
     return {
-        "omega": w1 / w0, "k": (w1 ** 2 - w0 ** 2) / (3 * w0 ** 2),
-        "k_from_operators": float(-np.mean(k_psi[~np.eye(3, dtype=bool)])),
+        "omega": w1 / w0, "k": float(-np.mean(k_psi[~np.eye(n, dtype=bool)])),
         "delta_per_delta_prime": delta, "neighbour_delta_per_delta_prime": neighbour,
         "epsilon": float(p.mass_damping / w0) if p.mass_damping is not None else None,
         "alpha": alpha, "alpha_unit": "1/nm² of centroid displacement",

@@ -25,7 +25,8 @@ from pathlib import Path
 import numpy as np
 from scipy import sparse
 
-from meshes.io import TrimerMesh, atomic_write
+from meshes.io import TrimerMesh
+from runfiles import atomic_write
 
 from . import forms
 from .clamp import clamp_transform
@@ -37,6 +38,7 @@ CACHE_VERSION = 3
 
 
 def cache_dir() -> Path:
+    """Where operators are cached (``$CHIRAL_PLATES_CACHE``)."""
     return Path(os.environ.get("CHIRAL_PLATES_CACHE", Path.home() / ".cache" / "chiral-plates"))
 
 
@@ -62,18 +64,22 @@ class PlateOperators:
 
     @property
     def vertex_dofs(self) -> np.ndarray:
+        """The dof holding w at each mesh vertex."""
         return self.arrays["vertex_dofs"]
 
     @property
     def n_dofs(self) -> int:
+        """Number of Argyris dofs."""
         return self.matrices["clamp"].shape[0]
 
     @property
     def n_free(self) -> int:
+        """Number of free (clamped-space) coordinates."""
         return self.matrices["clamp"].shape[1]
 
     @property
     def clamp(self) -> sparse.csr_matrix:
+        """T: full dofs = T · free coordinates."""
         return self.matrices["clamp"]
 
     @property
@@ -88,19 +94,22 @@ class PlateOperators:
         return material.areal_density * self.matrices["mass"]
 
     def bending_matrix(self, material: Material) -> sparse.csr_matrix:
+        """K_b = D[(1 − ν)∫∇∇u:∇∇v + ν∫ΔuΔv] (full dofs)."""
         return forms.bending_stiffness_matrix(self.matrices["hessian"], self.matrices["laplacian"],
                                               material.bending_stiffness, material.poisson_ratio)
 
     def tension_matrix(self, material: Material, prestress: Prestress) -> sparse.csr_matrix:
         """Σ_j N0_j ∫_j ∇u·∇v: the linear stiffness of the prestress."""
-        n0 = prestress.resultants(material)
-        return sum(n0[j] * self.matrices[f"geometric_{j}"] for j in range(3))
+        n0 = prestress.resultants(material, self.trimesh.n_regions)
+        return sum(n0[j] * self.matrices[f"geometric_{j}"] for j in range(len(n0)))
 
     def stiffness_matrix(self, material: Material, prestress: Prestress) -> sparse.csr_matrix:
+        """K_b + the prestress stiffness: the eigen study's operator."""
         return self.bending_matrix(material) + self.tension_matrix(material, prestress)
 
     @cached_property
     def centroid_probe(self) -> sparse.csr_matrix:
+        """w at the region centroids (one row per region)."""
         return self.matrices["centroid_probe"]
 
 
@@ -114,7 +123,7 @@ def assemble_operators(tm: TrimerMesh) -> PlateOperators:
         "laplacian": forms.laplacian_product.assemble(basis),
     }
     nqp = basis.X.shape[1]
-    for j in range(3):
+    for j in range(tm.n_regions):
         chi = np.repeat((tm.region == j).astype(float)[:, None], nqp, axis=1)
         mats[f"geometric_{j}"] = forms.geometric_stiffness.assemble(basis, chi=chi)
     mats["clamp"] = clamp_transform(basis, tm.clamped_facets)

@@ -2,20 +2,10 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import find_peaks
+
+from dynamics.peaks import refined_peaks
 
 SETTLED_SPREAD = 0.02
-
-
-def _peaks(t, x, refine: bool):
-    idx, _ = find_peaks(x)
-    idx = idx[(idx > 0) & (idx < len(x) - 1)]
-    if not refine:
-        return t[idx], x[idx]
-    y0, y1, y2 = x[idx - 1], x[idx], x[idx + 1]
-    d = y0 - 2 * y1 + y2
-    s = np.where(d != 0, 0.5 * (y0 - y2) / np.where(d != 0, d, 1.0), 0.0)
-    return t[idx] + s * (t[1] - t[0]), y1 - 0.25 * (y0 - y2) * s
 
 
 def steady_amplitudes(t, w, fraction: float = 0.1, refine: bool = True, settled=None):
@@ -29,7 +19,7 @@ def steady_amplitudes(t, w, fraction: float = 0.1, refine: bool = True, settled=
     sel = t >= t[-1] - fraction * (t[-1] - t[0])
     out = []
     for j, x in enumerate(w):
-        _, p = _peaks(t[sel], x[sel], refine)
+        _, p = refined_peaks(t[sel], x[sel], refine)
         if len(p) < 3:
             out.append(None)
             continue

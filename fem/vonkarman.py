@@ -32,7 +32,7 @@ import numpy as np
 from scipy import sparse
 
 from .inplane import inplane_operators
-from .linsolve import Factorized
+from dynamics.linsolve import Factorized
 from .material import Material, Prestress
 from .operators import PlateOperators, pointwise_gradients
 
@@ -48,14 +48,20 @@ class Modulation:
     delta_prime: float = 0.0
     gamma_rad_per_us: float = 0.0
     phase_rad: float = 0.0
+    n_regions: int = 3
 
     def phase(self, t: float) -> float:
         """The pump phase Γt + φ of region 0 (rad)."""
         return self.gamma_rad_per_us * t + self.phase_rad
 
+    @property
+    def region_phases(self) -> np.ndarray:
+        """2πj/N: the phase offset of region j."""
+        return 2 * np.pi * np.arange(self.n_regions) / self.n_regions
+
     def factors(self, t: float) -> np.ndarray:
-        j = np.arange(3)
-        return 1 + self.delta_prime * np.cos(self.phase(t) + 2 * np.pi * j / 3)
+        """1 + δ′ cos(Γt + φ + 2πj/N) for each region j."""
+        return 1 + self.delta_prime * np.cos(self.phase(t) + self.region_phases)
 
 
 NONLINEAR_ORDER = 6
@@ -92,64 +98,76 @@ class VonKarmanPlate:
         self.ops, self.material, self.modulation = operators, material, modulation
         self.prestress_model, self.nonlinear = prestress_model, nonlinear
         self.s = 1.0 if prestress_model == "equilibrated" else 0.0
-        T = operators.clamp
-        self.T = T
-        tm = operators.trimesh
+        self.n_regions = operators.trimesh.n_regions
+        if modulation.n_regions != self.n_regions:
+            raise ValueError(f"the modulation has {modulation.n_regions} regions, the mesh "
+                             f"{self.n_regions}")
+        self.T = T = operators.clamp
         reduce = lambda m: (T.T @ m @ T).tocsr()  # noqa: E731
-        self.n0 = prestress.resultants(material)[0]          # hσ0, nN/µm
+        self.n0 = prestress.base_tension(material)           # hσ0, nN/µm
         self.c_mod, self.nu = material.membrane_stiffness, material.poisson_ratio
         self.mass = reduce(operators.mass_matrix(material))
         self.norm_weights = self.mass.diagonal()      # the integrators' Newton norm
+        self.inertia_correction = None
         self.bending = reduce(operators.bending_matrix(material))
-        # in-plane responses to unit prestress per region, on the exact (mass) quadrature
+        self.delta_k = self._region_stiffness()
+        self.k_lin0 = (self.bending + sum(self.delta_k)).tocsr()
+        # the eigen-study stiffness (uniform σ0): identical to k_lin0 up to quadrature
+        self.k_static = reduce(operators.stiffness_matrix(material, prestress))
+        # Σ_j δ′cos(Γt + 2πj/N) ΔK_j = δ′ [cos Γt · K_c − sin Γt · K_s]: two matrices, not N
+        ph = modulation.region_phases
+        self.k_cos = sum(np.cos(ph[j]) * self.delta_k[j] for j in range(self.n_regions)).tocsr()
+        self.k_sin = sum(np.sin(ph[j]) * self.delta_k[j] for j in range(self.n_regions)).tocsr()
+        self._stretching_operators(nonlinear_order)
+        self.damping = (damping_mass * self.mass + damping_stiffness * self.k_lin0).tocsr()
+        self.mass_damping = damping_mass if damping_stiffness == 0 else None
+        self.probe = (operators.centroid_probe @ T).tocsr()
+
+    def _region_stiffness(self) -> list:
+        """N0 (G_j + s G̃_j) per region: the stiffness of unit prestress factor in region j,
+        with the in-plane stress it leaves behind (equilibrated), on the exact quadrature."""
         from .operators import INTORDER
+        tm, T = self.ops.trimesh, self.T
         ip10, dx10 = inplane_operators(tm.mesh, tm.clamped_facets, INTORDER)
-        kuu = ip10.stiffness(dx10, self.c_mod, self.nu)
-        solve10 = Factorized(kuu).solve
-        reg10 = operators.arrays["point_region"]
-        gx10 = operators.matrices["grad_x"] @ T
-        gy10 = operators.matrices["grad_y"] @ T
-        self.u_region = []
-        self.delta_k = []     # N0 (G_j + s G̃_j): the stiffness per unit prestress factor
-        for j in range(3):
+        solve10 = Factorized(ip10.stiffness(dx10, self.c_mod, self.nu)).solve
+        reg10 = self.ops.arrays["point_region"]
+        gx10 = self.ops.matrices["grad_x"] @ T
+        gy10 = self.ops.matrices["grad_y"] @ T
+        self.u_region, out = [], []
+        for j in range(self.n_regions):
             chi = (reg10 == j).astype(float)
             u = solve10(-ip10.load(dx10, chi, chi, np.zeros_like(chi)))
             self.u_region.append(u)
             n11, n22, n12 = chi.copy(), chi.copy(), np.zeros_like(chi)
             if self.s:
-                r = self._resultants(*ip10.strains(u))
+                r = self.membrane_resultants(*ip10.strains(u))
                 n11, n22, n12 = n11 + r[0], n22 + r[1], n12 + r[2]
             g = (gx10.T @ sparse.diags(dx10 * n11) @ gx10 + gy10.T @ sparse.diags(dx10 * n22) @ gy10
                  + gx10.T @ sparse.diags(dx10 * n12) @ gy10 + gy10.T @ sparse.diags(dx10 * n12) @ gx10)
-            self.delta_k.append((self.n0 * g).tocsr())
+            out.append((self.n0 * g).tocsr())
         self._ip10, self._dx10, self._reg10 = ip10, dx10, reg10
-        self.k_lin0 = (self.bending + sum(self.delta_k)).tocsr()
-        # the eigen-study stiffness (uniform σ0): identical to k_lin0 up to quadrature
-        self.k_static = reduce(operators.stiffness_matrix(material, prestress))
-        # Σ_j δ′cos(Γt + 2πj/3) ΔK_j = δ′ [cos Γt · K_c − sin Γt · K_s]: two matrices, not three
-        ph = 2 * np.pi * np.arange(3) / 3
-        self.k_cos = sum(np.cos(ph[j]) * self.delta_k[j] for j in range(3)).tocsr()
-        self.k_sin = sum(np.sin(ph[j]) * self.delta_k[j] for j in range(3)).tocsr()
-        # stretching terms on the cheaper quadrature
-        pw = pointwise_gradients(tm, nonlinear_order)
+        return out
+
+    def _stretching_operators(self, order: int) -> None:
+        """∇w and in-plane strain maps on the cheaper quadrature of the stretching terms."""
+        tm, T = self.ops.trimesh, self.T
+        pw = pointwise_gradients(tm, order)
         self.gx, self.gy = (pw["grad_x"] @ T).tocsr(), (pw["grad_y"] @ T).tocsr()
         self.gxT, self.gyT = self.gx.T.tocsr(), self.gy.T.tocsr()
         self.dx = pw["point_dx"]
-        self.inplane, dx_u = inplane_operators(tm.mesh, tm.clamped_facets, nonlinear_order)
+        self.inplane, dx_u = inplane_operators(tm.mesh, tm.clamped_facets, order)
         if not np.allclose(dx_u, self.dx):
             raise RuntimeError("in-plane and flexural quadratures differ")
-        self.kuu_solve = Factorized(self.inplane.stiffness(self.dx, self.c_mod, self.nu)).solve
-        self.damping = (damping_mass * self.mass + damping_stiffness * self.k_lin0).tocsr()
-        # pure mass damping lets the integrator use one product with M for M a + C v
-        self.mass_damping = damping_mass if damping_stiffness == 0 else None
-        self.probe = (operators.centroid_probe @ T).tocsr()
+        self.solve_inplane = Factorized(self.inplane.stiffness(self.dx, self.c_mod, self.nu)).solve
 
-    def _resultants(self, exx, eyy, gxy):
+    def membrane_resultants(self, exx, eyy, gxy):
+        """hC : e (plane stress) at the points for strains ε_xx, ε_yy, γ_xy (nN/µm)."""
         c, nu = self.c_mod, self.nu
         return c * (exx + nu * eyy), c * (eyy + nu * exx), c * 0.5 * (1 - nu) * gxy
 
     # --- linear, modulated part ---------------------------------------------
     def linear_force(self, y: np.ndarray, t: float) -> np.ndarray:
+        """K_lin(t) y: bending, prestress and its modulation."""
         m = self.modulation
         f = self.k_lin0 @ y
         if m.delta_prime:
@@ -160,19 +178,24 @@ class VonKarmanPlate:
     def linear_stiffness(self, t: float) -> sparse.csr_matrix:
         """K_lin(t) = K_b + Σ_j N0_j(t) (G_j + s G̃_j)."""
         c = self.modulation.factors(t) - 1.0
-        return (self.k_lin0 + sum(c[j] * self.delta_k[j] for j in range(3))).tocsr()
+        return (self.k_lin0 + sum(c[j] * self.delta_k[j] for j in range(self.n_regions))).tocsr()
 
     # --- stretching --------------------------------------------------------------
-    def stretching(self, y: np.ndarray):
-        """(∇w, stretching strains e, resultants hC:e) at the points, u_w condensed."""
-        wx, wy = self.gx @ y, self.gy @ y
-        enl = (0.5 * wx * wx, 0.5 * wy * wy, wx * wy)
-        u = self.kuu_solve(-self.inplane.load(self.dx, *self._resultants(*enl)))
+    def condensed_strain(self, enl):
+        """E = e + ε(u(e)): a membrane strain field ``enl`` (ε_xx, ε_yy, γ_xy at the points)
+        plus the strain of the in-plane displacement that equilibrates it (one solve)."""
+        u = self.solve_inplane(-self.inplane.load(self.dx, *self.membrane_resultants(*enl)))
         eu = self.inplane.strains(u)
-        e = (eu[0] + enl[0], eu[1] + enl[1], eu[2] + enl[2])
-        return wx, wy, e, self._resultants(*e)
+        return tuple(eu[i] + enl[i] for i in range(3))
+
+    def stretching(self, y: np.ndarray):
+        """(∇w, stretching strains E, resultants hC:E) at the points, u_w condensed."""
+        wx, wy = self.gx @ y, self.gy @ y
+        e = self.condensed_strain((0.5 * wx * wx, 0.5 * wy * wy, wx * wy))
+        return wx, wy, e, self.membrane_resultants(*e)
 
     def stretching_force(self, y: np.ndarray) -> np.ndarray:
+        """∂U_nl/∂y: the force of the condensed membrane stretching."""
         wx, wy, _, (n11, n22, n12) = self.stretching(y)
         dx = self.dx
         return self.gxT @ (dx * (n11 * wx + n12 * wy)) + self.gyT @ (dx * (n12 * wx + n22 * wy))
@@ -217,13 +240,14 @@ class VonKarmanPlate:
         """
         dx, reg = self._dx10, self._reg10
         weight = np.ones_like(dx) if weight is None else weight
-        out = np.zeros((3, 3))
-        for j in range(3):
+        n = self.n_regions
+        out = np.zeros((n, n))
+        for j in range(n):
             n_iso = (reg == j).astype(float)
             if self.s:
-                r = self._resultants(*self._ip10.strains(self.u_region[j]))
+                r = self.membrane_resultants(*self._ip10.strains(self.u_region[j]))
                 n_iso = n_iso + 0.5 * (r[0] + r[1])
-            for i in range(3):
+            for i in range(n):
                 w = dx * weight * (reg == i)
                 out[i, j] = (w @ n_iso) / w.sum()
         return out

@@ -1,6 +1,6 @@
 """The amplitude trace of app:comsolfit ("Extract a single amplitude trace").
 
-1. local maxima of each of the three traces; 2. aggregated and ordered in time;
+1. local maxima of each of the traces (one per region); 2. aggregated and ordered in time;
 3. piecewise-linear interpolant on a uniform grid; 4. Savitzky–Golay filter, order 2,
 window ten periods 2π/ω0. Per-oscillator envelopes (steps 1 and 3 only) feed the
 global fit.
@@ -8,27 +8,18 @@ global fit.
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import find_peaks, savgol_filter
+from scipy.signal import savgol_filter
+
+from dynamics.peaks import refined_peaks
 
 from .traces import TraceError
 
 
-def peaks(t: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Times and values of the local maxima of x(t), refined by a parabola through 3 samples."""
-    idx, _ = find_peaks(x)
-    idx = idx[(idx > 0) & (idx < len(x) - 1)]
-    y0, y1, y2 = x[idx - 1], x[idx], x[idx + 1]
-    denom = y0 - 2 * y1 + y2
-    shift = np.where(denom != 0, 0.5 * (y0 - y2) / np.where(denom != 0, denom, 1), 0.0)
-    dt = t[1] - t[0]
-    return t[idx] + shift * dt, y1 - 0.25 * (y0 - y2) * shift
-
-
 def oscillator_envelopes(t: np.ndarray, w: np.ndarray, grid: np.ndarray) -> np.ndarray:
-    """Envelope of each trace (peak values, linearly interpolated onto ``grid``), (3, n)."""
+    """Envelope of each trace (peak values, linearly interpolated onto ``grid``), (N, n)."""
     out = []
-    for x in w[:3]:
-        tp, xp = peaks(t, x)
+    for x in w:
+        tp, xp = refined_peaks(t, x)
         if len(tp) < 3:
             raise TraceError("a trace has fewer than three oscillation maxima")
         out.append(np.interp(grid, tp, xp))
@@ -45,8 +36,8 @@ def amplitude_trace(t: np.ndarray, w: np.ndarray, omega0: float, n_grid: int | N
         raise TraceError(f"trace spans {t[-1] - t[0]:.3g} µs, shorter than ten periods "
                          f"2π/ω0 = {10 * period:.3g} µs")
     tp, xp = [], []
-    for x in w[:3]:
-        a, b = peaks(t, x)
+    for x in w:
+        a, b = refined_peaks(t, x)
         tp.append(a)
         xp.append(b)
     tp, xp = np.concatenate(tp), np.concatenate(xp)

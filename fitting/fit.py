@@ -37,12 +37,17 @@ class FitResult:
     overlay_nm: np.ndarray = field(repr=False)
     overlay_windowed_nm: np.ndarray = field(repr=False)
     source: str = ""
+    source_config: dict | None = None
 
     @property
     def omega(self) -> float:
+        """ω = ω1/ω0 (eq:omegafromcomsol)."""
         return self.omega1_rad_per_us / self.omega0_rad_per_us
 
     def to_dict(self) -> dict:
+        """The fit as JSON (``chiral-plates fit --json`` and FIT.json): the windowed values
+        at the top level, ``global`` and ``global_reduced`` beside them, and ``source``
+        (the traces' path and, for a run file, its configuration)."""
         w = self.windowed
         out = {"alpha": w.alpha, "delta": w.delta, "epsilon": w.epsilon, "omega": self.omega,
                "R_star_nm": self.R_star_nm, "windows_us": self.windows_us.to_dict(),
@@ -50,7 +55,8 @@ class FitResult:
                "omega0_rad_per_us": self.omega0_rad_per_us,
                "omega1_rad_per_us": self.omega1_rad_per_us,
                "windowed_details": w.to_dict(),
-               "units": "α in units of 1/R_star_nm², time in 1/ω0", "source": self.source}
+               "units": "α in units of 1/R_star_nm², time in 1/ω0",
+               "source": {"path": self.source, "config": self.source_config}}
         if self.trimer is not None:
             out["global"] = self.trimer.to_dict()
         if self.reduced is not None:
@@ -85,7 +91,7 @@ def fit_traces(traces: CentroidTraces, windows: dict | None = None, global_fit: 
     wf = windowed_fit(tau_grid, env_nm / r_star, omega, scale(win.growth), scale(win.ringdown),
                       w0 * (win.peak - t_start))
     tau = w0 * (t - t_start)
-    x = w[:3] / r_star
+    x = w / r_star
     trimer = reduced = None
     if global_fit:
         start = {"alpha": wf.alpha, "delta": wf.delta, "epsilon": wf.epsilon}
@@ -97,14 +103,14 @@ def fit_traces(traces: CentroidTraces, windows: dict | None = None, global_fit: 
     # overlay: reduced equation from A(0) = ½(x(0) − iẋ(0)/ω) of region 0, the one whose
     # modulation has no phase offset
     y0 = initial_state(tau, x)
-    a0 = 0.5 * (y0[0] - 1j * y0[3] / omega)
+    a0 = 0.5 * (y0[0] - 1j * y0[len(x)] / omega)
 
     def overlay(values):
-        p = TrimerParams(epsilon=values["epsilon"], delta=values["delta"],
-                         k=(omega ** 2 - 1) / 3, alpha=values["alpha"])
+        p = TrimerParams.from_omega(omega, epsilon=values["epsilon"], delta=values["delta"],
+                                    alpha=values["alpha"])
         return 2 * np.abs(integrate_reduced(p, a0, tau)) * r_star
 
     windowed_curve = overlay({"alpha": wf.alpha, "delta": wf.delta, "epsilon": wf.epsilon})
     best = overlay(trimer.values) if trimer else windowed_curve
     return FitResult(wf, win, r_star, w0, traces.omega1_rad_per_us, trimer, reduced, grid_us,
-                     env_nm, t, best, windowed_curve, traces.source)
+                     env_nm, t, best, windowed_curve, traces.source, traces.config)

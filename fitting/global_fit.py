@@ -1,7 +1,7 @@
 """Global least-squares fits of the discrete model to the whole record.
 
 ``fit_trimer`` integrates the three coupled oscillators themselves
-(eq:trimereomwithalpha, k = (ω² − 1)/3, γ = 2ω) from the state measured at the start of
+(eq:trimereomwithalpha, the k of ω, γ = 2ω) from the state measured at the start of
 the record and compares each oscillator's envelope with the data's, processed
 identically (peaks of the samples, linear interpolation), so sampling and
 peak-picking biases cancel. Free: α, δ, ε and a scale s of the initial state (the
@@ -33,6 +33,8 @@ NAMES = ("alpha", "delta", "epsilon", "log_scale")
 
 @dataclass(frozen=True)
 class GlobalFit:
+    """Values, standard errors and residual of one global fit."""
+
     model: str
     values: dict
     stderr: dict
@@ -40,6 +42,7 @@ class GlobalFit:
     evaluations: int
 
     def to_dict(self) -> dict:
+        """α, δ, ε with standard errors, and the fit's model, scale and residual."""
         out = {k: {"value": self.values[k], "stderr": self.stderr[k]}
                for k in ("alpha", "delta", "epsilon")}
         out.update(model=self.model, initial_scale=float(np.exp(self.values["log_scale"])),
@@ -54,8 +57,8 @@ def initial_state(tau: np.ndarray, x: np.ndarray, periods: float = 2.0) -> np.nd
     sel = tau <= tau[0] + periods * 2 * np.pi
     if sel.sum() < 12:
         raise TraceError("too few samples per period to estimate the initial velocity")
-    v = [make_interp_spline(tau[sel], xj[sel], k=5).derivative()(tau[0]) for xj in x[:3]]
-    return np.concatenate([x[:3, 0], v])
+    v = [make_interp_spline(tau[sel], xj[sel], k=5).derivative()(tau[0]) for xj in x]
+    return np.concatenate([x[:, 0], v])
 
 
 def _stats(res, names):
@@ -84,11 +87,10 @@ def _least_squares(residual, start: dict, diff_step: float, model: str, count) -
 def fit_trimer(tau, x, omega: float, start: dict, grid) -> GlobalFit:
     """Fit (α, δ, ε, log s) of the full trimer to the per-oscillator envelopes.
 
-    ``tau`` (m,) dimensionless sample times starting at 0, ``x`` (3, m) in R* units,
+    ``tau`` (m,) dimensionless sample times starting at 0, ``x`` (N, m) in R* units,
     ``grid`` the envelope comparison times.
     """
-    k = (omega ** 2 - 1) / 3
-    if k < 0:
+    if not omega >= 1:
         raise TraceError(f"ω = ω1/ω0 = {omega:.6g} < 1: not a trimer spectrum")
     data = oscillator_envelopes(tau, x, grid)
     y0 = initial_state(tau, x)
@@ -97,11 +99,11 @@ def fit_trimer(tau, x, omega: float, start: dict, grid) -> GlobalFit:
     def residual(theta):
         count[0] += 1
         alpha, delta, eps, log_s = theta
-        p = TrimerParams(epsilon=eps, delta=delta, k=k, alpha=alpha)
+        p = TrimerParams.from_omega(omega, epsilon=eps, delta=delta, alpha=alpha, n=len(x))
         res = integrate_ensemble(y0[None] * np.exp(log_s), p, (0.0, tau[-1]), tau)
         if not res.success[0]:
             return np.full(data.size, 1e3)
-        return (oscillator_envelopes(tau, res.y[0], grid) - data).ravel()
+        return (oscillator_envelopes(tau, res.y[0][: len(x)], grid) - data).ravel()
 
     return _least_squares(residual, start, 1e-4,
                           "trimer (eq:trimereomwithalpha), per-oscillator envelopes", count)
@@ -110,13 +112,13 @@ def fit_trimer(tau, x, omega: float, start: dict, grid) -> GlobalFit:
 def fit_reduced(tau, x, omega: float, start: dict, grid, env) -> GlobalFit:
     """Fit (α, δ, ε, log s) of the reduced equation |2A| to the amplitude trace ``env``."""
     y0 = initial_state(tau, x)
-    a0 = 0.5 * (y0[0] - 1j * y0[3] / omega)
+    a0 = 0.5 * (y0[0] - 1j * y0[len(x)] / omega)
     count = [0]
 
     def residual(theta):
         count[0] += 1
         alpha, delta, eps, log_s = theta
-        p = TrimerParams(epsilon=eps, delta=delta, k=(omega ** 2 - 1) / 3, alpha=alpha)
+        p = TrimerParams.from_omega(omega, epsilon=eps, delta=delta, alpha=alpha)
         amp = 2 * np.abs(integrate_reduced(p, a0 * np.exp(log_s), np.concatenate([[0.0], grid])))
         return amp[1:] - env
 

@@ -4,12 +4,13 @@ from __future__ import annotations
 from pathlib import Path
 
 
-from meshes.io import atomic_write
+from runfiles import atomic_write
 from .fit import FitResult
 from .traces import CentroidTraces
 
 
 def plot_fit(result: FitResult, traces: CentroidTraces, path) -> Path:
+    """PNG of the traces, amplitude trace, windows and both fits' reduced-equation overlays."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -19,8 +20,8 @@ def plot_fit(result: FitResult, traces: CentroidTraces, path) -> Path:
     t = traces.time_us
     fig, (ax, bx) = plt.subplots(2, 1, figsize=(10, 7), gridspec_kw={"height_ratios": [2, 1]})
     colors = ["tab:blue", "tab:green", "tab:orange"]
-    for j in range(3):
-        ax.plot(t, traces.w_nm[j], color=colors[j], lw=0.3, label=f"w{j} (region {j})")
+    for j in range(len(traces.w_nm)):
+        ax.plot(t, traces.w_nm[j], color=colors[j % len(colors)], lw=0.3, label=f"w{j} (region {j})")
     ax.plot(result.envelope_time_us, result.envelope_nm, "k", lw=1.5, label="amplitude trace")
     ax.plot(result.overlay_time_us, result.overlay_nm, "r", lw=2,
             label="reduced equation (global-fit parameters)")

@@ -8,21 +8,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from reduced import averaging
+from reduced.averaging import fixed_point_amplitude
 from reduced.model import TrimerParams
 
+PARAMETERS = ("alpha", "delta", "epsilon", "omega")
 
-def fixed_point_amplitude(alpha: float, delta: float, epsilon: float, omega: float) -> float:
-    """r* of the trimer with these parameters (eq:trimerfpwithalpha); NaN below threshold."""
-    if omega < 1:
-        raise ValueError(f"ω = {omega} < 1 is not a trimer's travelling-mode frequency")
-    p = TrimerParams(epsilon=epsilon, delta=delta, k=(omega ** 2 - 1) / 3, alpha=alpha)
-    return averaging.fixed_point_amplitude(p)
+
+def trimer_of(params: dict) -> TrimerParams:
+    """The resonant trimer of fitted ``alpha``, ``delta``, ``epsilon`` and ``omega``."""
+    return TrimerParams.from_omega(params["omega"], epsilon=params["epsilon"],
+                                   delta=params["delta"], alpha=params["alpha"])
 
 
 def scaled_parameters(params: dict, ratios: dict) -> dict:
     """Discrete parameters scaled by the simulation-parameter ratios (α′₁/α′₀, …)."""
-    return {k: params[k] * ratios.get(k, 1.0) for k in ("alpha", "delta", "epsilon", "omega")}
+    return {k: params[k] * ratios.get(k, 1.0) for k in PARAMETERS}
 
 
 def predict_steady_amplitude(r_star_nm: float, params: dict, ratios: dict) -> dict:
@@ -37,9 +37,9 @@ def predict_steady_amplitude(r_star_nm: float, params: dict, ratios: dict) -> di
     ratios
         New/old ratios of the simulation parameters, keys among alpha, delta, epsilon, omega.
     """
-    old = fixed_point_amplitude(params["alpha"], params["delta"], params["epsilon"], params["omega"])
+    old = fixed_point_amplitude(trimer_of(params))
     new_params = scaled_parameters(params, ratios)
-    new = fixed_point_amplitude(**new_params)
+    new = fixed_point_amplitude(trimer_of(new_params))
     if not (np.isfinite(old) and np.isfinite(new)):
         raise ValueError("no steady state for the old or the new parameters (below threshold)")
     return {"R_star_nm": r_star_nm * new / old, "r_star_ratio": new / old,

@@ -18,8 +18,8 @@ from .traces import CentroidTraces
 def synthetic_traces(epsilon=0.0105, delta=0.085, omega=1.0492, alpha=1.0,
                      omega0_rad_per_us=52.12, length_nm=10.0, duration_us=30.0,
                      dt_us=0.01, initial="floquet", initial_norm=1e-3, noise_nm=0.0, seed=0):
-    """(CentroidTraces, truth dict) from eq:trimereomwithalpha at k = (ω² − 1)/3, γ = 2ω."""
-    p = TrimerParams(epsilon=epsilon, delta=delta, k=(omega ** 2 - 1) / 3, alpha=alpha)
+    """(CentroidTraces, truth dict) from eq:trimereomwithalpha at the k of ω, γ = 2ω."""
+    p = TrimerParams.from_omega(omega, epsilon=epsilon, delta=delta, alpha=alpha)
     t_us = uniform_times(0.0, duration_us, dt_us)
     tau = omega0_rad_per_us * t_us
     if initial == "floquet":

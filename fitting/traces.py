@@ -1,17 +1,20 @@
 """Centroid traces: the input of the fit, from this project's run files or a CSV export.
 
 A CSV has the header ``time_us,w0_nm,w1_nm,w2_nm`` (other units by ``time_unit`` and
-``length_unit``); a run is ``RUN.npz`` (``time_us``, ``w_nm`` of shape (3, m)) with
-``RUN.json`` beside it holding ``omega0_rad_per_us`` and ``omega1_rad_per_us``.
+``length_unit``); a run is read through :mod:`runfiles` (traces, ω0, ω1 and the
+configuration from its RUN.json).
 Column j is region j, whose modulation phase is 2πj/3 (region 0 has none).
 """
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from runfiles import RunFileError, atomic_write
+from runfiles import read_run as read_run_files
+from runfiles.tracecsv import write_trace_csv
 
 TIME_UNITS_US = {"us": 1.0, "ms": 1e3, "ns": 1e-3, "s": 1e6}
 LENGTH_UNITS_NM = {"nm": 1.0, "pm": 1e-3, "um": 1e3, "m": 1e9}
@@ -33,6 +36,10 @@ class CentroidTraces:
         Displacements (nm), shape (3, m).
     omega0_rad_per_us, omega1_rad_per_us
         Frequencies of the in-phase mode and of the travelling pair (rad/µs), if known.
+    source
+        Where the traces came from.
+    config
+        The configuration of the run that made them (a run file's), if known.
     """
 
     time_us: np.ndarray
@@ -40,6 +47,7 @@ class CentroidTraces:
     omega0_rad_per_us: float | None = None
     omega1_rad_per_us: float | None = None
     source: str = ""
+    config: dict | None = None
 
     def __post_init__(self):
         t, w = np.asarray(self.time_us, float), np.asarray(self.w_nm, float)
@@ -62,6 +70,7 @@ class CentroidTraces:
         return self.omega1_rad_per_us / self.omega0_rad_per_us
 
     def require_frequencies(self):
+        """Refuse traces whose ω0 and ω1 are unknown or not positive."""
         if self.omega0_rad_per_us is None or self.omega1_rad_per_us is None:
             raise TraceError("ω0 and ω1 are unknown: give --omega0-rad-per-us and "
                              "--omega1-rad-per-us (no run metadata found)")
@@ -69,10 +78,11 @@ class CentroidTraces:
             raise TraceError("ω0 and ω1 must be positive")
 
     def with_frequencies(self, omega0, omega1) -> "CentroidTraces":
+        """A copy with ω0 and/or ω1 given (None keeps the known value)."""
         return CentroidTraces(self.time_us, self.w_nm,
                               self.omega0_rad_per_us if omega0 is None else float(omega0),
                               self.omega1_rad_per_us if omega1 is None else float(omega1),
-                              self.source)
+                              self.source, self.config)
 
 
 def read_csv(path, time_unit: str = "us", length_unit: str = "nm") -> CentroidTraces:
@@ -97,40 +107,26 @@ def read_csv(path, time_unit: str = "us", length_unit: str = "nm") -> CentroidTr
 
 
 def read_run(path) -> CentroidTraces:
-    """This project's run: RUN.npz (time_us, w_nm) and RUN.json (ω0, ω1)."""
-    path = Path(path)
-    npz = path if path.suffix == ".npz" else path.with_suffix(".npz")
-    if not npz.exists():
-        raise FileNotFoundError(f"no run file '{npz}'")
-    with np.load(npz) as data:
-        if "time_us" not in data or "w_nm" not in data:
-            raise TraceError(f"{npz}: needs arrays 'time_us' and 'w_nm'")
-        t, w = data["time_us"], data["w_nm"]
-    meta = {}
-    js = npz.with_suffix(".json")
-    if js.exists():
-        meta = json.loads(js.read_text())
-    return CentroidTraces(t, w, meta.get("omega0_rad_per_us"), meta.get("omega1_rad_per_us"),
-                          str(npz))
+    """This project's run at ``path`` (its prefix or any of its files): traces, ω0 and ω1
+    from its metadata, and the configuration it ran with."""
+    try:
+        rec = read_run_files(path)
+    except RunFileError as exc:
+        raise TraceError(str(exc)) from None
+    meta = rec.meta
+    return CentroidTraces(rec.time_us, rec.w_nm, meta.get("omega0_rad_per_us"),
+                          meta.get("omega1_rad_per_us"), rec.source, meta.get("config"))
 
 
 def load_traces(path, time_unit: str = "us", length_unit: str = "nm") -> CentroidTraces:
-    """A run (``.npz``/``.json``/stem) or a CSV (``.csv``)."""
+    """A CSV export (``.csv``) or a run: ``runs/d01`` written by ``simulate -o runs/d01``
+    (or its .npz/.json), by the prefix rule of :class:`runfiles.RunPaths`."""
     path = Path(path)
     if path.suffix.lower() == ".csv":
         return read_csv(path, time_unit, length_unit)
-    if path.suffix.lower() in (".npz", ".json", ""):
-        return read_run(path)
-    raise TraceError(f"'{path}': expected a run (.npz/.json) or a CSV export (.csv)")
+    return read_run(path)
 
 
 def write_csv(traces: CentroidTraces, path) -> Path:
     """Write ``time_us,w0_nm,w1_nm,w2_nm`` (atomically)."""
-    from meshes.io import atomic_write
-
-    path = Path(path)
-    data = np.column_stack([traces.time_us, traces.w_nm[:3].T])
-    atomic_write(path, lambda tmp: np.savetxt(tmp, data, delimiter=",",
-                                              header="time_us,w0_nm,w1_nm,w2_nm", comments="",
-                                              fmt="%.10g"))
-    return path
+    return atomic_write(path, lambda tmp: write_trace_csv(tmp, traces.time_us, traces.w_nm))

@@ -18,6 +18,8 @@ from .traces import TraceError
 
 @dataclass(frozen=True)
 class WindowedFit:
+    """The paper's windowed fit: α, δ, ε and the fitted λ, Ω_d, κ."""
+
     alpha: float
     delta: float
     epsilon: float
@@ -27,6 +29,7 @@ class WindowedFit:
     kappa: float
 
     def to_dict(self) -> dict:
+        """Every value, with Ω_rd."""
         return {"alpha": self.alpha, "delta": self.delta, "epsilon": self.epsilon,
                 "omega": self.omega, "lambda": self.lam, "Omega_d": self.omega_d,
                 "Omega_rd": float(np.hypot(self.omega_d, self.lam)), "kappa": self.kappa}

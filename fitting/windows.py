@@ -26,12 +26,15 @@ GROWTH_LO, GROWTH_HI = 0.05, 0.30
 
 @dataclass(frozen=True)
 class Windows:
+    """Growth, ringdown and converged windows and the overshoot peak (µs)."""
+
     growth: tuple[float, float]
     ringdown: tuple[float, float]
     converged: tuple[float, float]
     peak: float
 
     def to_dict(self) -> dict:
+        """The three windows as [start, end] lists."""
         return {"growth": list(self.growth), "ringdown": list(self.ringdown),
                 "converged": list(self.converged)}
 

@@ -65,10 +65,12 @@ class MeshSpec:
         return float(n)
 
     def to_dict(self) -> dict:
+        """Geometry and grading (the sidecar's ``spec``)."""
         return asdict(self)
 
     @classmethod
     def from_dict(cls, d: dict) -> "MeshSpec":
+        """From :meth:`to_dict`'s output."""
         d = dict(d)
         d["geometry"] = TrimerGeometry(**d.get("geometry", {}))
         return cls(**d)

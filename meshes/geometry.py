@@ -59,6 +59,9 @@ class TrimerGeometry:
     side_um: float = 16.5
     hole_side_um: float = 3.0
 
+    n_regions = 3
+    """Three resonators: every count of regions in the code comes from here."""
+
     def __post_init__(self):
         if not (np.isfinite(self.side_um) and self.side_um > 0):
             raise GeometryError(f"side_um must be positive, got {self.side_um}")
@@ -74,35 +77,42 @@ class TrimerGeometry:
     # --- derived lengths -------------------------------------------------
     @property
     def outer_circumradius_um(self) -> float:
+        """Outer triangle circumradius (µm)."""
         return self.side_um / SQRT3
 
     @property
     def outer_inradius_um(self) -> float:
+        """Outer triangle inradius (µm)."""
         return self.side_um / (2 * SQRT3)
 
     @property
     def hole_circumradius_um(self) -> float:
+        """Hole circumradius (µm)."""
         return self.hole_side_um / SQRT3
 
     @property
     def hole_inradius_um(self) -> float:
+        """Hole inradius (µm)."""
         return self.hole_side_um / (2 * SQRT3)
 
     # --- points ----------------------------------------------------------
     @property
     def outer_vertices(self) -> np.ndarray:
         """Outer triangle vertices at 90°, 210°, 330° (vertex j is in region j)."""
-        return np.array([_polar(self.outer_circumradius_um, 90 + 120 * j) for j in range(3)])
+        return np.array([_polar(self.outer_circumradius_um, 90 + 120 * j)
+                         for j in range(self.n_regions)])
 
     @property
     def hole_vertices(self) -> np.ndarray:
         """Hole corners at 30°, 150°, 270°, pointing at the outer edges' midpoints."""
-        return np.array([_polar(self.hole_circumradius_um, 30 + 120 * j) for j in range(3)])
+        return np.array([_polar(self.hole_circumradius_um, 30 + 120 * j)
+                         for j in range(self.n_regions)])
 
     @property
     def edge_midpoints(self) -> np.ndarray:
         """Midpoints of the outer edges, at 30°, 150°, 270°."""
-        return np.array([_polar(self.outer_inradius_um, 30 + 120 * j) for j in range(3)])
+        return np.array([_polar(self.outer_inradius_um, 30 + 120 * j)
+                         for j in range(self.n_regions)])
 
     @property
     def cuts(self) -> np.ndarray:
@@ -113,19 +123,22 @@ class TrimerGeometry:
         """Counter-clockwise pentagon of region j (hole corners, cut ends, outer vertex)."""
         h, m, v = self.hole_vertices, self.edge_midpoints, self.outer_vertices
         # region 0 lies between the rays at 30° (index 0) and 150° (index 1)
-        a, b = j % 3, (j + 1) % 3
+        a, b = j % self.n_regions, (j + 1) % self.n_regions
         return np.array([h[a], m[a], v[j], m[b], h[b]])
 
     def region_area_um2(self, j: int) -> float:
+        """Area of region j (µm²)."""
         return polygon_area_centroid(self.region_polygon(j))[0]
 
     @property
     def region_centroids(self) -> np.ndarray:
         """Area centroids of the three region polygons (the probe points), shape (3, 2)."""
-        return np.array([polygon_area_centroid(self.region_polygon(j))[1] for j in range(3)])
+        return np.array([polygon_area_centroid(self.region_polygon(j))[1]
+                         for j in range(self.n_regions)])
 
     @property
     def area_um2(self) -> float:
+        """Plate area without the hole (µm²)."""
         return SQRT3 / 4 * (self.side_um ** 2 - self.hole_side_um ** 2)
 
     def region_of(self, xy: np.ndarray) -> np.ndarray:
@@ -136,4 +149,5 @@ class TrimerGeometry:
         return (np.floor(((angle - 30.0) % 360.0) / 120.0)).astype(int)
 
     def to_dict(self) -> dict:
+        """Side and hole side (the sidecar's ``geometry``)."""
         return asdict(self)

@@ -9,36 +9,18 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from runfiles import atomic_write
 
 from .generate import PRESETS, MeshSpec, symmetric_mesh_arrays
 from .geometry import GeometryError, TrimerGeometry
 
 PRESET_DIR = Path(__file__).parent / "presets"
 BOUNDARY_TAGS = {"outer": 1, "inner": 2, "interface": 3}
-
-
-def atomic_write(path: Path, writer) -> None:
-    """Call ``writer(tmp_path)`` and rename the result onto ``path`` (no half-written files)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
-    os.close(fd)
-    try:
-        writer(tmp)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600 files
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 @dataclass
@@ -69,7 +51,13 @@ class TrimerMesh:
 
     @property
     def n_triangles(self) -> int:
+        """Number of triangles."""
         return int(self.mesh.t.shape[1])
+
+    @property
+    def n_regions(self) -> int:
+        """Number of resonator regions (pumped with phases 2πj/N)."""
+        return self.geometry.n_regions
 
     @property
     def centroids_um(self) -> np.ndarray:
@@ -78,6 +66,7 @@ class TrimerMesh:
 
     @property
     def clamped_facets(self) -> np.ndarray:
+        """Facets of the outer and inner (hole) edges, both clamped."""
         return np.concatenate([self.mesh.boundaries["outer"], self.mesh.boundaries["inner"]])
 
     @property
@@ -91,6 +80,7 @@ class TrimerMesh:
         return self._key
 
     def info(self) -> dict:
+        """Name, size and content key."""
         return {"name": self.name, "triangles": self.n_triangles,
                 "vertices": int(self.mesh.p.shape[1]), "key": self.key}
 
@@ -164,6 +154,7 @@ def save_mesh(tm: TrimerMesh, path: str | Path) -> Path:
 
 
 def preset_path(name: str) -> Path:
+    """The committed .vtu of preset ``name``."""
     return PRESET_DIR / f"{name}.vtu"
 
 

@@ -23,6 +23,8 @@ from .model import TrimerParams, chiral_state
 
 @dataclass(frozen=True)
 class BasinSettings:
+    """Settings of the basin search of app:basin (the paper's values by default)."""
+
     n_points: int = 300
     t_end: float = 2000.0
     window: float = 40.0
@@ -64,6 +66,8 @@ def indicator(params: TrimerParams, p: float, s: BasinSettings = BasinSettings()
 
 @dataclass
 class BasinResult:
+    """p_basin and the (p, f_I(p)) evaluations of the search."""
+
     p_basin: float
     evaluations: list = field(default_factory=list)   # (p, f_I(p)) in search order
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from .model import TrimerParams
+from .model import TrimerParams, oscillator_acceleration
 
 _C = np.array([0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1])
 _A = np.array([
@@ -39,16 +39,16 @@ _P = np.array([
 SUCCESS, TOO_SMALL_STEP, NOT_FINITE, MAX_STEPS = 0, 1, 2, 3
 
 
+_acceleration = njit(cache=True)(oscillator_acceleration)   # the one equation of motion
+
+
 @njit(cache=True, fastmath=False)
 def _rhs(t, y, p, n, out):
     eps, dlt, k, gam, alp = p[0], p[1], p[2], p[3], p[4]
     for j in range(n):
-        x = y[j]
-        v = y[n + j]
-        coupling = 2 * x - y[(j + 1) % n] - y[(j + n - 1) % n]
-        out[j] = v
-        out[n + j] = (-(1 + dlt * np.cos(gam * t + 2 * np.pi * j / n)) * x - eps * v
-                      - alp * x ** 3 - k * coupling)
+        out[j] = y[n + j]
+        out[n + j] = _acceleration(t, 2 * np.pi * j / n, y[j], y[n + j], y[(j + 1) % n],
+                                   y[(j + n - 1) % n], eps, dlt, k, gam, alp)
 
 
 @njit(cache=True)
@@ -190,6 +190,7 @@ class EnsembleResult:
 
     @property
     def success(self) -> np.ndarray:
+        """Whether each trajectory reached the end."""
         return self.status == SUCCESS
 
 

@@ -28,6 +28,8 @@ def monodromy(params: TrimerParams, rtol: float = 1e-11, atol: float = 1e-13) ->
 
 @dataclass(frozen=True)
 class FloquetResult:
+    """Floquet multipliers, modes and the period they belong to."""
+
     multipliers: np.ndarray   # ρ_i, sorted by decreasing |ρ|
     modes: np.ndarray         # columns: Floquet modes at t = 0 (complex)
     period: float
@@ -39,6 +41,7 @@ class FloquetResult:
 
     @property
     def max_abs_multiplier(self) -> float:
+        """|ρ| of the most amplified Floquet mode."""
         return float(np.abs(self.multipliers[0]))
 
 

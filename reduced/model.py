@@ -80,6 +80,7 @@ class TrimerParams:
 
     @property
     def gamma_value(self) -> float:
+        """γ, resolved to 2ω at resonance."""
         return 2 * self.omega if self.gamma is None else float(self.gamma)
 
     @property
@@ -92,10 +93,29 @@ class TrimerParams:
         """Modulation phases β_j = 2πj/N (eq:betas)."""
         return 2 * np.pi * np.arange(self.n) / self.n
 
+    @staticmethod
+    def coupling_for(omega: float, n: int = 3) -> float:
+        """The k at which the amplified travelling mode of a ring of ``n`` has frequency
+        ``omega`` (in units of Ω): ω² = 1 + 4k sin²(πm/N), i.e. k = (ω² − 1)/3 for the trimer."""
+        m = (n - 1) // 2
+        if n == 3:
+            return (omega ** 2 - 1) / 3
+        return (omega ** 2 - 1) / (4 * np.sin(np.pi * m / n) ** 2)
+
+    @classmethod
+    def from_omega(cls, omega: float, **params) -> "TrimerParams":
+        """The ring whose travelling mode rings at ``omega`` (ω = ω1/ω0 of a plate)."""
+        n = params.get("n", 3)
+        if not (np.isfinite(omega) and omega >= 1):
+            raise ValueError(f"ω = {omega} < 1 is not a ring's travelling-mode frequency")
+        return cls(k=cls.coupling_for(omega, n), **params)
+
     def with_(self, **changes) -> "TrimerParams":
+        """A copy with ``changes``."""
         return replace(self, **changes)
 
     def to_dict(self) -> dict:
+        """Every parameter, with γ resolved."""
         d = asdict(self)
         d["gamma"] = self.gamma_value
         return d
@@ -103,6 +123,16 @@ class TrimerParams:
     def as_array(self) -> np.ndarray:
         """(ε, δ, k, γ, α): the row the ensemble integrator takes."""
         return np.array([self.epsilon, self.delta, self.k, self.gamma_value, self.alpha])
+
+
+def oscillator_acceleration(t, phase, x, v, x_next, x_prev, epsilon, delta, k, gamma, alpha):
+    """ẍ_j of eq:trimereomwithalpha for oscillator j with modulation phase β_j = ``phase``
+    and ring neighbours ``x_next``, ``x_prev``: the one definition of the equations of
+    motion. Plain arithmetic, so it broadcasts over numpy arrays and numba compiles it
+    (:mod:`reduced.ensemble`)."""
+    coupling = 2 * x - x_next - x_prev
+    return (-(1 + delta * np.cos(gamma * t + phase)) * x - epsilon * v - alpha * x ** 3
+            - k * coupling)
 
 
 def trimer_rhs(t, y, params: TrimerParams):
@@ -121,9 +151,34 @@ def trimer_rhs(t, y, params: TrimerParams):
         n = y.shape[0] // 2
     x, v = y[:n], y[n:]
     beta = (2 * np.pi * np.arange(n) / n).reshape((n,) + (1,) * (y.ndim - 1))
-    coupling = 2 * x - np.roll(x, -1, axis=0) - np.roll(x, 1, axis=0)
-    a = -(1 + dlt * np.cos(gam * t + beta)) * x - eps * v - alp * x ** 3 - k * coupling
+    a = oscillator_acceleration(t, beta, x, v, np.roll(x, -1, axis=0), np.roll(x, 1, axis=0),
+                                eps, dlt, k, gam, alp)
     return np.concatenate([v, a], axis=0)
+
+
+class TrimerModel:
+    """eq:trimereomwithalpha as a :class:`dynamics.SecondOrderModel`: M = I, C = εI,
+    f(x, t) the stiffness, cubic and coupling forces (from :func:`oscillator_acceleration`)."""
+
+    def __init__(self, params: TrimerParams):
+        n = params.n
+        self.params = params
+        self.mass, self.damping = np.eye(n), params.epsilon * np.eye(n)
+        self.mass_damping, self.inertia_correction = params.epsilon, None
+        self.norm_weights = np.ones(n)
+        self._ring = 2 * np.eye(n) - np.roll(np.eye(n), 1, axis=1) - np.roll(np.eye(n), -1, axis=1)
+
+    def force(self, x, t: float) -> np.ndarray:
+        """f(x, t) = (1 + δ cos(γt + β_j)) x_j + α x_j³ + k (2x_j − x_{j+1} − x_{j−1})."""
+        p = self.params
+        return -oscillator_acceleration(t, p.betas, x, 0.0, np.roll(x, -1), np.roll(x, 1), 0.0,
+                                        p.delta, p.k, p.gamma_value, p.alpha)
+
+    def tangent(self, x, t: float) -> np.ndarray:
+        """∂f/∂x = diag(1 + δ cos(γt + β_j) + 3α x_j²) + k (2I − P − Pᵀ)."""
+        p = self.params
+        return np.diag(1 + p.delta * np.cos(p.gamma_value * t + p.betas)
+                       + 3 * p.alpha * x ** 2) + p.k * self._ring
 
 
 def linear_matrix(t: float, params: TrimerParams) -> np.ndarray:

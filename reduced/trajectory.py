@@ -33,17 +33,21 @@ class Trajectory:
 
     @property
     def chirality(self) -> float:
+        """𝒞 over the final window (app:chirality)."""
         return chirality_parameter(*self._tail, self.params.omega, self.params.n)
 
     @property
     def delta_phi_max(self) -> float:
+        """Δφ_max over the final window."""
         return delta_phi_max(self.chirality)
 
     @property
     def phase_steps(self) -> np.ndarray:
+        """Mean phase steps arg(A_{j+1}/A_j) over the final window (rad)."""
         return phase_steps(*self._tail, self.params.omega, self.params.n)
 
     def summary(self) -> dict:
+        """The JSON of ``trimer trajectory``."""
         r_star = fixed_point_amplitude(self.params)
         return {
             "steady_amplitude": [float(a) for a in self.steady_amplitude],

@@ -108,7 +108,7 @@ def test_trimer_bad_input(args, needle, tmp_path):
 def test_installed_package_is_complete(tmp_path):
     """From outside the source tree (no PYTHONPATH): every subpackage and the presets ship."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    code = ("import fem.integrators, studies.figures, fem.modal, reduced.ensemble, fitting.fit;"
+    code = ("import dynamics.integrators, runfiles, studies.commands, studies.figures, fem.modal, reduced.ensemble, fitting.fit;"
             "from meshes import load_mesh; print(load_mesh('coarse').n_triangles)")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path,
                        env=env, timeout=120)

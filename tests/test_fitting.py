@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from fitting import TraceError, fit_traces, load_traces, predict_steady_amplitude
-from fitting.predict import fixed_point_amplitude
+from fitting.predict import trimer_of
+from reduced.averaging import fixed_point_amplitude as r_star
 from fitting.synthetic import synthetic_traces, true_alpha_in_r_star_units
 from fitting.traces import CentroidTraces, write_csv
 
@@ -66,8 +67,7 @@ def test_overlay_tracks_the_amplitude_at_late_times(synthetic):
 def test_prediction_rule_is_exact_for_discrete_model_inputs():
     params = {"alpha": 0.05, "delta": 0.085, "epsilon": 0.0105, "omega": 1.0492}
     out = predict_steady_amplitude(2.0, params, {"delta": 2.0})
-    ratio = (fixed_point_amplitude(0.05, 0.17, 0.0105, 1.0492)
-             / fixed_point_amplitude(0.05, 0.085, 0.0105, 1.0492))
+    ratio = (r_star(trimer_of(dict(params, delta=0.17))) / r_star(trimer_of(params)))
     assert out["r_star_ratio"] == pytest.approx(ratio, rel=1e-14)
     assert out["R_star_nm"] == pytest.approx(2.0 * ratio, rel=1e-14)
     # α enters as 1/√α, ε and ω through the threshold

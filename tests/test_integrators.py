@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 from scipy import sparse
 
-from fem.integrators import (GeneralizedAlpha, Newmark, discrete_frequency, spectral_radius)
-from fem.linsolve import Factorized
+from dynamics.integrators import (GeneralizedAlpha, Newmark, discrete_frequency, spectral_radius)
+from dynamics.linsolve import Factorized
 
 
 class Oscillator:
@@ -14,6 +14,8 @@ class Oscillator:
         self.omega, self.cubic = omega, cubic
         self.mass = sparse.csr_matrix([[1.0]])
         self.damping = sparse.csr_matrix([[2 * zeta * omega]])
+        self.mass_damping, self.inertia_correction = None, None
+        self.norm_weights = np.ones(1)
 
     def force(self, x, t):
         return self.omega ** 2 * x + self.cubic * x ** 3
@@ -96,7 +98,7 @@ def test_bad_parameters():
 
 @pytest.mark.parametrize("integ", [Newmark(), GeneralizedAlpha(0.9)], ids=["trap", "galpha0.9"])
 def test_prewarp_factors_give_exact_discrete_frequencies(integ):
-    from fem.integrators import prewarp_factors
+    from dynamics.integrators import prewarp_factors
     dt = 2 * np.pi / 50
     omegas = np.array([1.0, 2.5, 3.02])
     c = prewarp_factors(integ, omegas, dt)
@@ -106,7 +108,7 @@ def test_prewarp_factors_give_exact_discrete_frequencies(integ):
 
 
 def test_low_rank_updated_solve_is_the_woodbury_inverse():
-    from fem.integrators import LowRankUpdated
+    from dynamics.lowrank import LowRankUpdated
     rng = np.random.default_rng(1)
     s0 = np.diag(rng.uniform(5, 10, 30))
     b = rng.standard_normal((30, 4))

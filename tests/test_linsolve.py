@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from scipy import sparse
 
-from fem.linsolve import Factorized
+from dynamics.linsolve import Factorized
 
 
 def _spd(n=300, seed=0):

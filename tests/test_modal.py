@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from fem.modal import ModalModel, discrete_parameters, simulate_modal
-from fem.transient import Simulation, SimulationConfig, simulate
+from fem.config import SimulationConfig
+from fem.simulation import Simulation
+from fem.transient import simulate
 
 
 @pytest.fixture(scope="module")
@@ -86,7 +88,8 @@ def test_modal_run_files_and_cli(tmp_path):
 def test_a_priori_parameters_are_consistent(sim):
     par = discrete_parameters(sim)
     assert par["omega"] == pytest.approx(sim.omega1 / sim.omega0)
-    assert par["k_from_operators"] == pytest.approx(par["k"], rel=1e-6)   # exact ring stiffness
+    from reduced.model import TrimerParams   # the operators' ring reproduces ω1/ω0 exactly
+    assert TrimerParams(k=par["k"]).omega == pytest.approx(par["omega"], rel=1e-6)
     assert 0.8 < par["delta_per_delta_prime"] < 1.0                     # tension share × own part
     assert par["epsilon"] == pytest.approx(sim.omega1 / 100 / sim.omega0)
     assert par["alpha"] > 0 and par["cubic_cross_to_self"] < 0.1

@@ -61,7 +61,7 @@ def p2_membrane():
     mat, ps = Material(), Prestress()
     m = load_mesh("paper").mesh.refined(1)
     b = Basis(m, ElementTriP2())
-    k = BilinearForm(lambda u, v, w: dot(grad(u), grad(v))).assemble(b) * ps.resultants(mat)[0]
+    k = BilinearForm(lambda u, v, w: dot(grad(u), grad(v))).assemble(b) * ps.base_tension(mat)
     mm = BilinearForm(lambda u, v, w: u * v).assemble(b) * mat.areal_density
     free = b.complement_dofs(b.get_dofs().all())
     lam, vec = eigsh(k[free][:, free], k=4, M=mm[free][:, free], sigma=0)
@@ -90,7 +90,7 @@ def test_clamped_plate_shift_matches_boundary_layer_estimate(paper_ops, p2_membr
     w_plate = np.sqrt(lam)
     b, mm, w_m, x = p2_membrane
     fb = FacetBasis(b.mesh, ElementTriP2())
-    n0, ell = ps.resultants(mat)[0], boundary_layer_width_um()
+    n0, ell = ps.base_tension(mat), boundary_layer_width_um()
     flux = Functional(lambda w: dot(grad(w.phi), w.n) ** 2)
     for i in (0, 1, 3):
         dn2 = flux.assemble(fb, phi=fb.interpolate(x[:, i]))

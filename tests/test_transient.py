@@ -5,8 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from fem.integrators import discrete_frequency
-from fem.transient import Simulation, SimulationConfig, simulate
+from dynamics.integrators import discrete_frequency
+from fem.config import SimulationConfig
+from fem.simulation import Simulation
+from fem.transient import simulate
 
 BASE = SimulationConfig(mesh="coarse", delta_prime=0.0, duration_us=1.0, q_factor=1e12,
                         steps_per_period=40, initial="mode1", initial_amplitude_nm=0.001,
@@ -52,7 +54,7 @@ def test_prewarped_modes_ring_at_their_exact_frequencies(sim):
 
 
 def _energy_drift(sim, steps_per_period):
-    from fem.linsolve import Factorized
+    from dynamics.linsolve import Factorized
     cfg, s = _with(sim, method="newmark", initial="mode0", initial_amplitude_nm=2.5,
                    steps_per_period=steps_per_period)
     p, integ = s.plate, s.integrator
@@ -98,7 +100,7 @@ def test_hardening_matches_single_mode_estimate(sim):
 def test_inplane_inertia_agrees_with_quasi_static(sim):
     """Keeping in-plane inertia changes the centroid traces negligibly (hence quasi-static)."""
     from fem.inplane_inertia import VonKarmanPlateInPlaneInertia
-    from fem.linsolve import Factorized
+    from dynamics.linsolve import Factorized
     cfg, s = _with(sim, delta_prime=0.1, initial="ccw", initial_amplitude_nm=3.0,
                    q_factor=100.0, frequency_correction=True)
     p, integ, dt = s.plate, s.integrator, s.dt
@@ -152,17 +154,17 @@ def test_run_files_resume_and_contract(sim, tmp_path, monkeypatch):
     class Interrupted(Exception):
         pass
 
-    real_checkpoint, count = transient._checkpoint, {"n": 0}
+    real_checkpoint, count = transient.save_checkpoint, {"n": 0}
 
     def checkpoint_then_die(*args, **kwargs):   # the process dies after its 2nd checkpoint
         real_checkpoint(*args, **kwargs)
         count["n"] += 1
         if count["n"] == 2:
             raise Interrupted
-    monkeypatch.setattr(transient, "_checkpoint", checkpoint_then_die)
+    monkeypatch.setattr(transient, "save_checkpoint", checkpoint_then_die)
     with pytest.raises(Interrupted):
         simulate(cfg, tmp_path / "cut", progress=False, sim=s)
-    monkeypatch.setattr(transient, "_checkpoint", real_checkpoint)
+    monkeypatch.setattr(transient, "save_checkpoint", real_checkpoint)
     assert (tmp_path / "cut.ckpt.npz").exists() and not (tmp_path / "cut.npz").exists()
     resumed = simulate(cfg, tmp_path / "cut", resume=True, progress=False, sim=s)
     assert np.allclose(resumed.w_nm, full.w_nm, rtol=0, atol=1e-9 * np.abs(full.w_nm).max())
@@ -213,11 +215,12 @@ def test_continuation_reproduces_the_uninterrupted_run(sim, tmp_path):
                      initial_run=str(tmp_path / "first.npz"))
     assert other.plate.modulation.phase(other.t0) == pytest.approx(
         s.plate.modulation.phase(other.t0), abs=1e-9)
-    from fem.transient import _run_end
+    from runfiles import read_end_state
     with pytest.raises(ValueError, match="another mesh"):
-        _run_end(str(tmp_path / "first.npz"), "not-this-mesh")
+        read_end_state(str(tmp_path / "first.npz"), "not-this-mesh")
     with pytest.raises(ValueError, match="not a readable"):
-        _run_end(str(tmp_path / "first.csv"), s.trimesh.key)
+        (tmp_path / "junk.npz").write_text("not a zip")
+        read_end_state(str(tmp_path / "junk.npz"), s.trimesh.key)
 
 
 def test_config_validation():

@@ -16,6 +16,7 @@ FIGURES = {
 
 
 def figure_module(name: str):
+    """The module of figure ``name`` (``compute`` and ``plot``)."""
     if name not in FIGURES:
         raise ValueError(f"unknown figure '{name}' (one of {', '.join(FIGURES)})")
     return import_module(f"{__name__}.{FIGURES[name]}")

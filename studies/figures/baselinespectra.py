@@ -14,6 +14,7 @@ BASE = TrimerParams(epsilon=0.01, delta=0.1, k=1.0)
 
 
 def compute(quick: bool = False) -> dict:
+    """The figure's data (``quick``: fewer points, shorter runs)."""
     n = 12 if quick else 41
     sweeps = {
         "epsilon": (np.linspace(0.0, 0.04, n), lambda v: BASE.with_(epsilon=v)),
@@ -24,7 +25,7 @@ def compute(quick: bool = False) -> dict:
     out = {}
     w = BASE.omega
     bounds = {"epsilon": [BASE.delta / (2 * w)], "delta": [2 * w * BASE.epsilon],
-              "k": [((BASE.delta / (2 * BASE.epsilon)) ** 2 - 1) / 3],
+              "k": [TrimerParams.coupling_for(BASE.delta / (2 * BASE.epsilon))],
               "gamma": list(gamma_window(BASE))}
     for name, (values, make) in sweeps.items():
         rho = np.array([np.sort(np.abs(floquet(make(v)).multipliers))[::-1] for v in values])
@@ -33,6 +34,7 @@ def compute(quick: bool = False) -> dict:
 
 
 def plot(data: dict, path):
+    """Draw ``data`` into the PNG ``path``; returns the path."""
     plt = pyplot()
     fig, axes = plt.subplots(2, 2, figsize=(9, 6.5))
     labels = {"epsilon": "damping ε", "delta": "modulation δ", "k": "coupling k (γ = 2√(1+3k))",

@@ -9,6 +9,7 @@ from .common import pyplot, save
 
 
 def compute(quick: bool = False, progress=None) -> dict:
+    """The figure's data (``quick``: fewer points, shorter runs)."""
     ks = np.round(np.arange(0.1, 2.0001, 0.1 if not quick else 0.475), 4)
     settings = BasinSettings(n_points=30 if quick else 300)
     rows = []
@@ -22,6 +23,7 @@ def compute(quick: bool = False, progress=None) -> dict:
 
 
 def plot(data: dict, path):
+    """Draw ``data`` into the PNG ``path``; returns the path."""
     plt = pyplot()
     fig = plt.figure(figsize=(8, 6))
     top = fig.add_subplot(2, 1, 1)

@@ -21,6 +21,7 @@ def _dphi_from(y0, params, t_end):
 
 
 def compute(quick: bool = False) -> dict:
+    """The figure's data (``quick``: fewer points, shorter runs)."""
     n = 6 if quick else 15
     long, short = (3000.0, 2000.0) if quick else (10000.0, 2000.0)
     sweeps = {
@@ -45,6 +46,7 @@ def compute(quick: bool = False) -> dict:
 
 
 def plot(data: dict, path):
+    """Draw ``data`` into the PNG ``path``; returns the path."""
     plt = pyplot()
     fig, axes = plt.subplots(3, 2, figsize=(9, 8.5))
     labels = {"k": "k", "epsilon": "ε", "delta": "δ", "gamma": "γ", "norm": "|y0| (Floquet mode)"}

@@ -3,10 +3,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from meshes.io import atomic_write
+from runfiles import atomic_write
 
 
 def pyplot():
+    """matplotlib.pyplot on the Agg backend."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -16,6 +17,7 @@ def pyplot():
 
 
 def save(fig, path) -> Path:
+    """Write ``fig`` to ``path`` as PNG (atomically) and close it."""
     path = Path(path)
     atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
     pyplot().close(fig)

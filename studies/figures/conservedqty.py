@@ -13,6 +13,7 @@ PARAMS = TrimerParams(epsilon=0.0, delta=0.6, k=1.0)
 
 
 def compute(quick: bool = False) -> dict:
+    """The figure's data (``quick``: fewer points, shorter runs)."""
     p = PARAMS
     r_star = np.sqrt(2 * p.delta / 3)
     r0s = r_star * np.array([0.3, 0.7, 1.0, 1.3, 1.75])
@@ -31,6 +32,7 @@ def compute(quick: bool = False) -> dict:
 
 
 def plot(data: dict, path):
+    """Draw ``data`` into the PNG ``path``; returns the path."""
     plt = pyplot()
     fig = plt.figure(figsize=(10, 6))
     ax = fig.add_subplot(1, 2, 1)

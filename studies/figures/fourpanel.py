@@ -13,6 +13,7 @@ BASE = TrimerParams(epsilon=0.01, delta=0.1, k=1.0)
 
 
 def sweeps(n: int):
+    """The four parameter sweeps of the figure (values and parameter makers)."""
     return {
         "epsilon": (np.linspace(0.0025, 0.024, n), lambda v: BASE.with_(epsilon=v)),
         "delta": (np.linspace(0.045, 0.3, n), lambda v: BASE.with_(delta=v)),
@@ -22,6 +23,7 @@ def sweeps(n: int):
 
 
 def compute(quick: bool = False, t_end: float | None = None) -> dict:
+    """The figure's data (``quick``: fewer points, shorter runs)."""
     n = 6 if quick else 16
     t_end = t_end or (3000.0 if quick else 10000.0)
     out = {}
@@ -47,6 +49,7 @@ def compute(quick: bool = False, t_end: float | None = None) -> dict:
 
 
 def plot(data: dict, path):
+    """Draw ``data`` into the PNG ``path``; returns the path."""
     plt = pyplot()
     fig, axes = plt.subplots(2, 2, figsize=(9, 6.5))
     labels = {"epsilon": "ε", "delta": "δ", "k": "k (γ = 2√(1+3k))", "gamma": "γ"}

@@ -18,6 +18,7 @@ def _curve(p, r0s):
 
 
 def compute(quick: bool = False) -> dict:
+    """The figure's data (``quick``: fewer points, shorter runs)."""
     out = []
     n_pts = 6 if quick else 12
     for k, delta, color in SETS:
@@ -42,6 +43,7 @@ def compute(quick: bool = False) -> dict:
 
 
 def plot(data: dict, path):
+    """Draw ``data`` into the PNG ``path``; returns the path."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for s in data["sets"]:

@@ -13,6 +13,7 @@ DELTA, EPS = 0.1, 0.01
 
 
 def compute(quick: bool = False) -> dict:
+    """The figure's data (``quick``: fewer points, shorter runs)."""
     ks = (np.concatenate([np.linspace(0.0, 0.05, 6), np.linspace(0.1, 0.4, 4)]) if quick else
           np.concatenate([np.linspace(0.0, 0.05, 21), np.linspace(0.06, 0.4, 18)]))
     t_end = 5000.0
@@ -45,6 +46,7 @@ def compute(quick: bool = False) -> dict:
 
 
 def plot(data: dict, path):
+    """Draw ``data`` into the PNG ``path``; returns the path."""
     plt = pyplot()
     fig, axes = plt.subplots(3, 1, figsize=(7, 9), sharex=True)
     pert = data["k"] <= 0.06  # first order in k: drawn where it can hold

@@ -11,6 +11,7 @@ COMBOS = [("δ", 0.3, 0.06), ("δ", 0.6, 0.06), ("δ", 0.9, 0.06), ("ε", 0.6, 0
 
 
 def compute(quick: bool = False) -> dict:
+    """The figure's data (``quick``: fewer points, shorter runs)."""
     n = 5 if quick else 10
     out = []
     for label, delta, eps in COMBOS:
@@ -18,8 +19,7 @@ def compute(quick: bool = False) -> dict:
         w_rs = np.linspace(0.1, 0.95, n)
         omega = w_rs * delta / (2 * eps)
         keep = omega >= 1.1   # k ≳ 0.07: a coupled trimer (k = 0 has no chiral selection)
-        ks = (omega[keep] ** 2 - 1) / 3
-        plist = [TrimerParams(epsilon=eps, delta=delta, k=k) for k in ks]
+        plist = [TrimerParams.from_omega(w, epsilon=eps, delta=delta) for w in omega[keep]]
         amp, _ = sweep_steady_amplitudes(plist, t_end=2000.0, window=200.0)
         out.append({"label": f"δ = {delta:g}, ε = {eps:g} (varied {label})", "w_rs": w_rs[keep],
                     "r_rs": amp.mean(axis=1) / np.sqrt(delta)})
@@ -28,6 +28,7 @@ def compute(quick: bool = False) -> dict:
 
 
 def plot(data: dict, path):
+    """Draw ``data`` into the PNG ``path``; returns the path."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     ax.plot(data["x"], data["curve"], color="k", lw=2, label="√(2/3)(1 − ω_rs²)^{1/4}")

@@ -12,6 +12,7 @@ BASE = TrimerParams(epsilon=0.01, delta=0.1, k=1.0)
 
 
 def compute(quick: bool = False) -> dict:
+    """The figure's data (``quick``: fewer points, shorter runs)."""
     gam = np.linspace(3.9, 4.2, 120 if quick else 400)
     alphas = [1.0, 0.1, 0.01, 0.001]
     curves = []
@@ -27,6 +28,7 @@ def compute(quick: bool = False) -> dict:
 
 
 def plot(data: dict, path):
+    """Draw ``data`` into the PNG ``path``; returns the path."""
     plt = pyplot()
     fig, (a, b) = plt.subplots(2, 1, figsize=(7, 7), sharex=True)
     colors = plt.cm.plasma(np.linspace(0, 0.8, len(data["curves"])))

@@ -13,6 +13,7 @@ PARAMS = TrimerParams(epsilon=0.06, delta=0.6, k=1.0)
 
 
 def compute(quick: bool = False) -> dict:
+    """The figure's data (``quick``: fewer points, shorter runs)."""
     p = PARAMS
     tr = trajectory(p, t_end=250.0, dt=0.02, window=40.0)
     a0 = complex_amplitudes(0.0, tr.y[:, 0], p.omega)[0]
@@ -31,6 +32,7 @@ def compute(quick: bool = False) -> dict:
 
 
 def plot(data: dict, path):
+    """Draw ``data`` into the PNG ``path``; returns the path."""
     plt = pyplot()
     fig = plt.figure(figsize=(9, 6.5))
     top = fig.add_subplot(2, 1, 1)

@@ -37,6 +37,7 @@ class Factorized:
         self.backend = "superlu"
 
     def solve(self, b: np.ndarray) -> np.ndarray:
+        """x with A x = b (one or several right-hand sides)."""
         if self.backend == "pardiso":
             if self._fast is not None:
                 return self._fast.solve(b)

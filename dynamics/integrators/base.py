@@ -1,12 +1,10 @@
 """The interface every time integrator shares (one solver per file, immutable objects).
 
-A problem is M ẍ + C ẋ + f(x, t) = 0 with constant M and C. It supplies ``mass``,
-``damping`` (sparse), ``force(x, t)`` and ``tangent(x, t)`` (an approximation of
-∂f/∂x; the Newton matrix is built from it, factorised, and reused across iterations
-and steps until convergence slows). Newton stops when the update is below ``tol``
-relative to the state in the norm weighted by diag(M) (a lumped kinetic norm: it
-weighs the physical, low modes and not the stiff, numerically damped ones); a problem
-may hold these weights as ``norm_weights``.
+An integrator steps a :class:`dynamics.SecondOrderModel` M ẍ + C ẋ + f(x, t) = 0: the
+Newton matrix is built from the model's ``tangent`` (an approximation of ∂f/∂x),
+factorised, and reused across iterations and steps until convergence slows. Newton
+stops when the update is below ``tol`` relative to the state in the norm weighted by
+the model's ``norm_weights``.
 """
 from __future__ import annotations
 
@@ -15,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..lowrank import LowRankUpdated
+
 
 class StepFailure(RuntimeError):
     """A step whose Newton iteration did not converge."""
@@ -22,6 +22,8 @@ class StepFailure(RuntimeError):
 
 @dataclass
 class State:
+    """Time, displacement, velocity and acceleration after a step (and its Newton count)."""
+
     t: float
     x: np.ndarray
     v: np.ndarray
@@ -31,17 +33,21 @@ class State:
 
 @dataclass
 class NewtonStats:
+    """Newton iterations and factorisations over a run."""
+
     steps: int = 0
     iterations: int = 0
     max_iterations: int = 0
     factorizations: int = 0
 
     def record(self, its: int):
+        """Count one step that took ``its`` iterations."""
         self.steps += 1
         self.iterations += its
         self.max_iterations = max(self.max_iterations, its)
 
     def to_dict(self) -> dict:
+        """The counts and the mean iterations per step, for RUN.json."""
         return {"steps": self.steps, "iterations": self.iterations,
                 "mean_iterations": self.iterations / max(self.steps, 1),
                 "max_iterations": self.max_iterations, "factorizations": self.factorizations}
@@ -56,31 +62,36 @@ class Integrator(ABC):
     def coefficients(self) -> tuple[float, float, float, float]:
         """(α_m, α_f, β, γ)."""
 
-    def init(self, problem, x0, v0, t0: float, solve_mass, a0=None) -> State:
+    @classmethod
+    @abstractmethod
+    def from_settings(cls, **settings) -> "Integrator":
+        """The integrator from run settings (each method takes the keywords it has)."""
+
+    def init(self, model, x0, v0, t0: float, solve_mass, a0=None) -> State:
         """Initial state with the consistent acceleration a0 = M⁻¹(−C v0 − f(x0, t0)),
         unless the caller knows a cleaner one (``a0``)."""
         x0, v0 = np.asarray(x0, float), np.asarray(v0, float)
         if a0 is None:
-            a0 = solve_mass(-(problem.damping @ v0) - problem.force(x0, t0))
+            a0 = solve_mass(-(model.damping @ v0) - model.force(x0, t0))
         return State(t0, x0.copy(), v0.copy(), np.asarray(a0, float))
 
-    def step_matrix(self, problem, x, t, dt):
+    def step_matrix(self, model, x, t, dt):
+        """c_a M + c_v C + (1 − α_f) ∂f/∂x: the Newton matrix of one step."""
         am, af, beta, gamma = self.coefficients()
-        return ((1 - am) / (beta * dt * dt)) * problem.mass + \
-            ((1 - af) * gamma / (beta * dt)) * problem.damping + (1 - af) * problem.tangent(x, t)
+        return ((1 - am) / (beta * dt * dt)) * model.mass + \
+            ((1 - af) * gamma / (beta * dt)) * model.damping + (1 - af) * model.tangent(x, t)
 
-    def factorize(self, problem, x, t, dt, factorized):
+    def factorize(self, model, x, t, dt, factorized):
         """A solver of the step matrix: ``factorized(S).solve`` on the sparse S, with the
-        low-rank inertia change of a prewarped problem (``inertia_correction``) folded in."""
-        solve = factorized(self.step_matrix(problem, x, t, dt)).solve
-        corr = getattr(problem, "inertia_correction", None)
+        low-rank inertia change of a prewarped model (``inertia_correction``) folded in."""
+        solve = factorized(self.step_matrix(model, x, t, dt)).solve
+        corr = model.inertia_correction
         if corr is None:
             return solve
-        from .prewarp import LowRankUpdated
         am, _, beta, _ = self.coefficients()
         return LowRankUpdated(solve, corr.basis, (1 - am) / (beta * dt * dt) * corr.c)
 
-    def step(self, problem, s: State, dt: float, factor, tol: float = 1e-8,
+    def step(self, model, s: State, dt: float, factor, tol: float = 1e-8,
              max_iterations: int = 25) -> State:
         """One step from ``s``; ``factor`` solves with the (frozen) step matrix.
 
@@ -95,24 +106,20 @@ class Integrator(ABC):
         # would inject them (amplified by (ω_maxΔt)²) into the nonlinear residual
         x = x_n.copy()
         t_mid = s.t + (1 - af) * dt
-        mass_damping = getattr(problem, "mass_damping", None)
-        corr = getattr(problem, "inertia_correction", None)
-        wts = getattr(problem, "norm_weights", None)
-        if wts is None:
-            wts = problem.mass.diagonal()
+        mass_damping, corr, wts = model.mass_damping, model.inertia_correction, model.norm_weights
         norm = lambda z: np.sqrt(wts @ (z * z))  # noqa: E731
         # relative to the state, or to its motion over a step where it passes through 0
         scale = max(norm(x_n), dt * norm(v_n), 1e-300)
         for it in range(1, max_iterations + 1):
             a = (x - base) / (beta * dt * dt)
             v = v_n + dt * ((1 - gamma) * a_n + gamma * a)
-            r = problem.force((1 - af) * x + af * x_n, t_mid)
+            r = model.force((1 - af) * x + af * x_n, t_mid)
             if mass_damping is None:
-                r += (problem.mass @ ((1 - am) * a + am * a_n)
-                      + problem.damping @ ((1 - af) * v + af * v_n))
+                r += (model.mass @ ((1 - am) * a + am * a_n)
+                      + model.damping @ ((1 - af) * v + af * v_n))
             else:  # C = α M: one product with M
-                r += problem.mass @ ((1 - am) * a + am * a_n
-                                     + mass_damping * ((1 - af) * v + af * v_n))
+                r += model.mass @ ((1 - am) * a + am * a_n
+                                   + mass_damping * ((1 - af) * v + af * v_n))
             if corr is not None:   # prewarped inertia M' = M − B diag(c) Bᵀ
                 r += corr.apply((1 - am) * a + am * a_n)
             dx = -factor(r)
@@ -127,6 +134,7 @@ class Integrator(ABC):
                           f"t = {s.t:.6g} (last relative update {norm(dx) / scale:.2e})")
 
     def describe(self) -> dict:
+        """Name and coefficients, for RUN.json."""
         am, af, beta, gamma = self.coefficients()
         return {"method": type(self).__name__, "alpha_m": am, "alpha_f": af, "beta": beta,
                 "gamma": gamma}

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from ..lowrank import LowRankUpdated
 from .base import Integrator, discrete_frequency
 
 
@@ -27,6 +28,10 @@ class InertiaCorrection:
 
     basis: np.ndarray      # B
     c: np.ndarray          # c_k
+
+    def solver(self, solve_mass):
+        """A solver of M' from one of M (Woodbury)."""
+        return LowRankUpdated(solve_mass, self.basis, self.c)
 
     def apply(self, a: np.ndarray) -> np.ndarray:
         """(M' − M) a."""
@@ -53,14 +58,23 @@ def inertia_correction(mass, modes: np.ndarray, omegas, integrator: Integrator,
     return InertiaCorrection(np.asarray(mass @ modes), prewarp_factors(integrator, omegas, dt))
 
 
-class LowRankUpdated:
-    """Solve (S0 − B diag(d) Bᵀ) x = b from a solver of S0 (Woodbury identity)."""
+class Prewarped:
+    """``model`` as the integrator steps it: the same forces, the prewarped inertia.
 
-    def __init__(self, solve0, basis: np.ndarray, d: np.ndarray):
-        self.solve0, self.basis = solve0, basis
-        self.z = np.column_stack([solve0(basis[:, k]) for k in range(basis.shape[1])])  # S0⁻¹B
-        self.small = np.linalg.inv(np.diag(-1.0 / d) + basis.T @ self.z)
+    Implements :class:`dynamics.SecondOrderModel` explicitly (no attribute forwarding):
+    M, C, the norm and the forces are the model's, ``inertia_correction`` is M' − M.
+    """
 
-    def __call__(self, b: np.ndarray) -> np.ndarray:
-        x = self.solve0(b)
-        return x - self.z @ (self.small @ (self.basis.T @ x))
+    def __init__(self, model, correction: InertiaCorrection):
+        self.model, self.inertia_correction = model, correction
+        self.mass, self.damping = model.mass, model.damping
+        self.mass_damping, self.norm_weights = model.mass_damping, model.norm_weights
+
+    def force(self, x, t):
+        """The model's f(x, t)."""
+        return self.model.force(x, t)
+
+    def tangent(self, x, t):
+        """The model's ∂f/∂x."""
+        return self.model.tangent(x, t)
+

@@ -7,10 +7,16 @@ from dataclasses import dataclass
 
 from .base import Integrator
 
+DEFAULT_RHO_INF = 0.9
+"""Behaves like the trapezoidal rule at the plate's physical frequencies and still damps
+the stiff mesh modes; ρ∞ = 0.8 adds low-frequency error (docs/transient.md)."""
+
 
 @dataclass(frozen=True)
 class GeneralizedAlpha(Integrator):
-    rho_inf: float = 0.8
+    """Generalized-α with spectral radius ``rho_inf`` at ωΔt → ∞."""
+
+    rho_inf: float = DEFAULT_RHO_INF
 
     def __post_init__(self):
         if not 0 <= self.rho_inf <= 1:
@@ -18,7 +24,13 @@ class GeneralizedAlpha(Integrator):
 
     order = 2
 
+    @classmethod
+    def from_settings(cls, rho_inf: float = DEFAULT_RHO_INF, **_) -> "GeneralizedAlpha":
+        """From the run settings (uses ρ∞)."""
+        return cls(rho_inf)
+
     def coefficients(self):
+        """(α_m, α_f, β, γ) from ρ∞."""
         r = self.rho_inf
         am = (2 * r - 1) / (r + 1)
         af = r / (r + 1)

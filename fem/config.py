@@ -1,0 +1,133 @@
+"""Every input of a plate run, as one serialisable value (units in the names).
+
+:class:`SimulationConfig` is what ``chiral-plates simulate`` builds from its flags and
+``--config`` TOML (the same keys), what RUN.json records, and what a checkpoint is keyed
+by. Its field defaults are the only defaults: the command line leaves unset flags out.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from dataclasses import asdict, dataclass, field
+
+from dynamics.integrators import DEFAULT_RHO_INF, INTEGRATORS
+from runfiles import config_from_dict
+
+from .material import Material
+
+PRESTRESS_MODELS = ("equilibrated", "prescribed")
+
+
+@dataclass(frozen=True)
+class SimulationConfig:
+    """Every input of a transient run (units in the names; JSON/TOML round-trip).
+
+    Parameters
+    ----------
+    mesh
+        Preset name (``coarse``, ``paper``, ``fine``) or a mesh file.
+    delta_prime
+        Modulation strength δ′ of eq:stressmod.
+    duration_us
+        Simulated time (µs).
+    q_factor
+        Q at ω1: Rayleigh mass damping α_dM = ω1/Q.
+    stiffness_damping_us
+        Rayleigh stiffness damping β_dK (µs).
+    prestress_model
+        ``equilibrated`` (initial stress, redistributed in-plane) or ``prescribed``.
+    method, rho_inf, newmark_beta, newmark_gamma
+        Time integrator (a key of :data:`dynamics.integrators.INTEGRATORS`) and its settings.
+    steps_per_period
+        Time steps per period 2π/ω1.
+    frequency_correction
+        Without prewarping: pump at twice the integrator's discrete ω1.
+    prewarp_modes
+        Number of lowest modes rung at their exact frequency (0: off).
+    gamma_rad_per_us
+        Pump frequency Γ (default 2ω1, or the corrected value).
+    initial, initial_amplitude_nm, initial_rotation_deg
+        Start shape (``mode0``…, ``ccw``, ``cw``), its peak |w| (nm) and rotation within
+        the degenerate pair.
+    initial_run
+        A previous run to continue (its end time, state and pump phase).
+    output_interval_us, checkpoint_interval_us, snapshot_interval_us
+        Trace sampling, checkpoint spacing and field-snapshot spacing (0: none), µs.
+    newton_tol
+        Relative Newton tolerance per step.
+    nonlinear
+        False drops the geometric (von Kármán) nonlinearity.
+    sigma0_pa
+        Base prestress σ0 (Pa).
+    material
+        :class:`fem.material.Material` fields.
+    """
+
+    mesh: str = "paper"
+    delta_prime: float = 0.1
+    duration_us: float = 30.0
+    q_factor: float = 100.0
+    stiffness_damping_us: float = 0.0
+    prestress_model: str = "equilibrated"
+    method: str = "generalized-alpha"
+    rho_inf: float = DEFAULT_RHO_INF
+    newmark_beta: float = 0.25
+    newmark_gamma: float = 0.5
+    steps_per_period: int = 100
+    frequency_correction: bool = True
+    prewarp_modes: int = 40
+    gamma_rad_per_us: float | None = None
+    initial: str = "mode1"
+    initial_amplitude_nm: float = 0.005
+    initial_rotation_deg: float = 0.0
+    initial_run: str | None = None
+    output_interval_us: float = 0.01
+    checkpoint_interval_us: float = 2.0
+    snapshot_interval_us: float = 0.0
+    newton_tol: float = 1e-6
+    nonlinear: bool = True
+    sigma0_pa: float = 1e7
+    material: dict = field(default_factory=lambda: Material().to_dict())
+
+    def __post_init__(self):
+        checks = [(self.duration_us > 0, "duration_us must be positive"),
+                  (self.delta_prime >= 0, "delta_prime must be non-negative"),
+                  (self.q_factor > 0, "q_factor must be positive"),
+                  (self.steps_per_period >= 4, "steps_per_period must be at least 4"),
+                  (self.prewarp_modes >= 0, "prewarp_modes must be ≥ 0 (0: off)"),
+                  (self.output_interval_us > 0, "output_interval_us must be positive"),
+                  (self.snapshot_interval_us >= 0, "snapshot_interval_us must be ≥ 0 (0: none)"),
+                  (self.initial_amplitude_nm > 0, "initial_amplitude_nm must be positive"),
+                  (self.prestress_model in PRESTRESS_MODELS,
+                   f"prestress_model must be {' or '.join(PRESTRESS_MODELS)}"),
+                  (self.method in INTEGRATORS, f"method must be {' or '.join(INTEGRATORS)}"),
+                  (0 <= self.rho_inf <= 1, "rho_inf must lie in [0, 1]")]
+        for ok, msg in checks:
+            if not ok:
+                raise ValueError(msg)
+        if self.gamma_rad_per_us is not None and not self.gamma_rad_per_us > 0:
+            raise ValueError("gamma_rad_per_us must be positive")
+
+    def material_object(self) -> Material:
+        """The :class:`Material` of ``material``."""
+        return config_from_dict(Material, dict(self.material), "material")
+
+    def to_dict(self) -> dict:
+        """Every field, JSON-ready."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict, where: str = "configuration") -> "SimulationConfig":
+        """From a dict of field values (TOML, JSON), every type checked."""
+        return config_from_dict(cls, d, where)
+
+    def replace(self, **changes) -> "SimulationConfig":
+        """A copy with ``changes``."""
+        return dataclasses.replace(self, **changes)
+
+    def key(self) -> str:
+        """Hash of the inputs that determine the trace (checkpoint compatibility)."""
+        d = self.to_dict()
+        d.pop("checkpoint_interval_us")
+        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]

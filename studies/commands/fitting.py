@@ -1,0 +1,130 @@
+"""``chiral-plates fit`` and ``predict``: discrete-model parameters from centroid traces,
+and the steady amplitude they predict for another δ′ (app:comsolfit)."""
+from __future__ import annotations
+
+import time
+
+from .common import UsageError, add_json, emit
+
+WINDOWS = ("growth", "ringdown", "converged")
+RATIOS = ("delta", "alpha", "epsilon", "omega")
+
+
+def register(sub) -> None:
+    """Add the ``fit`` and ``predict`` parsers."""
+    ft = sub.add_parser("fit", help="fit the discrete trimer to centroid traces (app:comsolfit)",
+                        description="Extract alpha, delta, epsilon (and omega) of the discrete "
+                                    "model from three centroid traces: the paper's windowed "
+                                    "fits and a global fit of three coupled oscillators.")
+    ft.add_argument("traces", help="RUN (the -o prefix of chiral-plates simulate, or its "
+                                   ".npz/.json) or a CSV with header time_us,w0_nm,w1_nm,w2_nm")
+    ft.add_argument("--omega0-rad-per-us", type=float, help="ω0 (when the file has no metadata)")
+    ft.add_argument("--omega1-rad-per-us", type=float, help="ω1 (when the file has no metadata)")
+    ft.add_argument("--time-unit", default="us", choices=["us", "ns", "ms", "s"],
+                    help="CSV time unit (default us)")
+    ft.add_argument("--length-unit", default="nm", choices=["nm", "pm", "um", "m"],
+                    help="CSV length unit (default nm)")
+    for name in WINDOWS:
+        ft.add_argument(f"--{name}-window", type=float, nargs=2, metavar=("T0_US", "T1_US"),
+                        help=f"override the automatic {name} window (µs)")
+    ft.add_argument("--no-global", action="store_true", help="only the paper's windowed fits")
+    ft.add_argument("--plot", help="write a PNG of traces, envelope, windows and fits")
+    ft.add_argument("-o", "--output", help="write the fit as JSON (input of predict)")
+    add_json(ft)
+    ft.set_defaults(func=run_fit)
+
+    pr = sub.add_parser("predict", help="predict a new steady amplitude from a fit (eq:newFEMfp)",
+                        description="Scale the fitted discrete parameters by the ratios of new "
+                                    "to old simulation parameters and predict R*. The old δ′ "
+                                    "is the fitted run's own unless given.")
+    pr.add_argument("fit", help="FIT.json written by chiral-plates fit -o")
+    for name in RATIOS:
+        pr.add_argument(f"--{name}-prime-from", type=float,
+                        help=f"old simulation {name}′" + (" (default: the fitted run's)"
+                                                          if name == "delta" else ""))
+        pr.add_argument(f"--{name}-prime-to", type=float, help=f"new simulation {name}′")
+    pr.add_argument("--use", choices=["global", "windowed"], default="global",
+                    help="which fitted parameters to scale (default: the global fit)")
+    add_json(pr)
+    pr.set_defaults(func=run_predict)
+
+
+def run_fit(args) -> int:
+    """Fit the traces; write FIT.json and the picture where asked."""
+    from fitting import fit_traces, load_traces
+    from runfiles.fitfile import save_fit
+
+    traces = load_traces(args.traces, args.time_unit, args.length_unit)
+    traces = traces.with_frequencies(args.omega0_rad_per_us, args.omega1_rad_per_us)
+    windows = {name: tuple(getattr(args, f"{name}_window")) for name in WINDOWS
+               if getattr(args, f"{name}_window")}
+    t0 = time.perf_counter()
+    result = fit_traces(traces, windows, global_fit=not args.no_global)
+    out = result.to_dict()
+    out["wall_s"] = time.perf_counter() - t0
+    files = []
+    if args.plot:
+        from fitting.plot import plot_fit
+        files.append(str(plot_fit(result, traces, args.plot)))
+    if args.output:
+        save_fit(args.output, out)
+        files.append(args.output)
+    out["files"] = files
+    lines = [f"R* = {result.R_star_nm:.6g} nm, omega = {result.omega:.7f}",
+             "windows (us): " + ", ".join(f"{k} {v[0]:.3f}-{v[1]:.3f}"
+                                          for k, v in result.windows_us.to_dict().items()),
+             f"windowed (paper): alpha {out['alpha']:.6g}  delta {out['delta']:.6g}  "
+             f"epsilon {out['epsilon']:.6g}"]
+    for key in ("global", "global_reduced"):
+        if key in out:
+            g = out[key]
+            lines.append(f"{key:16s}: " + "  ".join(
+                f"{n} {g[n]['value']:.6g} ± {g[n]['stderr']:.2g}" for n in ("alpha", "delta", "epsilon"))
+                + f"   [{g['model']}]")
+    lines += [f"wrote {f}" for f in files]
+    emit(out, args.json, "\n".join(lines))
+    return 0
+
+
+def _ratios(args, fit) -> dict:
+    from runfiles.fitfile import source_config
+
+    ratios = {}
+    for name in RATIOS:
+        a, b = getattr(args, f"{name}_prime_from"), getattr(args, f"{name}_prime_to")
+        if name == "delta" and a is None and b is not None:
+            a = (source_config(fit) or {}).get("delta_prime")
+            if a is None:
+                raise UsageError(f"{args.fit} does not say the fitted run's δ′: give "
+                                 "--delta-prime-from")
+        if (a is None) != (b is None):
+            raise UsageError(f"give both --{name}-prime-from and --{name}-prime-to")
+        if a is not None:
+            if a <= 0 or b < 0:
+                raise UsageError(f"--{name}-prime-from must be positive and -to non-negative")
+            ratios[name] = b / a
+    if not ratios:
+        raise UsageError("nothing changes: give e.g. --delta-prime-to 0.2")
+    return ratios
+
+
+def run_predict(args) -> int:
+    """The paper's rule (eq:newFEMfp) on the fitted parameters."""
+    from fitting import predict_steady_amplitude
+    from runfiles.fitfile import load_fit
+
+    fit = load_fit(args.fit)
+    if args.use == "global":
+        if "global" not in fit:
+            raise UsageError(f"{args.fit} has no global fit (refit without --no-global or use "
+                             "--use windowed)")
+        params = {k: fit["global"][k]["value"] for k in ("alpha", "delta", "epsilon")}
+    else:
+        params = {k: fit[k] for k in ("alpha", "delta", "epsilon")}
+    params["omega"] = fit["omega"]
+    ratios = _ratios(args, fit)
+    out = predict_steady_amplitude(fit["R_star_nm"], params, ratios)
+    out.update(ratios=ratios, R_star0_nm=fit["R_star_nm"], fit_used=args.use)
+    emit(out, args.json, f"predicted steady amplitude R* = {out['R_star_nm']:.6g} nm "
+                         f"(from {fit['R_star_nm']:.6g} nm, ratio {out['r_star_ratio']:.6f})")
+    return 0

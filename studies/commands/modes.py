@@ -1,0 +1,72 @@
+"""``chiral-plates modes``: the prestressed eigenfrequency study (and its convergence)."""
+from __future__ import annotations
+
+import time
+
+from .common import MATERIAL_FIELDS, UsageError, add_json, add_material_flags, emit, given
+
+
+def register(sub) -> None:
+    """Add the ``modes`` parser."""
+    e = sub.add_parser("modes", help="prestressed eigenfrequency study",
+                       description="Lowest eigenmodes of the clamped, prestressed plate.")
+    e.add_argument("--mesh", default="paper", help="coarse, paper, fine, or a mesh file")
+    e.add_argument("--n", type=int, default=6, help="number of modes (default 6)")
+    add_material_flags(e)
+    e.add_argument("--export", help="write mode shapes to a .vtu or .xdmf file (ParaView)")
+    e.add_argument("--png", help="write a picture of the lowest modes")
+    e.add_argument("--convergence", action="store_true",
+                   help="mesh-convergence table over a sequence of gradings of --mesh")
+    e.add_argument("--scales", type=float, nargs="+", default=[2.0, 1.414, 1.0, 0.707, 0.5],
+                   help="size factors of the convergence sequence (geometric)")
+    add_json(e)
+    e.set_defaults(func=run)
+
+
+def _convergence(args, t0) -> int:
+    from fem.convergence import convergence_study
+    from meshes import PRESETS
+
+    base = PRESETS[args.mesh] if args.mesh in PRESETS else PRESETS["paper"]
+    table = convergence_study(base, scales=args.scales, n=max(args.n, 4),
+                              progress=None if args.json else
+                              lambda s, n, w: print(f"  scale {s:.4g}: {n} triangles, "
+                                                    f"ω0 = {w[0]:.6f} rad/µs", flush=True))
+    payload = table.to_dict()
+    payload["wall_s"] = time.perf_counter() - t0
+    emit(payload, args.json, table.markdown())
+    return 0
+
+
+def run(args) -> int:
+    """The eigen study, its files and its table."""
+    from fem import Material, Prestress, eigen_study
+    from meshes import load_mesh
+
+    if args.n < 3:
+        raise UsageError(f"--n must be at least 3 (got {args.n})")
+    t0 = time.perf_counter()
+    if args.convergence:
+        return _convergence(args, t0)
+    material = Material(**given(args, MATERIAL_FIELDS))
+    prestress = Prestress(**given(args, ("sigma0_pa",)))
+    tm = load_mesh(args.mesh)
+    result = eigen_study(tm, n=args.n, material=material, prestress=prestress)
+    files = []
+    if args.export:
+        from fem.export import write_modes
+        files.append(str(write_modes(result, args.export)))
+    if args.png:
+        from fem.export import plot_modes
+        files.append(str(plot_modes(result, args.png)))
+    payload = result.summary()
+    payload.update(files=files, wall_s=time.perf_counter() - t0)
+    lines = [f"mesh {tm.name}: {tm.n_triangles} triangles, {result.operators.n_dofs} Argyris dofs",
+             " i   omega (rad/us)    f (MHz)"]
+    lines += [f"{i:2d}   {w:14.6f}  {f:10.6f}" for i, (w, f) in
+              enumerate(zip(result.omega_rad_per_us, result.f_MHz))]
+    lines.append(f"omega1/omega0 = {payload['omega1_over_omega0']:.7f}, "
+                 f"degenerate split (w2-w1)/w1 = {result.degenerate_split:.2e}")
+    lines += [f"wrote {f}" for f in files]
+    emit(payload, args.json, "\n".join(lines))
+    return 0

@@ -1,0 +1,138 @@
+"""The design card, checked: one-way imports, no private names across modules, short
+functions, a thin command line, a docstring on every public name (docs/architecture.md)."""
+import ast
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+# what each package may import from the project (everything else is third-party)
+ALLOWED = {
+    "dynamics": set(),
+    "runfiles": set(),
+    "meshes": {"runfiles"},
+    "fem": {"dynamics", "runfiles", "meshes"},
+    "reduced": {"dynamics", "runfiles"},
+    "fitting": {"dynamics", "runfiles", "reduced"},
+    "studies": {"dynamics", "runfiles", "meshes", "fem", "reduced", "fitting"},
+}
+LONG_FUNCTION_EXEMPT = {("reduced/ensemble.py", "_one")}   # the line-by-line port of RK45
+MAX_FUNCTION_LINES = 80
+
+
+def _modules():
+    for package in ALLOWED:
+        for path in sorted((ROOT / package).rglob("*.py")):
+            yield package, path, ast.parse(path.read_text(), str(path))
+
+
+def _module_name(path: Path) -> str:
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imports(path: Path, tree):
+    """(absolute module name, imported names) of every import in the file."""
+    here = _module_name(path).split(".")
+    package_parts = here if path.name == "__init__.py" else here[:-1]
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                yield a.name, []
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package_parts[: len(package_parts) - node.level + 1]
+                name = ".".join(base + ([node.module] if node.module else []))
+            else:
+                name = node.module or ""
+            yield name, [a.name for a in node.names]
+
+
+def test_imports_run_one_way_and_take_no_private_names():
+    bad = []
+    for package, path, tree in _modules():
+        own = _module_name(path)
+        for name, names in _imports(path, tree):
+            top = name.split(".")[0]
+            if top in ALLOWED and top != package and top not in ALLOWED[package]:
+                bad.append(f"{path.relative_to(ROOT)} imports {name} (upwards)")
+            if top in ALLOWED and name != own:
+                for n in names:
+                    if n.startswith("_") and not n.startswith("__"):
+                        bad.append(f"{path.relative_to(ROOT)} imports private {name}.{n}")
+    assert not bad, "\n".join(bad)
+
+
+def test_no_module_import_cycle():
+    graph = {}
+    for _, path, tree in _modules():
+        own = _module_name(path)
+        deps = set()
+        for name, names in _imports(path, tree):
+            if name.split(".")[0] in ALLOWED:
+                deps.add(name)
+                deps.update(f"{name}.{n}" for n in names)   # from pkg import module
+        graph[own] = deps
+    graph = {m: {d for d in deps if d in graph and d != m} for m, deps in graph.items()}
+    # a package __init__ importing its own submodules is not a cycle
+    for m in graph:
+        graph[m] = {d for d in graph[m] if not (m.startswith(d + ".") and d in graph)}
+    state, cycles = {}, []
+
+    def visit(m, stack):
+        state[m] = "open"
+        for d in graph[m]:
+            if state.get(d) == "open":
+                cycles.append(" → ".join(stack[stack.index(d):] + [d]))
+            elif d not in state:
+                visit(d, stack + [d])
+        state[m] = "done"
+    for m in graph:
+        if m not in state:
+            visit(m, [m])
+    assert not cycles, "\n".join(cycles)
+
+
+def test_functions_are_short_and_the_cli_is_thin():
+    long = []
+    for _, path, tree in _modules():
+        rel = path.relative_to(ROOT).as_posix()
+        for node in ast.walk(tree):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                n = node.end_lineno - node.lineno + 1
+                if n > MAX_FUNCTION_LINES and (rel, node.name) not in LONG_FUNCTION_EXEMPT:
+                    long.append(f"{rel}:{node.lineno} {node.name} has {n} lines")
+    assert not long, "\n".join(long)
+    assert len((ROOT / "studies" / "cli.py").read_text().splitlines()) <= 150
+
+
+def _public_without_docstring(tree, rel):
+    missing = []
+
+    def walk(body, prefix):
+        for node in body:
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                if node.name.startswith("_"):
+                    continue
+                if ast.get_docstring(node) is None:
+                    missing.append(f"{rel}: {prefix}{node.name}")
+                if isinstance(node, ast.ClassDef):
+                    walk(node.body, f"{prefix}{node.name}.")
+    walk(tree.body, "")
+    return missing
+
+
+def test_every_public_name_has_a_docstring():
+    missing = []
+    for _, path, tree in _modules():
+        rel = path.relative_to(ROOT).as_posix()
+        if ast.get_docstring(tree) is None:
+            missing.append(f"{rel}: module")
+        missing += _public_without_docstring(tree, rel)
+    assert not missing, f"{len(missing)} without a docstring:\n" + "\n".join(missing)
+
+
+@pytest.mark.parametrize("pattern", ["._resultants", ".kuu_solve", "getattr(problem"])
+def test_removed_back_doors_stay_removed(pattern):
+    hits = [str(p.relative_to(ROOT)) for _, p, _ in _modules() if pattern in p.read_text()]
+    assert not hits, hits
