@@ -20,7 +20,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 def steady(integ, model, q0, v0, omega1, steps, duration, gamma):
     from dynamics.linsolve import Factorized
-    from fem.probes import hermite, steady_amplitudes
+    from dynamics.integrators import hermite
+    from dynamics.readouts import steady_amplitudes
 
     dt = 2 * np.pi / omega1 / steps
     p = model.with_pump(gamma_rad_per_us=gamma)

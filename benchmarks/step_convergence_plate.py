@@ -29,7 +29,7 @@ DEFAULT_SETTINGS = [{"steps_per_period": n, "rho_inf": 0.9, "prewarp_modes": 0} 
 
 
 def continue_run(source: str, override: dict, duration_us: float) -> dict:
-    from fem.probes import steady_amplitudes
+    from dynamics.readouts import steady_amplitudes
     from fem.config import SimulationConfig
     from fem.transient import simulate
 

@@ -11,11 +11,30 @@ from scipy import sparse
 from scipy.sparse.linalg import splu
 
 
+class FactorizationError(RuntimeError):
+    """A matrix that cannot be factorised (non-finite entries, singular, indefinite)."""
+
+
+def backend_name() -> str:
+    """The sparse direct solver in use: ``pardiso`` where pypardiso imports, else ``superlu``."""
+    try:
+        import pypardiso  # noqa: F401
+    except ImportError:
+        return "superlu"
+    return "pardiso"
+
+
 class Factorized:
-    """``solve(b)`` with a matrix factorised once."""
+    """``solve(b)`` with a matrix factorised once.
+
+    Raises :class:`FactorizationError` for a matrix with non-finite entries or one the
+    solver cannot factorise (PARDISO is run as symmetric positive definite).
+    """
 
     def __init__(self, matrix, backend: str = "auto"):
         matrix = sparse.csr_matrix(matrix)
+        if not np.all(np.isfinite(matrix.data)):
+            raise FactorizationError("the matrix has non-finite entries")
         self.shape = matrix.shape
         self.backend = backend
         if backend in ("auto", "pardiso"):
@@ -26,14 +45,21 @@ class Factorized:
                 self._solver.set_matrix_type(2)   # real symmetric positive definite
                 self._matrix = sparse.triu(matrix, format="csr")
                 self._matrix.sort_indices()
-                self._solver.factorize(self._matrix)
+                try:
+                    self._solver.factorize(self._matrix)
+                except pypardiso.pardiso_wrapper.PyPardisoError as exc:
+                    raise FactorizationError(f"PARDISO cannot factorise the matrix ({exc})") \
+                        from None
                 self.backend = "pardiso"
                 self._fast = _FastPardiso.attach(self._solver, self._matrix)
                 return
             except ImportError:
                 if backend == "pardiso":
                     raise
-        self._lu = splu(matrix.tocsc(), permc_spec="COLAMD")
+        try:
+            self._lu = splu(matrix.tocsc(), permc_spec="COLAMD")
+        except RuntimeError as exc:
+            raise FactorizationError(f"SuperLU cannot factorise the matrix ({exc})") from None
         self.backend = "superlu"
 
     def solve(self, b: np.ndarray) -> np.ndarray:

@@ -116,8 +116,9 @@ def lowest_modes(stiffness, mass, transform, n: int):
     return lam[order], transform @ vec[:, order]
 
 
-def _rotate_pair(pair: np.ndarray, probe) -> tuple[np.ndarray, dict]:
-    """Canonical rotation of the travelling pair and its chiral combinations."""
+def canonical_pair(pair: np.ndarray, probe) -> tuple[np.ndarray, dict]:
+    """Canonical rotation of the travelling pair (mode 1 mirror-symmetric about region
+    0's axis, mode 2 antisymmetric) and its chiral combinations ``ccw`` and ``cw``."""
     c = probe @ pair  # (regions, 2) centroid values
     pat = region_patterns(c.shape[0])
     a_sym = np.linalg.lstsq(c, pat["symmetric"], rcond=None)[0]
@@ -163,6 +164,6 @@ def eigen_study(trimesh: TrimerMesh, n: int = 6, material: Material = Material()
         c = probe @ modes[:, i]
         if c[np.argmax(np.abs(c))] < 0:
             modes[:, i] *= -1
-    modes[:, 1:3], chiral = _rotate_pair(modes[:, 1:3], probe)
+    modes[:, 1:3], chiral = canonical_pair(modes[:, 1:3], probe)
     solve_s = time.perf_counter() - t0
     return EigenResult(np.sqrt(lam), modes, chiral, ops, material, prestress, solve_s)

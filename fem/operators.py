@@ -17,7 +17,9 @@ unit coefficients, and stored under ``$CHIRAL_PLATES_CACHE`` (default
 from __future__ import annotations
 
 import os
+import sys
 import time
+import zipfile
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -146,7 +148,7 @@ def _load_npz(path: Path) -> tuple[dict, dict] | None:
                     for k in names}
             dense = {k: data[k] for k in data.files if "." not in k}
         return mats, dense
-    except (OSError, KeyError, ValueError):
+    except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile):
         return None  # unreadable cache entry: rebuilt by the caller
 
 
@@ -172,6 +174,10 @@ def cached(tm: TrimerMesh, tag: str, build, use_cache: bool = True):
         hit = _load_npz(path)
         if hit is not None:
             return hit[0], hit[1], True
+        # truncated or foreign: discard it, so it cannot break every later run on this mesh
+        print(f"chiral-plates: discarded unreadable cache entry {path.name}; rebuilding it",
+              file=sys.stderr)
+        path.unlink(missing_ok=True)
     mats, dense = build()
     if use_cache:
         _store_npz(path, mats, dense)

@@ -14,19 +14,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dynamics.integrators import NewtonStats, State, StepFailure
-from dynamics.linsolve import Factorized
+from dynamics.integrators import NewtonStats, State, StepFailure, hermite
+from dynamics.linsolve import Factorized, FactorizationError
+from dynamics.readouts import classify_end_state, phase_steps, steady_amplitudes
 from runfiles import EndState, RunPaths, RunRecord, write_run
 from runfiles.checkpoint import load_checkpoint, save_checkpoint
 from runfiles.fields import stage_field_series
 
 from .config import SimulationConfig
-from .probes import hermite, phase_steps, steady_amplitudes
 from .simulation import Simulation
 from .units import NM_PER_UM
 
 BLOW_UP_UM = 1.0
 SLOW_ITERATIONS = 8      # refactorise the step matrix when a step needs more
+MAX_HALVINGS = 5         # a failing step is cut down to Δt/32 before the run fails
+RETRY_CHEAP_AFTER = 200  # steps on the exact tangent before the cheap matrix is tried again
+STATS = ("steps", "iterations", "max_iterations", "factorizations", "cut_steps")
 
 
 @dataclass
@@ -73,15 +76,22 @@ class _Samples:
 
 
 class _Stepper:
-    """The stepping loop's state: integrator state, frozen factorisation, statistics."""
+    """The stepping loop's state: integrator state, frozen factorisation, statistics.
+
+    A step whose Newton iteration fails (or needs many iterations) is retried with the
+    exact condensed tangent at the current state, then cut in halves (down to Δt/2⁵),
+    each part with its own factorisation; only then does the run fail, with the reason.
+    """
 
     def __init__(self, sim: Simulation):
         self.sim, self.model, self.integ, self.dt = sim, sim.model, sim.integrator, sim.dt
         self.stats = NewtonStats()
+        self.robust_steps = None      # steps since the exact tangent was last needed
 
-    def factorize(self, y, t):
+    def factorize(self, y, t, dt=None, robust: bool = False):
         self.stats.factorizations += 1
-        self.factor = self.integ.factorize(self.model, y, t, self.dt, Factorized)
+        tangent = self.sim.plate.tangent(y, t, exact=True) if robust else None
+        self.factor = self.integ.factorize(self.model, y, t, dt or self.dt, Factorized, tangent)
         self.fact_at = (t, y.copy())
 
     def start(self):
@@ -92,16 +102,50 @@ class _Stepper:
                                      sim.initial_acceleration(y0, v0, mass_solve))
         self.factorize(np.zeros_like(y0), sim.t0)
 
-    def step(self, tol: float) -> State:
+    def _try(self, state, dt, tol, refactorize: bool):
         try:
-            new = self.integ.step(self.model, self.state, self.dt, self.factor, tol)
-        except StepFailure:
-            self.factorize(self.state.x, self.state.t)   # fresh tangent, one retry
-            new = self.integ.step(self.model, self.state, self.dt, self.factor, tol)
-        self.stats.record(new.iterations)
-        if new.iterations > SLOW_ITERATIONS:
-            self.factorize(new.x, new.t)
-        return new
+            # a diverging iterate overflows on its way to the StepFailure it ends in
+            with np.errstate(over="ignore", invalid="ignore"):
+                if refactorize:
+                    self.factorize(state.x, state.t, dt, robust=True)
+                return self.integ.step(self.model, state, dt, self.factor, tol)
+        except (StepFailure, FactorizationError):
+            return None
+
+    def _cut(self, tol) -> list[State]:
+        """The step from ``state`` in 2, 4, … 32 parts, each refactorised where it fails."""
+        for level in range(1, MAX_HALVINGS + 1):
+            h, states, s = self.dt / 2 ** level, [], self.state
+            for i in range(2 ** level):       # the first part factorises for the new step h
+                s = (self._try(s, h, tol, False) if i else None) or self._try(s, h, tol, True)
+                if s is None:
+                    break
+                states.append(s)
+            if s is not None:
+                self.stats.cut_steps += 1
+                return states
+        w = np.abs(self.sim.plate.probe @ self.state.x).max() * NM_PER_UM
+        raise StepFailure(f"Newton did not converge at t = {self.state.t:.6g} µs even with the "
+                          f"step cut to Δt/{2 ** MAX_HALVINGS} (|w| = {w:.4g} nm at the centroids)")
+
+    def step(self, tol: float) -> list[State]:
+        """One step of Δt: the states it ends in (several where it had to be cut)."""
+        new = self._try(self.state, self.dt, tol, False) or \
+            self._try(self.state, self.dt, tol, True)
+        states = [new] if new is not None else self._cut(tol)
+        for s in states:
+            self.stats.record(s.iterations)
+        last = states[-1]
+        if len(states) > 1 or last.iterations > SLOW_ITERATIONS:
+            self.factorize(last.x, last.t, robust=True)
+            self.robust_steps = 0
+        elif self.robust_steps is not None:
+            # large amplitudes decay: try the cheap frozen matrix again now and then
+            self.robust_steps += 1
+            if self.robust_steps >= RETRY_CHEAP_AFTER:
+                self.factorize(last.x, last.t)
+                self.robust_steps = None
+        return states
 
 
 def _progress_bar(cfg: SimulationConfig, done_us: float):
@@ -115,8 +159,7 @@ def _save_checkpoint(paths, cfg, st: _Stepper, step, traces, snaps):
     s = st.state
     arrays = dict(t=s.t, x=s.x, v=s.v, a=s.a, step=step, w_out=traces.values,
                   fact_t=st.fact_at[0], fact_y=st.fact_at[1],
-                  **{f"stats_{k}": getattr(st.stats, k) for k in
-                     ("steps", "iterations", "max_iterations", "factorizations")})
+                  **{f"stats_{k}": getattr(st.stats, k) for k in STATS})
     if snaps is not None:
         arrays["w_snap"] = snaps.values
     save_checkpoint(paths.checkpoint, cfg.key(), arrays)
@@ -128,8 +171,8 @@ def _restore(paths, cfg, st: _Stepper, traces, snaps) -> int:
     traces.values[:] = c["w_out"]
     if snaps is not None:
         snaps.values[:] = c["w_snap"]
-    for k in ("steps", "iterations", "max_iterations", "factorizations"):
-        setattr(st.stats, k, int(c[f"stats_{k}"]))
+    for k in STATS:
+        setattr(st.stats, k, int(c.get(f"stats_{k}", 0)))
     st.stats.factorizations -= 1          # the rebuild below counts again
     st.factorize(c["fact_y"], float(c["fact_t"]))
     return int(c["step"])
@@ -182,14 +225,15 @@ def _step_all(cfg, sim, st: _Stepper, start_step, n_steps, traces, snaps, paths,
     probe = sim.plate.probe
     try:
         for step in range(start_step, n_steps):
-            old, new = st.state, st.step(cfg.newton_tol)
-            w1 = probe @ new.x
-            if not (np.all(np.isfinite(w1)) and np.abs(w1).max() < BLOW_UP_UM):
-                raise StepFailure(f"blow-up at t = {new.t:.4f} µs (|w| = {np.abs(w1).max():.3g} µm)")
-            traces.record(old, new)
-            if snaps is not None:
-                snaps.record(old, new)
-            st.state = new
+            for new in st.step(cfg.newton_tol):
+                w1 = probe @ new.x
+                if not (np.all(np.isfinite(w1)) and np.abs(w1).max() < BLOW_UP_UM):
+                    raise StepFailure(f"blow-up at t = {new.t:.4f} µs (|w| = "
+                                      f"{np.abs(w1).max():.3g} µm at the centroids)")
+                traces.record(st.state, new)
+                if snaps is not None:
+                    snaps.record(st.state, new)
+                st.state = new
             if bar is not None:
                 bar.update(min(new.t - sim.t0, cfg.duration_us) - bar.n)
             if paths and new.t >= next_ckpt and step + 1 < n_steps:
@@ -220,7 +264,9 @@ def run_metadata(cfg: SimulationConfig, sim: Simulation, stats: NewtonStats, sta
                  message: str, wall_s: float, t, w) -> dict:
     """RUN.json of a run: inputs, frequencies, mesh, integrator, read-outs, versions."""
     results = {"steady_amplitude_nm": None, "steady_amplitude_sampled_nm": None,
-               "phase_steps_rad": None}
+               "phase_steps_rad": None,
+               "end_state": classify_end_state(t, w, sim.gamma / 2) if status == "completed"
+               else None}
     if len(t) > 20 and status == "completed":
         amp = steady_amplitudes(t, w, refine=True)
         if all(a is not None for a in amp):

@@ -32,6 +32,7 @@ import numpy as np
 from scipy import sparse
 
 from .inplane import inplane_operators
+from dynamics.condensed import CondensedTangent
 from dynamics.linsolve import Factorized
 from .material import Material, Prestress
 from .operators import PlateOperators, pointwise_gradients
@@ -206,20 +207,35 @@ class VonKarmanPlate:
         f = self.linear_force(y, t)
         return f + self.stretching_force(y) if self.nonlinear else f
 
-    def tangent(self, y: np.ndarray, t: float) -> sparse.csr_matrix:
+    def tangent(self, y: np.ndarray, t: float, exact: bool = False):
         """K_lin(t) plus the geometric stiffness of the current stretching resultants.
 
-        (The material part of the stretching tangent, and the in-plane coupling, are
-        left out: beside the step's mass term they only slow Newton slightly.)
+        The material part of the stretching tangent is left out by default: beside the
+        step's mass term it only slows Newton slightly at the plate's amplitudes. With
+        ``exact`` the whole condensed tangent is returned, as a
+        :class:`dynamics.condensed.CondensedTangent`: K_ww = K_lin + G + B_wᵀ hC B_w,
+        K_wu = B_wᵀ hC B_u, K_uu the in-plane stiffness, with B_w = ∂(½∇w⊗∇w)/∂y and
+        B_u the in-plane strain maps; large amplitudes need it.
         """
         k = self.linear_stiffness(t)
         if not (self.nonlinear and np.any(y)):
             return k
-        _, _, _, (n11, n22, n12) = self.stretching(y)
+        wx, wy, _, (n11, n22, n12) = self.stretching(y)
         d = lambda a: sparse.diags(self.dx * a)  # noqa: E731
         geo = (self.gxT @ d(n11) @ self.gx + self.gyT @ d(n22) @ self.gy
                + self.gxT @ d(n12) @ self.gy + self.gyT @ d(n12) @ self.gx)
-        return (k + geo).tocsr()
+        if not exact:
+            return (k + geo).tocsr()
+        diag = sparse.diags
+        bw = (diag(wx) @ self.gx, diag(wy) @ self.gy, diag(wy) @ self.gx + diag(wx) @ self.gy)
+        bu = (self.inplane.exx, self.inplane.eyy, self.inplane.gxy)
+
+        def hc(b):      # hC b in Voigt form (ε_xx, ε_yy, γ_xy), weighted by the points
+            w, nu = diag(self.dx * self.c_mod), self.nu
+            return (w @ (b[0] + nu * b[1]), w @ (nu * b[0] + b[1]), 0.5 * (1 - nu) * w @ b[2])
+        pair = lambda a, b: sum(a[i].T @ b[i] for i in range(3))  # noqa: E731
+        return CondensedTangent((k + geo + pair(bw, hc(bw))).tocsr(), pair(bw, hc(bu)).tocsr(),
+                                self.inplane.stiffness(self.dx, self.c_mod, self.nu).tocsr())
 
     def energy(self, y: np.ndarray, v: np.ndarray, t: float) -> dict:
         """Kinetic, linear (bending + prestress) and stretching energy (fJ)."""

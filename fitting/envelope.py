@@ -10,20 +10,33 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import savgol_filter
 
-from dynamics.peaks import refined_peaks
+from dynamics.readouts import refined_peaks
 
 from .traces import TraceError
 
 
-def oscillator_envelopes(t: np.ndarray, w: np.ndarray, grid: np.ndarray) -> np.ndarray:
-    """Envelope of each trace (peak values, linearly interpolated onto ``grid``), (N, n)."""
+def oscillator_peaks(t: np.ndarray, w: np.ndarray, lo: float = -np.inf, hi: float = np.inf):
+    """The refined maxima (times, values) of each trace that lie in [lo, hi]."""
     out = []
     for x in w:
         tp, xp = refined_peaks(t, x)
+        keep = (tp >= lo) & (tp <= hi)
+        if keep.sum() < 3:
+            raise TraceError("a trace has fewer than three oscillation maxima")
+        out.append((tp[keep], xp[keep]))
+    return out
+
+
+def envelopes_at(t: np.ndarray, w: np.ndarray, times) -> np.ndarray:
+    """Each trace's envelope (its refined maxima, linearly interpolated) at its own
+    ``times`` (one array per trace), concatenated."""
+    out = []
+    for x, tj in zip(w, times):
+        tp, xp = refined_peaks(t, x)
         if len(tp) < 3:
             raise TraceError("a trace has fewer than three oscillation maxima")
-        out.append(np.interp(grid, tp, xp))
-    return np.array(out)
+        out.append(np.interp(tj, tp, xp))
+    return np.concatenate(out)
 
 
 def amplitude_trace(t: np.ndarray, w: np.ndarray, omega0: float, n_grid: int | None = None):

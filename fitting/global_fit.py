@@ -25,7 +25,7 @@ from reduced.averaging import integrate_reduced
 from reduced.ensemble import integrate_ensemble
 from reduced.model import TrimerParams
 
-from .envelope import oscillator_envelopes
+from .envelope import envelopes_at, oscillator_peaks
 from .traces import TraceError
 
 NAMES = ("alpha", "delta", "epsilon", "log_scale")
@@ -45,8 +45,9 @@ class GlobalFit:
         """α, δ, ε with standard errors, and the fit's model, scale and residual."""
         out = {k: {"value": self.values[k], "stderr": self.stderr[k]}
                for k in ("alpha", "delta", "epsilon")}
-        out.update(model=self.model, initial_scale=float(np.exp(self.values["log_scale"])),
-                   rms_residual=self.rms_residual, evaluations=self.evaluations)
+        out.update(model=self.model, rms_residual=self.rms_residual, evaluations=self.evaluations)
+        if "log_scale" in self.values:
+            out["initial_scale"] = float(np.exp(self.values["log_scale"]))
         return out
 
 
@@ -73,40 +74,53 @@ def _stats(res, names):
             {n: float(e) for n, e in zip(names, err)}, float(np.sqrt(2 * res.cost / res.fun.size)))
 
 
-def _least_squares(residual, start: dict, diff_step: float, model: str, count) -> GlobalFit:
-    """Bounded least squares over (α, δ, ε, log s) from the windowed values."""
-    lo = np.array([1e-6, 1e-6, 0.0, -5.0])
-    hi = np.array([np.inf, np.inf, np.inf, 5.0])
-    x0 = np.clip([start["alpha"], start["delta"], start["epsilon"], 0.0], lo + 1e-12, hi - 1e-12)
-    res = least_squares(residual, x0, bounds=(lo, hi), x_scale=np.abs(x0) + [0, 0, 1e-3, 0.1],
-                        diff_step=diff_step, xtol=1e-10, ftol=1e-10)
-    values, err, rms = _stats(res, NAMES)
+def _least_squares(residual, start: dict, diff_step: float, model: str, count,
+                   extra: int = 0, names=NAMES) -> GlobalFit:
+    """Bounded least squares over (α, δ, ε, …) from the windowed values; ``extra``
+    nuisance parameters (unbounded, starting at 0, of order 1e-2) follow α, δ, ε."""
+    lo = np.array([1e-6, 1e-6, 0.0] + [-np.inf] * extra)
+    hi = np.full(3 + extra, np.inf)
+    x0 = np.concatenate([np.clip([start["alpha"], start["delta"], start["epsilon"]], 2e-6, None),
+                         np.zeros(extra)])
+    scale = np.concatenate([np.abs(x0[:3]) + [0, 0, 1e-3], np.full(extra, 1e-2)])
+    res = least_squares(residual, x0, bounds=(lo, hi), x_scale=scale, diff_step=diff_step,
+                        xtol=1e-10, ftol=1e-10)
+    values, err, rms = _stats(res, names)
     return GlobalFit(model, values, err, rms, count[0])
 
 
 def fit_trimer(tau, x, omega: float, start: dict, grid) -> GlobalFit:
     """Fit (α, δ, ε, log s) of the full trimer to the per-oscillator envelopes.
 
-    ``tau`` (m,) dimensionless sample times starting at 0, ``x`` (N, m) in R* units,
-    ``grid`` the envelope comparison times.
+    ``tau`` (m,) dimensionless sample times starting at 0, ``x`` (N, m) in R* units;
+    the data's own refined maxima between ``grid[0]`` and ``grid[-1]`` are compared with
+    the model's envelope at the same times: one residual per measured peak, so the
+    residuals are independent and the standard errors scale with the noise.
     """
     if not omega >= 1:
         raise TraceError(f"ω = ω1/ω0 = {omega:.6g} < 1: not a trimer spectrum")
-    data = oscillator_envelopes(tau, x, grid)
-    y0 = initial_state(tau, x)
+    peaks = oscillator_peaks(tau, x, grid[0], grid[-1])
+    times, data = [tp for tp, _ in peaks], np.concatenate([xp for _, xp in peaks])
+    n = len(x)
+    y_est = initial_state(tau, x)
+    # the initial state is fitted too, y0 = y_est + s ⊙ p, s the size of its positions and
+    # of its velocities (a noisy first sample would otherwise bias every parameter)
+    s = np.repeat([np.abs(y_est[:n]).max(), np.abs(y_est[n:]).max()], n) + 1e-300
     count = [0]
 
     def residual(theta):
         count[0] += 1
-        alpha, delta, eps, log_s = theta
-        p = TrimerParams.from_omega(omega, epsilon=eps, delta=delta, alpha=alpha, n=len(x))
-        res = integrate_ensemble(y0[None] * np.exp(log_s), p, (0.0, tau[-1]), tau)
+        alpha, delta, eps = theta[:3]
+        p = TrimerParams.from_omega(omega, epsilon=eps, delta=delta, alpha=alpha, n=n)
+        res = integrate_ensemble((y_est + s * theta[3:])[None], p, (0.0, tau[-1]), tau)
         if not res.success[0]:
             return np.full(data.size, 1e3)
-        return (oscillator_envelopes(tau, res.y[0][: len(x)], grid) - data).ravel()
+        return envelopes_at(tau, res.y[0][:n], times) - data
 
+    names = NAMES[:3] + tuple(f"initial_{k}" for k in range(2 * n))
     return _least_squares(residual, start, 1e-4,
-                          "trimer (eq:trimereomwithalpha), per-oscillator envelopes", count)
+                          "trimer (eq:trimereomwithalpha), per-oscillator envelopes", count,
+                          extra=2 * n, names=names)
 
 
 def fit_reduced(tau, x, omega: float, start: dict, grid, env) -> GlobalFit:
@@ -123,4 +137,4 @@ def fit_reduced(tau, x, omega: float, start: dict, grid, env) -> GlobalFit:
         return amp[1:] - env
 
     return _least_squares(residual, start, 1e-5,
-                          "reduced equation (eq:reducedeom), amplitude trace", count)
+                          "reduced equation (eq:reducedeom), amplitude trace", count, extra=1)

@@ -5,7 +5,9 @@
 relative to oscillator 0 so that a common drift (off resonance the state turns at γ/2
 rather than ω) does not average a non-chiral state to zero; on resonance, in a steady
 state, this is the paper's |⟨Σ_j e^{iφ_j}⟩|.
-Δφ_max from cos Δφ_max = (2 − 𝒞²)/2 bounds the deviation from even spacing.
+Δφ_max from cos Δφ_max = (2 − 𝒞²)/2 (:func:`dynamics.readouts.delta_phi_max`) bounds the
+deviation from even spacing; :func:`dynamics.readouts.classify_end_state` reads the same
+𝒞 from the positions alone (a lock-in at ω), for plate traces.
 """
 from __future__ import annotations
 
@@ -19,11 +21,6 @@ def chirality_parameter(t, y, omega: float, n: int = 3) -> float:
     a = complex_amplitudes(t, y, omega, n)
     rel = np.exp(1j * (np.angle(a) - np.angle(a[0])))
     return float(np.abs(np.mean(np.sum(rel, axis=0))))
-
-
-def delta_phi_max(chirality: float) -> float:
-    """Δφ_max (rad) from 𝒞: cos Δφ_max = (2 − 𝒞²)/2."""
-    return float(np.arccos(np.clip((2 - chirality ** 2) / 2, -1.0, 1.0)))
 
 
 def phase_steps(t, y, omega: float, n: int = 3) -> np.ndarray:

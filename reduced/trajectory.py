@@ -6,7 +6,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .averaging import fixed_point_amplitude
-from .chirality import chirality_parameter, delta_phi_max, phase_steps
+from dynamics.readouts import classify_end_state, delta_phi_max
+
+from .chirality import chirality_parameter, phase_steps
 from .ensemble import integrate_ensemble, uniform_times
 from .floquet import amplified_mode
 from .model import TrimerParams
@@ -46,6 +48,12 @@ class Trajectory:
         """Mean phase steps arg(A_{j+1}/A_j) over the final window (rad)."""
         return phase_steps(*self._tail, self.params.omega, self.params.n)
 
+    @property
+    def end_state(self) -> dict:
+        """The class of the final state (chiral ccw/cw, non-chiral, decayed, unsettled)."""
+        t, y = self._tail
+        return classify_end_state(t, y[: self.params.n], self.params.gamma_value / 2, 1.0)
+
     def summary(self) -> dict:
         """The JSON of ``trimer trajectory``."""
         r_star = fixed_point_amplitude(self.params)
@@ -55,6 +63,7 @@ class Trajectory:
             "delta_phi_max": self.delta_phi_max,
             "chirality": self.chirality,
             "phase_steps_rad": [float(p) for p in self.phase_steps],
+            "end_state": self.end_state,
             "t_end": float(self.t[-1]),
             "params": self.params.to_dict(),
         }

@@ -6,7 +6,7 @@ frozen dataclass implementing :class:`Integrator.coefficients` and ``from_settin
 and a line here.
 """
 from .base import (Integrator, NewtonStats, State, StepFailure, amplification_matrix,
-                   discrete_frequency, spectral_radius)
+                   discrete_frequency, hermite, spectral_radius)
 from .generalized_alpha import DEFAULT_RHO_INF, GeneralizedAlpha
 from .newmark import Newmark
 from .prewarp import InertiaCorrection, Prewarped, inertia_correction, prewarp_factors
@@ -24,6 +24,6 @@ def make_integrator(method: str = "generalized-alpha", rho_inf: float = DEFAULT_
 
 
 __all__ = ["Integrator", "State", "StepFailure", "NewtonStats", "Newmark", "GeneralizedAlpha",
-           "DEFAULT_RHO_INF", "INTEGRATORS", "amplification_matrix", "discrete_frequency",
+           "DEFAULT_RHO_INF", "INTEGRATORS", "amplification_matrix", "discrete_frequency", "hermite",
            "spectral_radius", "make_integrator", "InertiaCorrection", "Prewarped",
            "inertia_correction", "prewarp_factors"]

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..condensed import CondensedTangent
 from ..lowrank import LowRankUpdated
 
 
@@ -39,6 +40,7 @@ class NewtonStats:
     iterations: int = 0
     max_iterations: int = 0
     factorizations: int = 0
+    cut_steps: int = 0          # steps that had to be cut into parts to converge
 
     def record(self, its: int):
         """Count one step that took ``its`` iterations."""
@@ -50,7 +52,8 @@ class NewtonStats:
         """The counts and the mean iterations per step, for RUN.json."""
         return {"steps": self.steps, "iterations": self.iterations,
                 "mean_iterations": self.iterations / max(self.steps, 1),
-                "max_iterations": self.max_iterations, "factorizations": self.factorizations}
+                "max_iterations": self.max_iterations, "factorizations": self.factorizations,
+                "cut_steps": self.cut_steps}
 
 
 class Integrator(ABC):
@@ -75,16 +78,28 @@ class Integrator(ABC):
             a0 = solve_mass(-(model.damping @ v0) - model.force(x0, t0))
         return State(t0, x0.copy(), v0.copy(), np.asarray(a0, float))
 
-    def step_matrix(self, model, x, t, dt):
-        """c_a M + c_v C + (1 − α_f) ∂f/∂x: the Newton matrix of one step."""
+    def step_matrix(self, model, x, t, dt, tangent=None):
+        """c_a M + c_v C + (1 − α_f) K: the Newton matrix of one step, K the model's
+        tangent at (x, t) unless given."""
         am, af, beta, gamma = self.coefficients()
+        k = model.tangent(x, t) if tangent is None else tangent
         return ((1 - am) / (beta * dt * dt)) * model.mass + \
-            ((1 - af) * gamma / (beta * dt)) * model.damping + (1 - af) * model.tangent(x, t)
+            ((1 - af) * gamma / (beta * dt)) * model.damping + (1 - af) * k
 
-    def factorize(self, model, x, t, dt, factorized):
+    def factorize(self, model, x, t, dt, factorized, tangent=None):
         """A solver of the step matrix: ``factorized(S).solve`` on the sparse S, with the
-        low-rank inertia change of a prewarped model (``inertia_correction``) folded in."""
-        solve = factorized(self.step_matrix(model, x, t, dt)).solve
+        low-rank inertia change of a prewarped model (``inertia_correction``) folded in.
+
+        ``tangent`` (default: the model's at (x, t)) may be a matrix or a
+        :class:`dynamics.condensed.CondensedTangent`, solved through its bordered system.
+        """
+        if isinstance(tangent, CondensedTangent):
+            am, af, beta, gamma = self.coefficients()
+            shift = ((1 - am) / (beta * dt * dt)) * model.mass + \
+                ((1 - af) * gamma / (beta * dt)) * model.damping
+            solve = tangent.solver(shift, 1 - af, factorized)
+        else:
+            solve = factorized(self.step_matrix(model, x, t, dt, tangent)).solve
         corr = model.inertia_correction
         if corr is None:
             return solve
@@ -167,3 +182,13 @@ def discrete_frequency(integrator: Integrator, omega: float, dt: float) -> float
 def spectral_radius(integrator: Integrator, omega_dt: float) -> float:
     """Largest |eigenvalue| of the amplification matrix at ωΔt."""
     return float(np.abs(np.linalg.eigvals(amplification_matrix(integrator, omega_dt, 1.0))).max())
+
+
+def hermite(t0, t1, x0, v0, x1, v1, t):
+    """Dense output between two step states: cubic Hermite interpolation of x(t) from
+    (x, v) at both ends (fourth-order accurate), at the times ``t`` (columns)."""
+    h = t1 - t0
+    s = (np.asarray(t) - t0) / h
+    h00, h10 = 2 * s ** 3 - 3 * s ** 2 + 1, s ** 3 - 2 * s ** 2 + s
+    h01, h11 = -2 * s ** 3 + 3 * s ** 2, s ** 3 - s ** 2
+    return (np.outer(x0, h00) + h * np.outer(v0, h10) + np.outer(x1, h01) + h * np.outer(v1, h11))

@@ -2,7 +2,8 @@
 histogram over random initial directions (app:chirality)."""
 import numpy as np
 
-from reduced.chirality import chirality_parameter, delta_phi_max
+from dynamics.readouts import delta_phi_max
+from reduced.chirality import chirality_parameter
 from reduced.ensemble import integrate_ensemble, uniform_times
 from reduced.model import TrimerParams
 from reduced.trajectory import sweep_steady_amplitudes

@@ -1,0 +1,123 @@
+"""Read-outs of sampled oscillations (any model's traces): peaks, steady amplitudes,
+phases at the response frequency, chirality, and the class of an end state.
+
+A trace set ``w`` has one row per region (resonator), sampled at the uniform times
+``t``. The response of the pumped ring oscillates at ω = Γ/2; its complex amplitude per
+region comes from a lock-in over the final stretch of the record.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.signal import find_peaks
+
+SETTLED_SPREAD = 0.02
+"""Refined peaks over the final window spreading by more than this: not settled."""
+CHIRAL_TOLERANCE_RAD = 0.1
+"""Δφ_max below which (and amplitudes within :data:`CHIRAL_AMPLITUDE_SPREAD`) a state is
+chiral; the settled plate and trimer states sit at ≲ 0.02 rad, non-chiral ones ≳ 1 rad."""
+CHIRAL_AMPLITUDE_SPREAD = 0.05
+DECAYED_FRACTION = 0.01
+"""Final amplitude below this fraction of the record's largest: the state decayed."""
+
+
+def refined_peaks(t: np.ndarray, x: np.ndarray, refine: bool = True):
+    """Times and values of the interior local maxima of x(t) on the uniform grid ``t``.
+
+    ``refine``: each maximum is moved to the vertex of the parabola through the three
+    samples around it (sampled maxima read low by up to 1 − cos(ωΔt/2)).
+    """
+    idx, _ = find_peaks(x)
+    idx = idx[(idx > 0) & (idx < len(x) - 1)]
+    if not refine:
+        return t[idx], x[idx]
+    y0, y1, y2 = x[idx - 1], x[idx], x[idx + 1]
+    d = y0 - 2 * y1 + y2
+    s = np.where(d != 0, 0.5 * (y0 - y2) / np.where(d != 0, d, 1.0), 0.0)
+    return t[idx] + s * (t[1] - t[0]), y1 - 0.25 * (y0 - y2) * s
+
+
+def _final(t, fraction: float):
+    return t >= t[-1] - fraction * (t[-1] - t[0])
+
+
+def steady_amplitudes(t, w, fraction: float = 0.1, refine: bool = True, settled=None):
+    """Mean peak value of each trace over the last ``fraction`` of the record, or None.
+
+    Peaks are refined by a parabola through the three samples around each sampled
+    maximum (``refine``), or taken as sampled (the paper's protocol, which reads low by
+    up to 1 − cos(ωΔt/2)). None where the refined peaks in the window spread by more
+    than 2 % (the run has not settled); ``settled`` (a list of booleans) overrides.
+    """
+    sel = _final(t, fraction)
+    out = []
+    for j, x in enumerate(w):
+        _, p = refined_peaks(t[sel], x[sel], refine)
+        if len(p) < 3:
+            out.append(None)
+            continue
+        unsettled = (p.max() - p.min()) > SETTLED_SPREAD * p.mean() if settled is None else \
+            not settled[j]
+        out.append(None if unsettled else float(p.mean()))
+    return out
+
+
+def lock_in(t, w, omega: float, fraction: float = 0.1) -> np.ndarray:
+    """Complex amplitude c_j of each trace at angular frequency ``omega`` over the last
+    ``fraction`` of the record: w_j ≈ Re(2 c_j e^{iωt}) in the least-squares sense."""
+    sel = _final(t, fraction)
+    # least squares on cos ωt, sin ωt: exact for a harmonic trace over any window (a plain
+    # average of w e^{−iωt} leaks the e^{−2iωt} image unless the window is whole periods)
+    ts = t[sel]
+    basis = np.column_stack([np.cos(omega * ts), np.sin(omega * ts)])
+    (a, b), *_ = np.linalg.lstsq(basis, np.asarray(w)[:, sel].T, rcond=None)
+    return 0.5 * (a - 1j * b)
+
+
+def phase_steps(t, w, omega: float, fraction: float = 0.1):
+    """arg(c_{j+1}/c_j) of the lock-in amplitudes (−2π/3 for the amplified ccw state)."""
+    c = lock_in(t, w, omega, fraction)
+    return [float(p) for p in np.angle(np.roll(c, -1) / c)]
+
+
+def chirality_of_phases(phases) -> float:
+    """𝒞 = |Σ_j e^{iφ_j}| (app:chirality): 0 for phases spaced evenly around the ring."""
+    return float(np.abs(np.sum(np.exp(1j * np.asarray(phases)))))
+
+
+def delta_phi_max(chirality: float) -> float:
+    """Δφ_max (rad) from 𝒞: cos Δφ_max = (2 − 𝒞²)/2."""
+    return float(np.arccos(np.clip((2 - chirality ** 2) / 2, -1.0, 1.0)))
+
+
+def classify_end_state(t, w, omega: float, fraction: float = 0.1) -> dict:
+    """The class of the state a record ends in, from its final ``fraction``.
+
+    ``state`` is ``chiral`` (equal amplitudes, phases spaced evenly: Δφ_max ≤ 0.1 rad),
+    ``non-chiral``, ``decayed`` (final amplitude under 1 % of the record's largest) or
+    ``unsettled`` (amplitudes still changing by more than 2 % over the window);
+    ``direction`` is ``ccw`` (phase steps −2π/N from region j to j+1), ``cw`` or None.
+    """
+    t, w = np.asarray(t, float), np.asarray(w, float)
+    out = {"state": "unsettled", "direction": None, "chirality": None,
+           "delta_phi_max_rad": None, "phase_steps_rad": None, "amplitude": None}
+    if len(t) < 20:
+        return out
+    peak = np.abs(w).max()
+    final = np.abs(w[:, _final(t, fraction)]).max(axis=1)
+    if peak == 0 or final.max() < DECAYED_FRACTION * peak:
+        out["state"] = "decayed"
+        return out
+    amp = steady_amplitudes(t, w, fraction)
+    if any(a is None for a in amp):
+        return out
+    c = lock_in(t, w, omega, fraction)
+    chi = chirality_of_phases(np.angle(c))
+    steps = np.angle(np.roll(c, -1) / c)
+    spread = (max(amp) - min(amp)) / np.mean(amp)
+    chiral = delta_phi_max(chi) <= CHIRAL_TOLERANCE_RAD and spread <= CHIRAL_AMPLITUDE_SPREAD
+    out.update(state="chiral" if chiral else "non-chiral", chirality=chi,
+               delta_phi_max_rad=delta_phi_max(chi), phase_steps_rad=[float(s) for s in steps],
+               amplitude=[float(a) for a in amp])
+    if chiral:
+        out["direction"] = "ccw" if np.mean(steps) < 0 else "cw"
+    return out
