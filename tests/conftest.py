@@ -1,14 +1,18 @@
+"""Shared fixtures: a fresh operator cache per test session, the coarse mesh and its
+modes, and the command line of the package under test (tests/clihelpers.py)."""
 import os
 import tempfile
 
 import pytest
 
-# keep the operator cache of the test run apart from a user's
-os.environ.setdefault("CHIRAL_PLATES_CACHE", tempfile.mkdtemp(prefix="chiral-plates-test-cache-"))
+# never reuse a developer's cache (stale entries included): every session starts cold
+os.environ["CHIRAL_PLATES_CACHE"] = tempfile.mkdtemp(prefix="chiral-plates-test-cache-")
+os.environ.setdefault("MPLBACKEND", "Agg")
 
 
 @pytest.fixture(scope="session")
 def coarse_mesh():
+    """The ``coarse`` preset."""
     from meshes import load_mesh
 
     return load_mesh("coarse")
@@ -16,6 +20,7 @@ def coarse_mesh():
 
 @pytest.fixture(scope="session")
 def coarse_modes(coarse_mesh):
+    """The six lowest prestressed modes of ``coarse``."""
     from fem import eigen_study
 
     return eigen_study(coarse_mesh, n=6)

@@ -82,11 +82,24 @@ def test_period_elongation_matches_discrete_frequency(integ):
         assert discrete_frequency(integ, w, dt) == pytest.approx(2 / dt * np.arctan(w * dt / 2), rel=1e-12)
 
 
-def test_frozen_tangent_newton_on_duffing():
-    """Modified Newton (linear tangent) converges for a hardening oscillator."""
-    xs, s = run(GeneralizedAlpha(0.8), Oscillator(1.0, cubic=0.5), 1.0, 0.0, 0.05, 400)
+def _period(xs, dt):
+    up = np.flatnonzero((xs[:-1] < 0) & (xs[1:] >= 0))
+    tc = dt * up - xs[up] * dt / (xs[up + 1] - xs[up])
+    return np.mean(np.diff(tc))
+
+
+@pytest.mark.parametrize("cubic", [0.5, 2.0])
+def test_frozen_tangent_newton_on_duffing_gives_the_exact_period(cubic):
+    """Modified Newton (the linear tangent, frozen) converges for a hardening oscillator,
+    and the trapezoidal rule rings it at the exact Duffing period
+    T = 4K(m)/√(1 + cA²), m = cA²/(2(1 + cA²)) (x(0) = A = 1, ẋ(0) = 0)."""
+    from scipy.special import ellipk
+
+    dt = 0.01
+    xs, s = run(Newmark(), Oscillator(1.0, cubic=cubic), 1.0, 0.0, dt, 4000)
     assert s.iterations < 12
-    assert np.abs(xs).max() <= 1.0 + 1e-3   # bounded, weakly dissipated
+    exact = 4 * ellipk(cubic / (2 * (1 + cubic))) / np.sqrt(1 + cubic)
+    assert _period(xs, dt) == pytest.approx(exact, rel=2e-4)
 
 
 def test_bad_parameters():

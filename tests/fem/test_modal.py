@@ -50,17 +50,11 @@ def test_modal_follows_the_full_transient(sim):
 
 
 def test_modal_run_files_and_cli(tmp_path):
-    import subprocess
-    import sys
-    from pathlib import Path
-    env = {**__import__("os").environ, "PYTHONPATH": str(Path(__file__).parents[1])}
-    r = subprocess.run([sys.executable, "-m", "studies", "simulate", "--model", "modal", "--modes",
-                        "6", "--mesh", "coarse", "--delta-prime", "0.1", "--duration-us", "20",
-                        "--initial", "ccw", "--initial-amplitude-nm", "1", "-o",
-                        str(tmp_path / "run"), "--snapshot-interval-us", "5", "--json"],
-                       capture_output=True, text=True, env=env, timeout=600)
-    assert r.returncode == 0, r.stderr
-    out = json.loads(r.stdout.strip().splitlines()[-1])
+    from clihelpers import last_json, run_cli
+    r = run_cli("simulate", "--model", "modal", "--modes", "6", "--mesh", "coarse", "--delta-prime",
+                "0.1", "--duration-us", "20", "--initial", "ccw", "--initial-amplitude-nm", "1",
+                "-o", tmp_path / "run", "--snapshot-interval-us", "5", "--json")
+    out = last_json(r)
     import meshio
     with meshio.xdmf.TimeSeriesReader(tmp_path / "run_fields.xdmf") as reader:
         reader.read_points_cells()
@@ -68,20 +62,17 @@ def test_modal_run_files_and_cli(tmp_path):
         t, data, _ = reader.read_data(4)
     assert t == pytest.approx(20.0) and np.abs(data["w_nm"]).max() > 1.0   # the grown state
     # continue from the end state, as the full transient does
-    r = subprocess.run([sys.executable, "-m", "studies", "simulate", "--model", "modal", "--modes",
-                        "6", "--mesh", "coarse", "--delta-prime", "0.1", "--duration-us", "0.05",
-                        "--initial-run", str(tmp_path / "run.npz"), "-o", str(tmp_path / "more"),
-                        "--json"], capture_output=True, text=True, env=env, timeout=600)
+    r = run_cli("simulate", "--model", "modal", "--modes", "6", "--mesh", "coarse", "--delta-prime",
+                "0.1", "--duration-us", "0.05", "--initial-run", tmp_path / "run", "-o",
+                tmp_path / "more", "--json")
     assert r.returncode == 0, r.stderr
     with np.load(tmp_path / "run.npz") as a, np.load(tmp_path / "more.npz") as b:
         assert np.allclose(b["w_nm"][:, 0], a["w_nm"][:, -1], rtol=1e-9, atol=1e-12)
     assert out["model"] == "modal" and out["steady_amplitude_nm"] is not None
     assert np.allclose(out["phase_steps_rad"], -2 * np.pi / 3, atol=0.05)
+    assert out["end_state"]["state"] == "chiral" and out["end_state"]["direction"] == "ccw"
     assert (tmp_path / "run.csv").read_text().startswith("time_us,w0_nm,w1_nm,w2_nm")
-    r = subprocess.run([sys.executable, "-m", "studies", "modal-parameters", "--mesh", "coarse",
-                        "--json"], capture_output=True, text=True, env=env, timeout=600)
-    assert r.returncode == 0, r.stderr
-    par = json.loads(r.stdout.strip().splitlines()[-1])
+    par = last_json(run_cli("modal-parameters", "--mesh", "coarse", "--json"))
     assert {"omega", "k", "delta_per_delta_prime", "epsilon", "alpha"} <= set(par)
 
 
@@ -96,3 +87,52 @@ def test_a_priori_parameters_are_consistent(sim):
     prescribed = discrete_parameters(Simulation(dataclasses.replace(
         sim.cfg, prestress_model="prescribed"), modes=sim.modes, operators=sim.ops))
     assert prescribed["delta_per_delta_prime"] > par["delta_per_delta_prime"]  # no redistribution
+
+
+def test_modal_tangent_is_the_exact_derivative(sim):
+    m = ModalModel(sim, 8)
+    rng = np.random.default_rng(5)
+    q, h = rng.standard_normal(8) * 3e-5, 1e-10
+    fd = np.column_stack([(m.force(q + h * e, 0.3) - m.force(q - h * e, 0.3)) / (2 * h)
+                          for e in np.eye(8)])
+    assert np.allclose(m.tangent(q, 0.3), fd, rtol=1e-6, atol=1e-8 * np.abs(fd).max())
+    assert np.allclose(m.tangent(q, 0.3), m.tangent(q, 0.3).T)
+
+
+def test_full_and_modal_runs_continue_each_other(sim, tmp_path):
+    """A modal run continued by the full plate and that by the modal model: each starts
+    at the time and state the previous one ended in (a full run ends on its step grid,
+    past the last sample)."""
+    cfg = dataclasses.replace(sim.cfg, duration_us=0.2, steps_per_period=40, prewarp_modes=0)
+    a = simulate_modal(cfg, tmp_path / "a", n_modes=6, progress=False)
+    full_cfg = cfg.replace(initial_run=str(tmp_path / "a"))
+    b = simulate(full_cfg, tmp_path / "b", progress=False,
+                 sim=Simulation(full_cfg, modes=sim.modes, operators=sim.ops))
+    c = simulate_modal(cfg.replace(initial_run=str(tmp_path / "b")), tmp_path / "c", n_modes=6,
+                       progress=False)
+    for first, then in ((a, b), (b, c)):
+        end = first.final_state
+        assert then.time_us[0] == pytest.approx(end.t, abs=1e-12)
+        # the modal projection of the full state keeps the six modes' part of it
+        assert np.allclose(then.w_nm[:, 0], 1e3 * (sim.plate.probe @ end.x), rtol=0,
+                           atol=2e-3 * np.abs(first.w_nm).max())
+    assert c.time_us[-1] == pytest.approx(b.final_state.t + 0.2, abs=1e-9)
+
+
+@pytest.mark.parametrize("delta_prime, initial, duration_us, expected", [
+    (0.1, "mode1", 30.0, ("chiral", "ccw")),       # the paper's protocol
+    (0.2, "mode1", 30.0, ("non-chiral", None)),    # the plate's other state at δ′ = 0.2
+    (0.1, "cw", 30.0, ("unsettled", None)),        # the unpumped direction never locks
+    (0.1, "mode1", 6.0, ("unsettled", None)),      # still growing
+])
+def test_end_states_are_classified_by_what_the_run_did(sim, delta_prime, initial, duration_us,
+                                                       expected):
+    """Negative controls of the chirality read-out on real runs (12-mode model of
+    `coarse`): not every run ends ccw, and the classifier says so."""
+    cfg = dataclasses.replace(sim.cfg, delta_prime=delta_prime, initial=initial,
+                              initial_amplitude_nm=0.005 if initial == "mode1" else 1.0,
+                              duration_us=duration_us)
+    end = simulate_modal(cfg, n_modes=12, progress=False, sim=sim).meta["results"]["end_state"]
+    assert (end["state"], end["direction"]) == expected
+    if end["state"] == "non-chiral":
+        assert end["delta_phi_max_rad"] > 1.0 and max(end["amplitude"]) > 1.1 * min(end["amplitude"])

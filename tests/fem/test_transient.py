@@ -135,13 +135,29 @@ def test_modulated_growth_matches_modal_floquet(sim):
     assert measured == pytest.approx(predicted, rel=0.02)
 
 
-def test_below_threshold_it_decays(sim):
-    cfg, s = _with(sim, delta_prime=0.01, q_factor=100.0, initial="ccw", duration_us=1.5,
-                   steps_per_period=30, newton_tol=1e-7)
+def _decay_rate(sim, rotation_deg):
+    cfg, s = _with(sim, delta_prime=0.01, q_factor=100.0, initial="ccw", nonlinear=False,
+                   initial_rotation_deg=rotation_deg, duration_us=2.5, steps_per_period=40,
+                   prewarp_modes=6, newton_tol=1e-9)
     r = simulate(cfg, progress=False, sim=s)
-    early = np.abs(r.w_nm[:, r.time_us < 0.3]).max()
-    late = np.abs(r.w_nm[:, r.time_us > 1.2]).max()
-    assert late < 0.8 * early
+    env = [np.abs(r.w_nm[:, (r.time_us >= t0) & (r.time_us < t0 + 0.2)]).max() for t0 in (0.5, 2.3)]
+    return np.log(env[1] / env[0]) / 1.8, s
+
+
+@pytest.mark.slow
+def test_below_threshold_the_pumped_quadratures_decay_at_the_floquet_rates(sim):
+    """δ′ = 0.01 (below threshold): the ccw mode started in the amplified quadrature decays
+    at the least negative Floquet rate of the modal system, the other quadrature as much
+    faster; without the pump both would decay at α_dM/2 = ω1/2Q. (Prewarped: the scheme
+    rings ω1 exactly, so the pump 2ω1 is resonant in both.)"""
+    from fem.modal import linear_floquet_growth
+    slow, s = _decay_rate(sim, 45.0)
+    fast, _ = _decay_rate(sim, 135.0)
+    damping = s.omega1 / (2 * 100.0)
+    floquet = linear_floquet_growth(s, n_modes=6)
+    assert -damping < floquet < 0                              # below threshold, but pumped
+    assert slow == pytest.approx(floquet, rel=0.03)
+    assert fast == pytest.approx(-2 * damping - floquet, rel=0.03)
 
 
 def test_run_files_resume_and_contract(sim, tmp_path, monkeypatch):
@@ -242,3 +258,36 @@ def test_coarse_delta_prime_01_grows_saturates_and_ends_chiral(sim, tmp_path):
     assert np.allclose(res["phase_steps_rad"], -2 * np.pi / 3, atol=0.05)  # the ccw state
     # the sampled maxima (the paper's protocol at 0.01 µs) read low
     assert all(sa <= a for sa, a in zip(res["steady_amplitude_sampled_nm"], amp))
+
+
+def test_a_run_that_blows_up_ends_failed_with_its_partial_trace(sim, tmp_path):
+    """A start far beyond the plate's range (2 µm) fails with status ``failed``; the run
+    files are still written, with the samples up to the failure."""
+    cfg, s = _with(sim, delta_prime=0.1, q_factor=100.0, initial="ccw", duration_us=0.05,
+                   initial_amplitude_nm=2000.0)
+    r = simulate(cfg, tmp_path / "run", progress=False, sim=s)
+    assert r.meta["status"] == "failed" and r.meta["message"]
+    assert r.meta["results"]["end_state"] is None and r.meta["results"]["steady_amplitude_nm"] is None
+    saved = json.loads((tmp_path / "run.json").read_text())
+    assert saved["status"] == "failed" and len(r.time_us) >= 1
+
+
+def test_a_checkpoint_of_another_configuration_is_refused(sim, tmp_path):
+    from runfiles import RunFileError
+    from runfiles.checkpoint import save_checkpoint
+    cfg, s = _with(sim, delta_prime=0.1, q_factor=100.0, duration_us=0.05)
+    save_checkpoint(tmp_path / "run.ckpt.npz", cfg.replace(delta_prime=0.2).key(),
+                    {"t": 0.0, "x": np.zeros(3), "v": np.zeros(3), "a": np.zeros(3),
+                     "step": 0, "w_out": np.zeros(1)})
+    with pytest.raises(RunFileError, match="another configuration"):
+        simulate(cfg, tmp_path / "run", resume=True, progress=False, sim=s)
+
+
+@pytest.mark.parametrize("asked, prewarped", [(1, 1), (2, 3), (3, 3)])
+def test_prewarping_never_cuts_the_degenerate_pair(sim, asked, prewarped):
+    """Asked to prewarp the lowest 2 modes, it prewarps 3: the pair (1, 2) is degenerate and
+    must ring at one frequency (equal factors c_1 = c_2)."""
+    _, s = _with(sim, prewarp_modes=asked)
+    assert len(s.correction.c) == prewarped
+    if prewarped == 3:
+        assert s.correction.c[1] == pytest.approx(s.correction.c[2], rel=1e-9)

@@ -30,22 +30,39 @@ def test_global_fit_recovers_parameters_within_one_percent(synthetic):
     assert abs(_rel(g["alpha"], a_true)) < 0.01
     assert abs(_rel(g["delta"], truth["delta"])) < 0.01
     assert abs(_rel(g["epsilon"], truth["epsilon"])) < 0.01
-    assert all(np.isfinite(v) for v in res.trimer.stderr.values())
+
+
+@pytest.mark.slow
+def test_standard_errors_are_honest_and_scale_with_the_noise():
+    """Over noise seeds the fitted values scatter by their standard errors (|z| < 3), and
+    the errors grow in proportion to the noise (4× the noise: 3–6× the error)."""
+    sigma = {}
+    for noise in (0.0025, 0.01):
+        for seed in range(4):
+            traces, truth = synthetic_traces(**TRUE, noise_nm=noise, seed=seed, initial_norm=1e-2)
+            res = fit_traces(traces)
+            g, e = res.trimer.values, res.trimer.stderr
+            true = {"alpha": true_alpha_in_r_star_units(truth, res.R_star_nm),
+                    "delta": truth["delta"], "epsilon": truth["epsilon"]}
+            for k in true:
+                assert abs(g[k] - true[k]) < 3 * e[k], (noise, seed, k)
+                sigma.setdefault(k, {}).setdefault(noise, []).append(e[k])
+    for k, by_noise in sigma.items():
+        assert 3 < np.mean(by_noise[0.01]) / np.mean(by_noise[0.0025]) < 6, k
 
 
 def test_windowed_procedure_biases_are_as_documented(synthetic):
-    """The paper's procedure comes out low (docs/fitting.md quantifies it)."""
+    """The paper's procedure comes out low, by the amounts docs/fitting.md tabulates
+    (plate-like, Floquet start: α −4.61 %, δ −4.65 %, ε −17.69 %), and the single reduced
+    equation fitted globally by −0.93 %, −1.54 %, +0.35 %."""
     traces, truth, res = synthetic
     a_true = true_alpha_in_r_star_units(truth, res.R_star_nm)
-    w = res.windowed
-    assert -0.30 < _rel(w.epsilon, truth["epsilon"]) < -0.05
-    assert -0.15 < _rel(w.alpha, a_true) < 0.0
-    assert -0.10 < _rel(w.delta, truth["delta"]) < 0.0
-    # the single reduced equation, fitted globally, is better but not within 1 % everywhere
-    r = res.reduced.values
-    errs = [abs(_rel(r["alpha"], a_true)), abs(_rel(r["delta"], truth["delta"])),
-            abs(_rel(r["epsilon"], truth["epsilon"]))]
-    assert max(errs) < 0.05
+    w, r = res.windowed, res.reduced.values
+    for got, want in ((_rel(w.alpha, a_true), -0.0461), (_rel(w.delta, truth["delta"]), -0.0465),
+                      (_rel(w.epsilon, truth["epsilon"]), -0.1769),
+                      (_rel(r["alpha"], a_true), -0.0093), (_rel(r["delta"], truth["delta"]), -0.0154),
+                      (_rel(r["epsilon"], truth["epsilon"]), 0.0035)):
+        assert got == pytest.approx(want, abs=0.001)
 
 
 def test_windows_are_ordered_and_r_star_is_the_converged_mean(synthetic):
@@ -72,6 +89,26 @@ def test_prediction_rule_is_exact_for_discrete_model_inputs():
     assert out["R_star_nm"] == pytest.approx(2.0 * ratio, rel=1e-14)
     # α enters as 1/√α, ε and ω through the threshold
     assert predict_steady_amplitude(1.0, params, {"alpha": 4.0})["r_star_ratio"] == pytest.approx(0.5)
+
+
+def test_fit_reads_frequencies_and_config_from_the_run_file(synthetic, tmp_path):
+    from runfiles import RunPaths, RunRecord, write_run
+    traces, _, _ = synthetic
+    meta = {"omega0_rad_per_us": traces.omega0_rad_per_us,
+            "omega1_rad_per_us": traces.omega1_rad_per_us, "config": {"delta_prime": 0.1}}
+    write_run(RunPaths.from_prefix(tmp_path / "runs" / "dp0.1"),
+              RunRecord(traces.time_us, traces.w_nm, meta))
+    back = load_traces(tmp_path / "runs" / "dp0.1")          # the prefix simulate -o wrote
+    assert back.omega == pytest.approx(traces.omega, rel=1e-15) and back.config["delta_prime"] == 0.1
+    assert back.with_frequencies(52.0, None).omega == pytest.approx(traces.omega1_rad_per_us / 52.0)
+
+
+def test_window_overrides_are_used(synthetic):
+    traces, truth, res = synthetic
+    again = fit_traces(traces, {"growth": (6.0, 8.0), "converged": (25.0, 29.9)}, global_fit=False)
+    assert again.windows_us.growth == (6.0, 8.0) and again.windows_us.converged == (25.0, 29.9)
+    assert again.windowed.delta != res.windowed.delta
+    assert again.R_star_nm == pytest.approx(res.R_star_nm, rel=2e-3)
 
 
 def test_prediction_from_a_fit_hits_the_new_simulation(synthetic):
@@ -134,30 +171,28 @@ def test_bad_traces_get_clear_errors(tmp_path):
 
 
 def test_fit_and_predict_cli(tmp_path, synthetic):
-    import subprocess
-    import sys
-    from pathlib import Path
+    from clihelpers import assert_one_line_error, last_json, run_cli
 
     traces, _, _ = synthetic
     csv = write_csv(traces, tmp_path / "run.csv")
-    env = {**__import__("os").environ, "PYTHONPATH": str(Path(__file__).parents[1])}
-    cmd = [sys.executable, "-m", "studies"]
-    r = subprocess.run([*cmd, "fit", str(csv), "--omega0-rad-per-us", "52.12",
-                        "--omega1-rad-per-us", str(52.12 * 1.0492), "-o", str(tmp_path / "fit.json"),
-                        "--plot", str(tmp_path / "fit.png"), "--json"],
-                       capture_output=True, text=True, env=env, timeout=300)
-    assert r.returncode == 0, r.stderr
-    out = json.loads(r.stdout.strip().splitlines()[-1])
+    out = last_json(run_cli("fit", csv, "--omega0-rad-per-us", "52.12", "--omega1-rad-per-us",
+                            52.12 * 1.0492, "-o", tmp_path / "fit.json", "--plot",
+                            tmp_path / "fit.png", "--json"))
     assert set(out) >= {"alpha", "delta", "epsilon", "omega", "R_star_nm", "windows_us", "global"}
     assert set(out["windows_us"]) == {"growth", "ringdown", "converged"}
     assert set(out["global"]) >= {"alpha", "delta", "epsilon", "model"}
     assert set(out["global"]["delta"]) == {"value", "stderr"}
     assert (tmp_path / "fit.png").read_bytes()[:4] == b"\x89PNG"
-    r = subprocess.run([*cmd, "predict", str(tmp_path / "fit.json"), "--delta-prime-from", "0.1",
-                        "--delta-prime-to", "0.2", "--json"], capture_output=True, text=True,
-                       env=env, timeout=120)
-    assert r.returncode == 0, r.stderr
-    pred = json.loads(r.stdout.strip().splitlines()[-1])
-    assert pred["R_star_nm"] > out["R_star_nm"]
-    r = subprocess.run([*cmd, "fit", str(csv)], capture_output=True, text=True, env=env)
-    assert r.returncode == 2 and "Traceback" not in r.stderr and "omega0" in r.stderr
+    for use, params in (("global", {k: out["global"][k]["value"] for k in ("alpha", "delta",
+                                                                           "epsilon")}),
+                        ("windowed", {k: out[k] for k in ("alpha", "delta", "epsilon")})):
+        pred = last_json(run_cli("predict", tmp_path / "fit.json", "--delta-prime-from", "0.1",
+                                 "--delta-prime-to", "0.2", "--use", use, "--json"))
+        params["omega"] = out["omega"]
+        rule = out["R_star_nm"] * (r_star(trimer_of(dict(params, delta=2 * params["delta"])))
+                                   / r_star(trimer_of(params)))
+        assert pred["R_star_nm"] == pytest.approx(rule, rel=1e-12) and pred["fit_used"] == use
+    # a CSV fit does not know its run's δ′: predict asks for it
+    assert_one_line_error(run_cli("predict", tmp_path / "fit.json", "--delta-prime-to", "0.2"),
+                          "--delta-prime-from")
+    assert_one_line_error(run_cli("fit", csv), "omega0")

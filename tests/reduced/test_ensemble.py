@@ -46,10 +46,20 @@ def test_uniform_times_never_pass_the_end():
 
 
 def test_basin_indicator_is_seeded_and_sensible():
+    """Close to the chiral loop every sampled start converges, far from it some escape;
+    the same seed draws the same starts, another seed other ones."""
+    from reduced.basin import attractor_point, converged, sphere_points
     p = TrimerParams(epsilon=0.06, delta=0.6, k=1.0)
     s = BasinSettings(n_points=12, t_end=1000.0, seed=7)
-    assert indicator(p, 0.05, s) == 0          # close to the loop: all converge
-    assert indicator(p, 0.05, s) == indicator(p, 0.05, s)
+    assert indicator(p, 0.05, s) == 0
+    assert indicator(p, 3.0, s) == 1
+    y = attractor_point(p)
+    a, b = (sphere_points(y, 2.0, 12, np.random.default_rng(seed)) for seed in (7, 7))
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, sphere_points(y, 2.0, 12, np.random.default_rng(8)))
+    assert np.allclose(np.linalg.norm(a - y, axis=1), 2.0)
+    ok = converged(p, a, s)
+    assert ok.any() and not ok.all()            # at p = 2 the basin's edge is crossed
 
 
 def test_binary_search_follows_the_paper(monkeypatch):

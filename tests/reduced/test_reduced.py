@@ -5,7 +5,7 @@ from scipy.integrate import solve_ivp
 
 from reduced import averaging as av
 from reduced import conserved as cq
-from reduced.chirality import delta_phi_max
+from dynamics.readouts import delta_phi_max
 from reduced.ensemble import integrate_ensemble
 from reduced.floquet import floquet
 from reduced.model import TrimerParams, chiral_state, trimer_rhs
