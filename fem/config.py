@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import math
 from dataclasses import asdict, dataclass, field
 
 from dynamics.integrators import DEFAULT_RHO_INF, INTEGRATORS
@@ -17,6 +18,8 @@ from runfiles import config_from_dict
 from .material import Material
 
 PRESTRESS_MODELS = ("equilibrated", "prescribed")
+MAX_TRACE_SAMPLES = 2_000_000     # 3 traces × 2e6 samples: 48 MB in RUN.npz, 110 MB of CSV
+MAX_SNAPSHOTS = 20_000
 
 
 @dataclass(frozen=True)
@@ -91,23 +94,53 @@ class SimulationConfig:
     material: dict = field(default_factory=lambda: Material().to_dict())
 
     def __post_init__(self):
-        checks = [(self.duration_us > 0, "duration_us must be positive"),
-                  (self.delta_prime >= 0, "delta_prime must be non-negative"),
-                  (self.q_factor > 0, "q_factor must be positive"),
-                  (self.steps_per_period >= 4, "steps_per_period must be at least 4"),
-                  (self.prewarp_modes >= 0, "prewarp_modes must be ≥ 0 (0: off)"),
-                  (self.output_interval_us > 0, "output_interval_us must be positive"),
-                  (self.snapshot_interval_us >= 0, "snapshot_interval_us must be ≥ 0 (0: none)"),
-                  (self.initial_amplitude_nm > 0, "initial_amplitude_nm must be positive"),
-                  (self.prestress_model in PRESTRESS_MODELS,
-                   f"prestress_model must be {' or '.join(PRESTRESS_MODELS)}"),
-                  (self.method in INTEGRATORS, f"method must be {' or '.join(INTEGRATORS)}"),
-                  (0 <= self.rho_inf <= 1, "rho_inf must lie in [0, 1]")]
-        for ok, msg in checks:
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if isinstance(v, float) and not math.isfinite(v):
+                raise ValueError(f"{f.name} must be finite, got {v}")
+        for ok, msg in self._checks():
             if not ok:
                 raise ValueError(msg)
-        if self.gamma_rad_per_us is not None and not self.gamma_rad_per_us > 0:
-            raise ValueError("gamma_rad_per_us must be positive")
+        self.material_object()                  # the material's own checks
+
+    def _checks(self):
+        samples = self.duration_us / self.output_interval_us if self.output_interval_us > 0 else 0
+        frames = self.duration_us / self.snapshot_interval_us if self.snapshot_interval_us > 0 else 0
+        return [
+            (bool(self.mesh.strip()), "mesh must be a preset name or a mesh file"),
+            (self.duration_us > 0, "duration_us must be positive"),
+            (0 <= self.delta_prime < 1, f"delta_prime must lie in [0, 1), got {self.delta_prime}: "
+             "at δ′ ≥ 1 the prestress of a region reaches zero or goes negative"),
+            (self.q_factor > 0, "q_factor must be positive"),
+            (self.stiffness_damping_us >= 0, "stiffness_damping_us must be ≥ 0"),
+            (4 <= self.steps_per_period <= 100_000, "steps_per_period must lie in [4, 100000]"),
+            (0 <= self.prewarp_modes <= 500, "prewarp_modes must lie in [0, 500] (0: off)"),
+            (self.gamma_rad_per_us is None or self.gamma_rad_per_us > 0,
+             "gamma_rad_per_us must be positive"),
+            (self.initial in ("ccw", "cw") or (self.initial.startswith("mode")
+                                               and self.initial[4:].isdigit()),
+             f"unknown initial condition '{self.initial}' (mode0, mode1, …, ccw or cw; a "
+             "previous run goes to initial_run)"),
+            (0 < self.initial_amplitude_nm < 1000, "initial_amplitude_nm must lie in (0, 1000) nm"),
+            (0 < self.output_interval_us <= self.duration_us,
+             "output_interval_us must be positive and at most duration_us"),
+            (samples <= MAX_TRACE_SAMPLES, f"duration_us / output_interval_us = {samples:.3g} "
+             f"samples exceeds {MAX_TRACE_SAMPLES:.0e}: choose a larger output_interval_us"),
+            (self.checkpoint_interval_us > 0, "checkpoint_interval_us must be positive"),
+            (self.snapshot_interval_us == 0 or 0 < self.snapshot_interval_us <= self.duration_us,
+             "snapshot_interval_us must be 0 (none) or positive and at most duration_us"),
+            (frames <= MAX_SNAPSHOTS, f"{frames:.3g} field snapshots exceed {MAX_SNAPSHOTS}: "
+             "choose a larger snapshot_interval_us"),
+            (0 < self.newton_tol <= 1e-2, "newton_tol must lie in (0, 0.01]"),
+            (self.sigma0_pa > 0, "sigma0_pa must be positive"),
+            (self.prestress_model in PRESTRESS_MODELS,
+             f"prestress_model must be {' or '.join(PRESTRESS_MODELS)}"),
+            (self.method in INTEGRATORS, f"method must be {' or '.join(INTEGRATORS)}"),
+            (0 <= self.rho_inf <= 1, "rho_inf must lie in [0, 1]"),
+            (self.method != "newmark" or (0 < self.newmark_beta <= 0.5
+                                          and 0 <= self.newmark_gamma <= 1),
+             "Newmark needs 0 < newmark_beta ≤ 0.5 and 0 ≤ newmark_gamma ≤ 1"),
+        ]
 
     def material_object(self) -> Material:
         """The :class:`Material` of ``material``."""

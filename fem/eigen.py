@@ -111,7 +111,11 @@ def lowest_modes(stiffness, mass, transform, n: int):
     """
     k = (transform.T @ stiffness @ transform).tocsc()
     m = (transform.T @ mass @ transform).tocsc()
-    lam, vec = eigsh(k, k=n, M=m, sigma=0.0, which="LM")
+    if not 0 < n < k.shape[0] - 1:
+        raise ValueError(f"asked for {n} modes of a space of {k.shape[0]} coordinates")
+    # a fixed start vector: the same modes (and runs) in every process, to round-off
+    v0 = np.random.default_rng(0).standard_normal(k.shape[0])
+    lam, vec = eigsh(k, k=n, M=m, sigma=0.0, which="LM", v0=v0)
     order = np.argsort(lam)
     return lam[order], transform @ vec[:, order]
 

@@ -29,8 +29,9 @@ class Material:
 
     def __post_init__(self):
         for name in ("thickness_nm", "youngs_modulus_pa", "density_kg_per_m3"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be positive and finite, got {v}")
         if not -1 < self.poisson_ratio < 0.5:
             raise ValueError(f"poisson_ratio must lie in (-1, 0.5), got {self.poisson_ratio}")
 

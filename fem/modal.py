@@ -24,7 +24,7 @@ from scipy.integrate import solve_ivp
 from scipy.linalg.blas import dspmv
 
 from dynamics.integrators import NewtonStats, State
-from runfiles import RunPaths
+from runfiles import RunLock, RunPaths
 
 from .config import SimulationConfig
 from .eigen import eigen_study
@@ -243,6 +243,16 @@ def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = Non
     A continuation of ``cfg.initial_run`` (a full or modal run) projects its end state on
     the basis and spans [t0, t0 + duration_us] with the pump phase continued.
     """
+    if n_modes is not None and not 3 <= n_modes <= 200:
+        raise ValueError(f"the modal model needs 3 to 200 modes, got {n_modes}")
+    paths = RunPaths.from_prefix(output).check_writable() if output is not None else None
+    if paths is None:
+        return _run_modal(cfg, None, n_modes, sim, rtol, use_cache)
+    with RunLock(paths):
+        return _run_modal(cfg, paths, n_modes, sim, rtol, use_cache)
+
+
+def _run_modal(cfg, paths, n_modes, sim, rtol, use_cache) -> RunResult:
     t_wall = time.perf_counter()
     sim = modal_simulation(cfg, sim)
     n_modes = n_modes or DEFAULT_MODES
@@ -266,13 +276,13 @@ def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = Non
     final = State(float(sol.t[-1]), model.phi @ sol.y[:n_modes, -1],
                   model.phi @ sol.y[n_modes:, -1], None)
     result = RunResult(sol.t, w, meta, final)
-    if output:
+    if paths:
         fields = None
         if snapshots and sol.success:
             t_snap = t0 + sample_times(cfg.duration_us, cfg.snapshot_interval_us)
             vertex = sim.ops.clamp[sim.ops.vertex_dofs] @ model.phi
             fields = (t_snap, (vertex @ sol.sol(t_snap)[:n_modes]) * NM_PER_UM)
-        write_run_files(RunPaths.from_prefix(output), result, sim, fields)
+        write_run_files(paths, result, sim, fields)
     return result
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import platform
+import sys
 import time
 from dataclasses import dataclass
 
@@ -17,7 +18,7 @@ import numpy as np
 from dynamics.integrators import NewtonStats, State, StepFailure, hermite
 from dynamics.linsolve import Factorized, FactorizationError
 from dynamics.readouts import classify_end_state, phase_steps, steady_amplitudes
-from runfiles import EndState, RunPaths, RunRecord, write_run
+from runfiles import EndState, RunFileError, RunLock, RunPaths, RunRecord, write_run
 from runfiles.checkpoint import load_checkpoint, save_checkpoint
 from runfiles.fields import stage_field_series
 
@@ -30,6 +31,7 @@ SLOW_ITERATIONS = 8      # refactorise the step matrix when a step needs more
 MAX_HALVINGS = 5         # a failing step is cut down to Δt/32 before the run fails
 RETRY_CHEAP_AFTER = 200  # steps on the exact tangent before the cheap matrix is tried again
 STATS = ("steps", "iterations", "max_iterations", "factorizations", "cut_steps")
+CHECKPOINT_WALL_S = 120.0   # a checkpoint at least this often in wall time, whatever the µs
 
 
 @dataclass
@@ -182,12 +184,37 @@ def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, res
              progress: bool = True, sim: Simulation | None = None) -> RunResult:
     """Run the transient; write the run files under ``output`` (a path prefix) if given.
 
-    A run continuing ``cfg.initial_run`` spans [t0, t0 + duration_us], t0 the previous
-    end; with the same configuration it reproduces the uninterrupted trace.
+    The output location is checked and locked before any work (a second writer of the
+    same prefix is refused). A run continuing ``cfg.initial_run`` spans
+    [t0, t0 + duration_us], t0 the previous end; with the same configuration it
+    reproduces the uninterrupted trace. ``resume`` continues from the checkpoint; without
+    one it starts from t = 0 (saying so), and it refuses to touch a completed run.
     """
+    paths = RunPaths.from_prefix(output).check_writable() if output is not None else None
+    if paths is None:
+        return _run(cfg, None, False, progress, sim)
+    with RunLock(paths):
+        return _run(cfg, paths, resume, progress, sim)
+
+
+def _resume_point(paths, resume: bool) -> bool:
+    """Whether to restore the checkpoint (see :func:`simulate` for the rules)."""
+    if not resume:
+        return False
+    if paths.checkpoint.exists():
+        return True
+    if paths.json.exists():
+        raise RunFileError(f"{paths.json} is a finished run: nothing to resume (drop --resume "
+                           "to run it again)")
+    print(f"chiral-plates: no checkpoint {paths.checkpoint}: starting from t = 0",
+          file=sys.stderr)
+    return False
+
+
+def _run(cfg, paths, resume, progress, sim) -> RunResult:
     t_wall = time.perf_counter()
+    restore = _resume_point(paths, resume) if paths else False
     sim = sim or Simulation(cfg)
-    paths = RunPaths.from_prefix(output) if output else None
     n_steps = int(np.ceil(cfg.duration_us / sim.dt - 1e-9))
     traces = _Samples(sim.plate.probe, sim.t0 + sample_times(cfg.duration_us,
                                                              cfg.output_interval_us))
@@ -198,7 +225,7 @@ def simulate(cfg: SimulationConfig, output: str | os.PathLike | None = None, res
                          np.float32)
     st = _Stepper(sim)
     start_step = 0
-    if resume and paths and paths.checkpoint.exists():
+    if restore:
         start_step = _restore(paths, cfg, st, traces, snaps)
     else:
         st.start()
@@ -222,6 +249,7 @@ def _step_all(cfg, sim, st: _Stepper, start_step, n_steps, traces, snaps, paths,
     """Steps ``start_step`` … ``n_steps``; returns (status, message)."""
     bar = _progress_bar(cfg, st.state.t - sim.t0) if progress else None
     next_ckpt = (np.floor(st.state.t / cfg.checkpoint_interval_us) + 1) * cfg.checkpoint_interval_us
+    last_ckpt = time.monotonic()
     probe = sim.plate.probe
     try:
         for step in range(start_step, n_steps):
@@ -236,9 +264,12 @@ def _step_all(cfg, sim, st: _Stepper, start_step, n_steps, traces, snaps, paths,
                 st.state = new
             if bar is not None:
                 bar.update(min(new.t - sim.t0, cfg.duration_us) - bar.n)
-            if paths and new.t >= next_ckpt and step + 1 < n_steps:
+            due = new.t >= next_ckpt or time.monotonic() - last_ckpt >= CHECKPOINT_WALL_S
+            if paths and due and step + 1 < n_steps:
                 _save_checkpoint(paths, cfg, st, step + 1, traces, snaps)
-                next_ckpt += cfg.checkpoint_interval_us
+                while next_ckpt <= new.t:
+                    next_ckpt += cfg.checkpoint_interval_us
+                last_ckpt = time.monotonic()
     except StepFailure as exc:
         return "failed", str(exc)
     finally:

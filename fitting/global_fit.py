@@ -29,6 +29,7 @@ from .envelope import envelopes_at, oscillator_peaks
 from .traces import TraceError
 
 NAMES = ("alpha", "delta", "epsilon", "log_scale")
+MAX_EVALUATIONS = 400     # of the model, per global fit (a fit takes ~60)
 
 
 @dataclass(frozen=True)
@@ -84,7 +85,7 @@ def _least_squares(residual, start: dict, diff_step: float, model: str, count,
                          np.zeros(extra)])
     scale = np.concatenate([np.abs(x0[:3]) + [0, 0, 1e-3], np.full(extra, 1e-2)])
     res = least_squares(residual, x0, bounds=(lo, hi), x_scale=scale, diff_step=diff_step,
-                        xtol=1e-10, ftol=1e-10)
+                        xtol=1e-10, ftol=1e-10, max_nfev=MAX_EVALUATIONS)
     values, err, rms = _stats(res, names)
     return GlobalFit(model, values, err, rms, count[0])
 
@@ -107,12 +108,14 @@ def fit_trimer(tau, x, omega: float, start: dict, grid) -> GlobalFit:
     # of its velocities (a noisy first sample would otherwise bias every parameter)
     s = np.repeat([np.abs(y_est[:n]).max(), np.abs(y_est[n:]).max()], n) + 1e-300
     count = [0]
+    max_steps = int(200 * tau[-1]) + 10_000    # ~20 RK steps a period at most: bounded work
 
     def residual(theta):
         count[0] += 1
         alpha, delta, eps = theta[:3]
         p = TrimerParams.from_omega(omega, epsilon=eps, delta=delta, alpha=alpha, n=n)
-        res = integrate_ensemble((y_est + s * theta[3:])[None], p, (0.0, tau[-1]), tau)
+        res = integrate_ensemble((y_est + s * theta[3:])[None], p, (0.0, tau[-1]), tau,
+                                 max_steps=max_steps)
         if not res.success[0]:
             return np.full(data.size, 1e3)
         return envelopes_at(tau, res.y[0][:n], times) - data

@@ -1,8 +1,8 @@
 """Centroid traces: the input of the fit, from this project's run files or a CSV export.
 
-A CSV has the header ``time_us,w0_nm,w1_nm,w2_nm`` (other units by ``time_unit`` and
-``length_unit``); a run is read through :mod:`runfiles` (traces, ω0, ω1 and the
-configuration from its RUN.json).
+A CSV has the header ``time_us,w0_nm,w1_nm,w2_nm`` (columns by name, units from the
+header or from ``time_unit``/``length_unit``: :mod:`runfiles.tracecsv`); a run is read
+through :mod:`runfiles` (traces, ω0, ω1 and the configuration from its RUN.json).
 Column j is region j, whose modulation phase is 2πj/3 (region 0 has none).
 """
 from __future__ import annotations
@@ -14,11 +14,7 @@ import numpy as np
 
 from runfiles import RunFileError, atomic_write
 from runfiles import read_run as read_run_files
-from runfiles.tracecsv import write_trace_csv
-
-TIME_UNITS_US = {"us": 1.0, "ms": 1e3, "ns": 1e-3, "s": 1e6}
-LENGTH_UNITS_NM = {"nm": 1.0, "pm": 1e-3, "um": 1e3, "m": 1e9}
-
+from runfiles.tracecsv import read_trace_csv, write_trace_csv
 
 class TraceError(ValueError):
     """A trace that cannot be fitted; the message names what is missing."""
@@ -74,8 +70,13 @@ class CentroidTraces:
         if self.omega0_rad_per_us is None or self.omega1_rad_per_us is None:
             raise TraceError("ω0 and ω1 are unknown: give --omega0-rad-per-us and "
                              "--omega1-rad-per-us (no run metadata found)")
-        if not (self.omega0_rad_per_us > 0 and self.omega1_rad_per_us > 0):
-            raise TraceError("ω0 and ω1 must be positive")
+        if not (np.isfinite(self.omega0_rad_per_us) and np.isfinite(self.omega1_rad_per_us)
+                and self.omega0_rad_per_us > 0 and self.omega1_rad_per_us > 0):
+            raise TraceError("ω0 and ω1 must be positive and finite")
+        ratio = self.omega1_rad_per_us / self.omega0_rad_per_us
+        if not 1 <= ratio < 2:
+            raise TraceError(f"ω1/ω0 = {ratio:.6g} is not a trimer's spectrum (the travelling "
+                             "pair lies above the in-phase mode: 1 ≤ ω1/ω0 < 2)")
 
     def with_frequencies(self, omega0, omega1) -> "CentroidTraces":
         """A copy with ω0 and/or ω1 given (None keeps the known value)."""
@@ -85,25 +86,13 @@ class CentroidTraces:
                               self.source, self.config)
 
 
-def read_csv(path, time_unit: str = "us", length_unit: str = "nm") -> CentroidTraces:
-    """A CSV export: a header row naming a time column and three displacement columns."""
-    path = Path(path)
-    if not path.exists():
-        raise FileNotFoundError(f"no trace file '{path}'")
-    with open(path) as fh:
-        header = fh.readline().strip().lstrip("#").split(",")
+def read_csv(path, time_unit: str | None = None, length_unit: str | None = None) -> CentroidTraces:
+    """A CSV export, its columns read by name (:func:`runfiles.tracecsv.read_trace_csv`)."""
     try:
-        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    except ValueError as exc:
-        raise TraceError(f"{path}: unreadable numbers ({str(exc).splitlines()[0]})") from None
-    if data.shape[1] < 4:
-        raise TraceError(f"{path}: need a time column and three displacement columns "
-                         f"(w0, w1, w2), found {data.shape[1]} column(s) ({','.join(header)})")
-    if time_unit not in TIME_UNITS_US or length_unit not in LENGTH_UNITS_NM:
-        raise TraceError(f"unknown unit: time in {list(TIME_UNITS_US)}, length in "
-                         f"{list(LENGTH_UNITS_NM)}")
-    return CentroidTraces(data[:, 0] * TIME_UNITS_US[time_unit],
-                          data[:, 1:4].T * LENGTH_UNITS_NM[length_unit], source=str(path))
+        t, w = read_trace_csv(path, time_unit, length_unit)
+    except RunFileError as exc:
+        raise TraceError(str(exc)) from None
+    return CentroidTraces(t, w, source=str(path))
 
 
 def read_run(path) -> CentroidTraces:
@@ -118,7 +107,8 @@ def read_run(path) -> CentroidTraces:
                           meta.get("omega1_rad_per_us"), rec.source, meta.get("config"))
 
 
-def load_traces(path, time_unit: str = "us", length_unit: str = "nm") -> CentroidTraces:
+def load_traces(path, time_unit: str | None = None, length_unit: str | None = None
+                ) -> CentroidTraces:
     """A CSV export (``.csv``) or a run: ``runs/d01`` written by ``simulate -o runs/d01``
     (or its .npz/.json), by the prefix rule of :class:`runfiles.RunPaths`."""
     path = Path(path)

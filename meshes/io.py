@@ -173,15 +173,24 @@ def load_mesh(source: str | Path = "paper") -> TrimerMesh:
         if not path.exists():
             raise FileNotFoundError(
                 f"mesh '{source}' is neither a preset ({', '.join(PRESETS)}) nor an existing file")
-    raw = meshio.read(path)
+        if path.is_dir():
+            raise GeometryError(f"mesh '{source}' is a directory, not a mesh file")
+    try:
+        raw = meshio.read(path)
+    except Exception as exc:   # meshio raises its own ReadError, or whatever a parser hits
+        why = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise GeometryError(f"cannot read mesh '{path}': {why}") from None
     triangles = raw.cells_dict.get("triangle")
     if triangles is None:
         raise GeometryError(f"{path} holds no triangles")
     sidecar = path.with_suffix(".json")
     geometry, spec = TrimerGeometry(), None
     if sidecar.exists():
-        meta = json.loads(sidecar.read_text())
-        geometry = TrimerGeometry(**meta["geometry"])
-        if meta.get("spec"):
-            spec = MeshSpec.from_dict(meta["spec"])
+        try:
+            meta = json.loads(sidecar.read_text())
+            geometry = TrimerGeometry(**meta["geometry"])
+            spec = MeshSpec.from_dict(meta["spec"]) if meta.get("spec") else None
+        except (ValueError, KeyError, TypeError, UnicodeDecodeError) as exc:
+            raise GeometryError(f"mesh sidecar {sidecar} is not readable: {type(exc).__name__} "
+                                f"{exc}") from None
     return from_arrays(raw.points[:, :2], triangles, geometry, spec, name)

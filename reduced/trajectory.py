@@ -55,15 +55,18 @@ class Trajectory:
         return classify_end_state(t, y[: self.params.n], self.params.gamma_value / 2, 1.0)
 
     def summary(self) -> dict:
-        """The JSON of ``trimer trajectory``."""
+        """The JSON of ``trimer trajectory`` (no chirality for a state that decayed: its
+        phases mean nothing)."""
         r_star = fixed_point_amplitude(self.params)
+        end = self.end_state
+        phases = end["state"] != "decayed"
         return {
             "steady_amplitude": [float(a) for a in self.steady_amplitude],
             "r_star": None if not np.isfinite(r_star) else r_star,
-            "delta_phi_max": self.delta_phi_max,
-            "chirality": self.chirality,
-            "phase_steps_rad": [float(p) for p in self.phase_steps],
-            "end_state": self.end_state,
+            "delta_phi_max": self.delta_phi_max if phases else None,
+            "chirality": self.chirality if phases else None,
+            "phase_steps_rad": [float(p) for p in self.phase_steps] if phases else None,
+            "end_state": end,
             "t_end": float(self.t[-1]),
             "params": self.params.to_dict(),
         }

@@ -9,6 +9,7 @@ written under its lock.
 from __future__ import annotations
 
 import os
+import signal
 import tempfile
 from pathlib import Path
 
@@ -27,6 +28,23 @@ def temp_file(path: Path) -> Path:
     return Path(tmp)
 
 
+def _fault_point(path: Path) -> None:
+    """Fault injection for the crash tests: ``CHIRAL_PLATES_FAULT=kill-before-rename:SUFFIX:N``
+    kills this process (SIGKILL) at its N-th write of a file ending in SUFFIX, after the
+    temporary file is written and before it is renamed."""
+    spec = os.environ.get("CHIRAL_PLATES_FAULT", "")
+    if not spec.startswith("kill-before-rename:"):
+        return
+    _, suffix, count = spec.split(":")
+    if path.name.endswith(suffix):
+        _FAULT_COUNT[suffix] = _FAULT_COUNT.get(suffix, 0) + 1
+        if _FAULT_COUNT[suffix] == int(count):
+            os.kill(os.getpid(), signal.SIGKILL)
+
+
+_FAULT_COUNT: dict = {}
+
+
 def atomic_write(path, writer) -> Path:
     """Call ``writer(tmp_path)`` and rename the result onto ``path`` (no half-written files)."""
     path = Path(path)
@@ -34,6 +52,7 @@ def atomic_write(path, writer) -> Path:
     tmp = temp_file(path)
     try:
         writer(str(tmp))
+        _fault_point(path)
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)

@@ -27,6 +27,9 @@ class RunPaths:
         text = os.fspath(prefix)
         if not text.strip():
             raise OutputLocationError("the run prefix is empty")
+        if text.endswith(("/", os.sep)) or Path(text).is_dir():
+            raise OutputLocationError(f"run prefix '{text}' is a directory: give a prefix like "
+                                      f"{Path(text) / 'run'}")
         for suffix in (".ckpt.npz",) + RUN_SUFFIXES:
             if text.endswith(suffix) and len(text) > len(suffix):
                 text = text[: -len(suffix)]
@@ -74,6 +77,12 @@ class RunPaths:
     def outputs(self) -> list[Path]:
         """The files a finished run leaves (without field snapshots)."""
         return [self.npz, self.csv, self.json]
+
+    def check_writable(self) -> "RunPaths":
+        """Refuse, before any work, a run whose files cannot be written."""
+        for p in self.outputs() + [self.checkpoint, self.fields, self.fields_h5, self.lock]:
+            check_output_file(p, "run file")
+        return self
 
 
 def _first_existing(path: Path) -> Path:

@@ -5,9 +5,15 @@ import tempfile
 
 import pytest
 
-# never reuse a developer's cache (stale entries included): every session starts cold
-os.environ["CHIRAL_PLATES_CACHE"] = tempfile.mkdtemp(prefix="chiral-plates-test-cache-")
+# never reuse a developer's cache (stale entries included): every session starts cold;
+# the xdist workers of one session share the cache their controller made
+if "PYTEST_XDIST_WORKER" not in os.environ or "CHIRAL_PLATES_TEST_CACHE" not in os.environ:
+    os.environ["CHIRAL_PLATES_TEST_CACHE"] = tempfile.mkdtemp(prefix="chiral-plates-test-cache-")
+os.environ["CHIRAL_PLATES_CACHE"] = os.environ["CHIRAL_PLATES_TEST_CACHE"]
 os.environ.setdefault("MPLBACKEND", "Agg")
+# one BLAS/PARDISO thread per test worker: the workers are the parallelism
+os.environ.setdefault("MKL_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 
 @pytest.fixture(scope="session")

@@ -20,6 +20,33 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
+def number(kind=float, *, lo=None, hi=None, lo_open=False, hi_open=False):
+    """An argparse type: a finite ``kind`` (float or int) in [lo, hi] (open ends where asked).
+
+    ``int`` refuses "50.5"; every kind refuses NaN, ±inf and values out of range, with a
+    one-line message naming the bound.
+    """
+    def parse(text: str):
+        try:
+            value = int(text) if kind is int else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"expected {'an integer' if kind is int else 'a number'}, got {text!r}") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"must be finite, got {text}")
+        if lo is not None and (value < lo or (lo_open and value == lo)):
+            raise argparse.ArgumentTypeError(f"must be {'>' if lo_open else '≥'} {lo}, got {text}")
+        if hi is not None and (value > hi or (hi_open and value == hi)):
+            raise argparse.ArgumentTypeError(f"must be {'<' if hi_open else '≤'} {hi}, got {text}")
+        return value
+    parse.__name__ = kind.__name__
+    return parse
+
+
+POSITIVE = number(lo=0, lo_open=True)
+NON_NEGATIVE = number(lo=0)
+
+
 def add_json(p) -> None:
     """The ``--json`` flag: the last line printed is one JSON object."""
     p.add_argument("--json", action="store_true", help="print one JSON line last")
@@ -35,16 +62,19 @@ def finite_or_none(x):
     return None if x is None or not math.isfinite(x) else float(x)
 
 
-def add_dataclass_flags(p, cls, fields, help_of=None) -> None:
+def add_dataclass_flags(p, cls, fields, help_of=None, types_of=None) -> None:
     """One ``--field-name`` flag per name in ``fields`` of dataclass ``cls``, default None
-    (the dataclass owns the default, which the help text quotes)."""
+    (the dataclass owns the default, which the help text quotes). ``types_of`` gives a
+    field its argparse type (a :func:`number` validator); others get finite numbers of
+    the field's type, or strings."""
     defaults = {f.name: f.default for f in dataclasses.fields(cls)}
     types = typing.get_type_hints(cls)
     for name in fields:
         kind = next((k for k in (int, str, float) if k in (types[name],) + typing.get_args(
             types[name])), float)
+        parse = (types_of or {}).get(name, str if kind is str else number(kind))
         text = (help_of or {}).get(name, name.replace("_", " "))
-        p.add_argument(f"--{name.replace('_', '-')}", type=kind, default=None,
+        p.add_argument(f"--{name.replace('_', '-')}", type=parse, default=None,
                        help=f"{text} (default {defaults[name]})")
 
 
@@ -60,5 +90,22 @@ def add_material_flags(p) -> None:
     """Flags for :class:`fem.material.Material` and σ0 (defaults from the dataclasses)."""
     from fem.material import Material, Prestress
 
-    add_dataclass_flags(p, Material, MATERIAL_FIELDS)
-    add_dataclass_flags(p, Prestress, ("sigma0_pa",), {"sigma0_pa": "base prestress σ0 (Pa)"})
+    add_dataclass_flags(p, Material, MATERIAL_FIELDS,
+                        types_of={"thickness_nm": POSITIVE, "youngs_modulus_pa": POSITIVE,
+                                  "density_kg_per_m3": POSITIVE,
+                                  "poisson_ratio": number(lo=-1, hi=0.5, lo_open=True,
+                                                          hi_open=True)})
+    add_dataclass_flags(p, Prestress, ("sigma0_pa",), {"sigma0_pa": "base prestress σ0 (Pa)"},
+                        {"sigma0_pa": POSITIVE})
+
+
+def check_outputs(*files, folders=()) -> None:
+    """Refuse, before any work, outputs that cannot be written (None entries skipped)."""
+    from runfiles import check_output_dir, check_output_file
+
+    for f in files:
+        if f is not None:
+            check_output_file(f)
+    for d in folders:
+        if d is not None:
+            check_output_dir(d)

@@ -5,7 +5,7 @@ import json
 import time
 from pathlib import Path
 
-from .common import UsageError
+from .common import UsageError, check_outputs
 
 
 def register(sub) -> None:
@@ -28,6 +28,7 @@ def run(args) -> int:
         if n not in FIGURES:
             raise UsageError(f"unknown figure '{n}' (one of {', '.join(FIGURES)})")
     out_dir = Path(args.output)
+    check_outputs(folders=[out_dir])
     files = []
     for n in names:
         t0 = time.perf_counter()

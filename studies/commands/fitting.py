@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 
-from .common import UsageError, add_json, emit
+from .common import POSITIVE, UsageError, add_json, check_outputs, emit, number
 
 WINDOWS = ("growth", "ringdown", "converged")
 RATIOS = ("delta", "alpha", "epsilon", "omega")
@@ -18,14 +18,14 @@ def register(sub) -> None:
                                     "fits and a global fit of three coupled oscillators.")
     ft.add_argument("traces", help="RUN (the -o prefix of chiral-plates simulate, or its "
                                    ".npz/.json) or a CSV with header time_us,w0_nm,w1_nm,w2_nm")
-    ft.add_argument("--omega0-rad-per-us", type=float, help="ω0 (when the file has no metadata)")
-    ft.add_argument("--omega1-rad-per-us", type=float, help="ω1 (when the file has no metadata)")
-    ft.add_argument("--time-unit", default="us", choices=["us", "ns", "ms", "s"],
-                    help="CSV time unit (default us)")
-    ft.add_argument("--length-unit", default="nm", choices=["nm", "pm", "um", "m"],
-                    help="CSV length unit (default nm)")
+    ft.add_argument("--omega0-rad-per-us", type=POSITIVE, help="ω0 (when the file has no metadata)")
+    ft.add_argument("--omega1-rad-per-us", type=POSITIVE, help="ω1 (when the file has no metadata)")
+    ft.add_argument("--time-unit", default=None, choices=["us", "ns", "ms", "s"],
+                    help="CSV time unit when its header names none (default us)")
+    ft.add_argument("--length-unit", default=None, choices=["nm", "pm", "um", "mm", "m"],
+                    help="CSV length unit when its header names none (default nm)")
     for name in WINDOWS:
-        ft.add_argument(f"--{name}-window", type=float, nargs=2, metavar=("T0_US", "T1_US"),
+        ft.add_argument(f"--{name}-window", type=number(), nargs=2, metavar=("T0_US", "T1_US"),
                         help=f"override the automatic {name} window (µs)")
     ft.add_argument("--no-global", action="store_true", help="only the paper's windowed fits")
     ft.add_argument("--plot", help="write a PNG of traces, envelope, windows and fits")
@@ -39,10 +39,10 @@ def register(sub) -> None:
                                     "is the fitted run's own unless given.")
     pr.add_argument("fit", help="FIT.json written by chiral-plates fit -o")
     for name in RATIOS:
-        pr.add_argument(f"--{name}-prime-from", type=float,
+        pr.add_argument(f"--{name}-prime-from", type=POSITIVE,
                         help=f"old simulation {name}′" + (" (default: the fitted run's)"
                                                           if name == "delta" else ""))
-        pr.add_argument(f"--{name}-prime-to", type=float, help=f"new simulation {name}′")
+        pr.add_argument(f"--{name}-prime-to", type=number(lo=0), help=f"new simulation {name}′")
     pr.add_argument("--use", choices=["global", "windowed"], default="global",
                     help="which fitted parameters to scale (default: the global fit)")
     add_json(pr)
@@ -54,10 +54,14 @@ def run_fit(args) -> int:
     from fitting import fit_traces, load_traces
     from runfiles.fitfile import save_fit
 
+    check_outputs(args.output, args.plot)
     traces = load_traces(args.traces, args.time_unit, args.length_unit)
     traces = traces.with_frequencies(args.omega0_rad_per_us, args.omega1_rad_per_us)
     windows = {name: tuple(getattr(args, f"{name}_window")) for name in WINDOWS
                if getattr(args, f"{name}_window")}
+    for name, (a, b) in windows.items():
+        if not a < b:
+            raise UsageError(f"--{name}-window T0 T1 needs T0 < T1 (got {a} {b})")
     t0 = time.perf_counter()
     result = fit_traces(traces, windows, global_fit=not args.no_global)
     out = result.to_dict()
@@ -100,8 +104,9 @@ def _ratios(args, fit) -> dict:
         if (a is None) != (b is None):
             raise UsageError(f"give both --{name}-prime-from and --{name}-prime-to")
         if a is not None:
-            if a <= 0 or b < 0:
-                raise UsageError(f"--{name}-prime-from must be positive and -to non-negative")
+            if name == "delta" and not (a < 1 and b < 1):
+                raise UsageError("δ′ must lie below 1 (at δ′ ≥ 1 the prestress of a region "
+                                 "reaches zero or goes negative)")
             ratios[name] = b / a
     if not ratios:
         raise UsageError("nothing changes: give e.g. --delta-prime-to 0.2")

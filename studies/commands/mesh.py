@@ -4,7 +4,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
-from .common import UsageError, add_json, emit
+from .common import POSITIVE, UsageError, add_json, check_outputs, emit
 
 SPEC_FIELDS = ("h_bulk_um", "h_edge_um", "edge_slope", "h_corner_um", "corner_slope")
 
@@ -17,13 +17,13 @@ def register(sub) -> None:
                    help="regenerate the committed presets under meshes/presets/")
     m.add_argument("--preset", choices=["coarse", "paper", "fine"],
                    help="start from a preset's grading")
-    m.add_argument("--side-um", type=float, help="outer triangle side (µm), default 16.5")
-    m.add_argument("--hole-side-um", type=float, help="hole side (µm), default 3")
-    m.add_argument("--h-bulk-um", type=float, help="element size away from edges (µm)")
-    m.add_argument("--h-edge-um", type=float, help="element size at the clamped edges (µm)")
-    m.add_argument("--edge-slope", type=float, help="growth of the size per µm from the edges")
-    m.add_argument("--h-corner-um", type=float, help="element size at the hole's corners (µm)")
-    m.add_argument("--corner-slope", type=float, help="growth of the size per µm from the corners")
+    m.add_argument("--side-um", type=POSITIVE, help="outer triangle side (µm), default 16.5")
+    m.add_argument("--hole-side-um", type=POSITIVE, help="hole side (µm), default 3")
+    m.add_argument("--h-bulk-um", type=POSITIVE, help="element size away from edges (µm)")
+    m.add_argument("--h-edge-um", type=POSITIVE, help="element size at the clamped edges (µm)")
+    m.add_argument("--edge-slope", type=POSITIVE, help="growth of the size per µm from the edges")
+    m.add_argument("--h-corner-um", type=POSITIVE, help="element size at the hole's corners (µm)")
+    m.add_argument("--corner-slope", type=POSITIVE, help="growth of the size per µm from the corners")
     m.add_argument("-o", "--output", help="output mesh file (.vtu, with a .json sidecar)")
     add_json(m)
     m.set_defaults(func=run)
@@ -53,6 +53,13 @@ def run(args) -> int:
     else:
         if not args.output:
             raise UsageError("give -o PATH (or --all-presets to regenerate the committed presets)")
+        out = Path(args.output)
+        if out.is_dir():
+            raise UsageError(f"-o {args.output} is a directory: give a file name like "
+                             f"{out / 'mesh.vtu'}")
+        if out.suffix.lower() not in ("", ".vtu"):
+            raise UsageError(f"-o {args.output}: a mesh is written as .vtu (with a .json sidecar)")
+        check_outputs(out.with_suffix(".vtu"), out.with_suffix(".json"))
         spec = spec_from_args(args)
         tm = generate_mesh(spec)
         tm.name = Path(args.output).stem

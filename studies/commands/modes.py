@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import time
 
-from .common import MATERIAL_FIELDS, UsageError, add_json, add_material_flags, emit, given
+from .common import (MATERIAL_FIELDS, POSITIVE, UsageError, add_json, add_material_flags,
+                     check_outputs, emit, given, number)
 
 
 def register(sub) -> None:
@@ -11,13 +12,14 @@ def register(sub) -> None:
     e = sub.add_parser("modes", help="prestressed eigenfrequency study",
                        description="Lowest eigenmodes of the clamped, prestressed plate.")
     e.add_argument("--mesh", default="paper", help="coarse, paper, fine, or a mesh file")
-    e.add_argument("--n", type=int, default=6, help="number of modes (default 6)")
+    e.add_argument("--n", type=number(int, lo=3, hi=500), default=6,
+                   help="number of modes (default 6)")
     add_material_flags(e)
     e.add_argument("--export", help="write mode shapes to a .vtu or .xdmf file (ParaView)")
     e.add_argument("--png", help="write a picture of the lowest modes")
     e.add_argument("--convergence", action="store_true",
                    help="mesh-convergence table over a sequence of gradings of --mesh")
-    e.add_argument("--scales", type=float, nargs="+", default=[2.0, 1.414, 1.0, 0.707, 0.5],
+    e.add_argument("--scales", type=POSITIVE, nargs="+", default=[2.0, 1.414, 1.0, 0.707, 0.5],
                    help="size factors of the convergence sequence (geometric)")
     add_json(e)
     e.set_defaults(func=run)
@@ -43,8 +45,9 @@ def run(args) -> int:
     from fem import Material, Prestress, eigen_study
     from meshes import load_mesh
 
-    if args.n < 3:
-        raise UsageError(f"--n must be at least 3 (got {args.n})")
+    if args.export and not str(args.export).lower().endswith((".vtu", ".xdmf")):
+        raise UsageError(f"--export {args.export}: mode shapes are written as .vtu or .xdmf")
+    check_outputs(args.export, args.png)
     t0 = time.perf_counter()
     if args.convergence:
         return _convergence(args, t0)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import tomllib
 from pathlib import Path
 
-from .common import UsageError, add_json, emit
+from .common import UsageError, add_json, emit, number
 
 # flag → config field, where the flag is not the field's own name
 ALIASES = {"prestress": "prestress_model"}
@@ -57,7 +57,8 @@ def register(sub) -> None:
     sm.add_argument("--linear", action="store_true", help="drop the geometric nonlinearity")
     sm.add_argument("--model", choices=["fem", "modal"], default="fem",
                     help="full finite elements or the modal reduced-order model")
-    sm.add_argument("--modes", type=int, default=None, help="modal model: number of modes")
+    sm.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
+                    help="modal model: number of modes (default 34)")
     sm.add_argument("--resume", action="store_true", help="continue from RUN's checkpoint")
     sm.add_argument("--quiet", action="store_true", help="no progress bar (on stderr)")
     sm.add_argument("-o", "--output", required=True, help="output prefix RUN")
@@ -69,7 +70,7 @@ def register(sub) -> None:
                         description="ω, k, δ per unit δ′, ε and α of the discrete trimer, from "
                                     "localised coordinates of the three lowest modes.")
     mp.add_argument("--mesh", default="paper", help="coarse, paper, fine, or a mesh file")
-    mp.add_argument("--q-factor", type=float, default=None,
+    mp.add_argument("--q-factor", type=number(lo=0, lo_open=True), default=None,
                     help=f"Q at ω1 (default {SimulationConfig.q_factor})")
     mp.add_argument("--prestress", choices=PRESTRESS_MODELS, default=None,
                     help=f"prestress model (default {SimulationConfig.prestress_model})")
@@ -120,7 +121,13 @@ def run_simulate(args) -> int:
     """Run a plate transient (full or modal) and report it."""
     from fem.transient import simulate
 
+    if not args.output.strip():
+        raise UsageError("-o: the run prefix is empty")
     cfg = simulation_config(args)
+    if args.model == "modal" and args.resume:
+        raise UsageError("--resume is for the full plate (a modal run keeps no checkpoint)")
+    if args.model != "modal" and args.modes is not None:
+        raise UsageError("--modes is for --model modal")
     if args.model == "modal":
         from fem.modal import simulate_modal
         result = simulate_modal(cfg, args.output, n_modes=args.modes, progress=not args.quiet)

@@ -3,22 +3,27 @@ from __future__ import annotations
 
 import time
 
-from .common import Parser, UsageError, add_json, emit, finite_or_none
+from .common import (NON_NEGATIVE, POSITIVE, Parser, UsageError, add_json, check_outputs, emit,
+                     finite_or_none, number)
+
+TIME = number(lo=0, lo_open=True, hi=1e7)          # dimensionless times: finite, bounded work
 
 
 def add_trimer_params(p) -> None:
     """The parameter flags of the discrete model (defaults from :class:`TrimerParams`)."""
     from reduced.model import TrimerParams as T
 
-    p.add_argument("--epsilon", type=float, default=T.epsilon, help=f"damping ε (default {T.epsilon})")
-    p.add_argument("--delta", type=float, default=T.delta,
+    p.add_argument("--epsilon", type=NON_NEGATIVE, default=T.epsilon,
+                   help=f"damping ε (default {T.epsilon})")
+    p.add_argument("--delta", type=NON_NEGATIVE, default=T.delta,
                    help=f"modulation strength δ (default {T.delta})")
-    p.add_argument("--k", type=float, default=T.k, help=f"coupling k (default {T.k})")
-    p.add_argument("--gamma", type=float, default=None,
+    p.add_argument("--k", type=NON_NEGATIVE, default=T.k, help=f"coupling k (default {T.k})")
+    p.add_argument("--gamma", type=POSITIVE, default=None,
                    help="modulation frequency γ (default: resonance 2ω = 2√(1+3k))")
-    p.add_argument("--alpha", type=float, default=T.alpha,
+    p.add_argument("--alpha", type=POSITIVE, default=T.alpha,
                    help=f"cubic coefficient α (default {T.alpha})")
-    p.add_argument("--n", type=int, default=T.n, help=f"oscillators in the ring (odd, default {T.n})")
+    p.add_argument("--n", type=number(int, lo=3, hi=101), default=T.n,
+                   help=f"oscillators in the ring (odd, default {T.n})")
     add_json(p)
 
 
@@ -41,12 +46,12 @@ def register(sub) -> None:
     a.set_defaults(func=run_fixed_point)
     a = tsub.add_parser("trajectory", help="integrate the full trimer")
     add_trimer_params(a)
-    a.add_argument("--t-end", type=float, default=10000.0)
-    a.add_argument("--dt", type=float, default=0.05, help="output interval")
-    a.add_argument("--window", type=float, default=200.0,
+    a.add_argument("--t-end", type=TIME, default=10000.0)
+    a.add_argument("--dt", type=POSITIVE, default=0.05, help="output interval")
+    a.add_argument("--window", type=POSITIVE, default=200.0,
                    help="steady amplitude = max over this final stretch")
     a.add_argument("--initial", choices=["floquet", "random", "chiral"], default="floquet")
-    a.add_argument("--initial-norm", type=float, default=0.1,
+    a.add_argument("--initial-norm", type=POSITIVE, default=0.1,
                    help="norm of the initial state (for chiral: fraction of r*)")
     a.add_argument("--seed", type=int, default=0)
     a.add_argument("-o", "--output", help="write the trajectory to CSV")
@@ -56,24 +61,25 @@ def register(sub) -> None:
     a.set_defaults(func=run_floquet)
     a = tsub.add_parser("period", help="amplitude-oscillation period of the undamped trimer")
     add_trimer_params(a)
-    a.add_argument("--r0", type=float, required=True, help="initial amplitude r(0)")
-    a.add_argument("--c0", type=float, default=1.5707963267948966, help="initial phase c(0)")
+    a.add_argument("--r0", type=POSITIVE, required=True, help="initial amplitude r(0)")
+    a.add_argument("--c0", type=number(), default=1.5707963267948966, help="initial phase c(0)")
     a.add_argument("--numerical", action="store_true",
                    help="also extract the period from a full trajectory")
     a.set_defaults(func=run_period)
     a = tsub.add_parser("basin", help="basin radius p_basin (binary search, app:basin)")
     add_trimer_params(a)
-    a.add_argument("--points", type=int, default=300)
-    a.add_argument("--t-end", type=float, default=2000.0)
+    a.add_argument("--points", type=number(int, lo=1, hi=1_000_000), default=300,
+                   help="random starts per radius (default 300)")
+    a.add_argument("--t-end", type=TIME, default=2000.0)
     a.add_argument("--seed", type=int, default=0)
     a.set_defaults(func=run_basin)
     a = tsub.add_parser("sweep", help="steady amplitudes over one parameter")
     add_trimer_params(a)
     a.add_argument("--param", choices=["epsilon", "delta", "k", "gamma", "alpha"], required=True)
-    a.add_argument("--values", type=float, nargs="+")
-    a.add_argument("--range", type=float, nargs=3, metavar=("LO", "HI", "N"))
-    a.add_argument("--t-end", type=float, default=10000.0)
-    a.add_argument("--window", type=float, default=200.0)
+    a.add_argument("--values", type=number(), nargs="+")
+    a.add_argument("--range", type=number(), nargs=3, metavar=("LO", "HI", "N"))
+    a.add_argument("--t-end", type=TIME, default=10000.0)
+    a.add_argument("--window", type=POSITIVE, default=200.0)
     a.set_defaults(func=run_sweep)
 
 
@@ -108,8 +114,12 @@ def run_trajectory(args) -> int:
     from reduced.trajectory import trajectory
 
     p = trimer_params(args)
-    if args.t_end <= 0:
-        raise UsageError(f"--t-end must be positive (got {args.t_end})")
+    check_outputs(args.output)
+    if args.dt > args.t_end / 10 or args.window > args.t_end:
+        raise UsageError(f"--dt must be at most t_end/10 and --window at most t_end "
+                         f"(t_end {args.t_end}, dt {args.dt}, window {args.window})")
+    if args.t_end / args.dt > 5e7:
+        raise UsageError(f"t_end/dt = {args.t_end / args.dt:.3g} samples: choose a larger --dt")
     y0 = _start(args, p)
     t0 = time.perf_counter()
     tr = trajectory(p, y0, t_end=args.t_end, dt=args.dt, window=args.window)
@@ -158,8 +168,6 @@ def run_period(args) -> int:
     p = trimer_params(args)
     if p.epsilon != 0 or p.delta_gamma != 0:
         raise UsageError("periods are defined for the undamped resonant trimer: --epsilon 0, no --gamma")
-    if args.r0 <= 0:
-        raise UsageError(f"--r0 must be positive (got {args.r0})")
     C = float(cq.conserved_quantity(args.r0, args.c0, p))
     out = {"C": C, "orbit": "closed" if C < 0 else "open" if C > 0 else "separatrix",
            "T_elliptic": finite_or_none(cq.period_elliptic(C, p)),
@@ -184,6 +192,8 @@ def run_basin(args) -> int:
 
     p = trimer_params(args)
     s = BasinSettings(n_points=args.points, t_end=args.t_end, seed=args.seed)
+    if s.t_end <= s.window:
+        raise UsageError(f"--t-end must exceed the read-out window ({s.window})")
     t0 = time.perf_counter()
     res = basin_radius(p, s, progress=None if args.json else
                        lambda n, m, pp, f: print(f"  step {n}/{m}: p = {pp:.5f} -> "
@@ -207,9 +217,13 @@ def run_sweep(args) -> int:
         values = args.values
     elif args.range:
         lo, hi, num = args.range
+        if num != int(num) or not 1 <= num <= 10_000:
+            raise UsageError(f"--range LO HI N: N must be a whole number in [1, 10000], got {num}")
         values = np.linspace(lo, hi, int(num)).tolist()
     else:
         raise UsageError("give --values V ... or --range LO HI N")
+    if args.window > args.t_end:
+        raise UsageError(f"--window {args.window} exceeds --t-end {args.t_end}")
     plist = [base.with_(**{args.param: float(v)}) for v in values]
     t0 = time.perf_counter()
     amp, dphi = sweep_steady_amplitudes(plist, t_end=args.t_end, window=args.window)

@@ -1,6 +1,5 @@
 """The modal reduced-order model against the full plate operators and the full transient."""
 import dataclasses
-import json
 
 import numpy as np
 import pytest
@@ -38,6 +37,7 @@ def test_modal_basis_is_mass_orthonormal_with_the_eigenfrequencies(sim):
     assert np.allclose(np.sqrt(np.diag(m.k0)), sim.modes.omega_rad_per_us[:6], rtol=1e-8)
 
 
+@pytest.mark.slow
 def test_modal_follows_the_full_transient(sim):
     """Same start, same pump: the envelopes agree (the FEM at a fine step)."""
     cfg = dataclasses.replace(sim.cfg, duration_us=1.5, steps_per_period=60,
@@ -49,6 +49,7 @@ def test_modal_follows_the_full_transient(sim):
     assert env(modal) == pytest.approx(env(full), rel=0.01)
 
 
+@pytest.mark.slow
 def test_modal_run_files_and_cli(tmp_path):
     from clihelpers import last_json, run_cli
     r = run_cli("simulate", "--model", "modal", "--modes", "6", "--mesh", "coarse", "--delta-prime",

@@ -71,6 +71,7 @@ def p2_membrane():
     return b, mm, np.sqrt(lam[order]), x
 
 
+@pytest.mark.slow
 def test_tension_only_limit_agrees_with_p2_membrane(paper_ops, p2_membrane):
     mat, ps = Material(), Prestress()
     tm = paper_ops.trimesh
@@ -81,6 +82,7 @@ def test_tension_only_limit_agrees_with_p2_membrane(paper_ops, p2_membrane):
     assert np.allclose(w_argyris[[0, 1, 3]], w_p2[[0, 1, 3]], rtol=1e-4)
 
 
+@pytest.mark.slow
 def test_clamped_plate_shift_matches_boundary_layer_estimate(paper_ops, p2_membrane):
     """Clamping a tense plate shrinks the membrane by ℓ = √(D/N0) along the edges:
     λ ≈ λ_m + (N0/ρh) ℓ ∮ (∂φ/∂n)² ds / ∫ φ² (Hadamard), to O(ℓ²)."""

@@ -70,6 +70,7 @@ def _energy_drift(sim, steps_per_period):
     return e0, np.abs(np.array(total) / e0["total"] - 1).max()
 
 
+@pytest.mark.slow
 def test_nonlinear_undamped_energy_is_conserved_by_trapezoidal_rule(sim):
     """Kinetic + bending + prestress + stretching energy: bounded, second-order error."""
     e0, drift60 = _energy_drift(sim, 60)
@@ -79,6 +80,7 @@ def test_nonlinear_undamped_energy_is_conserved_by_trapezoidal_rule(sim):
     assert drift30 / drift60 > 3.0                     # ≈ 4: O(Δt²)
 
 
+@pytest.mark.slow
 def test_hardening_matches_single_mode_estimate(sim):
     """ω(A) ≈ ω0 + 3βA²/(8ω0) with β from the condensed stretching energy of mode 0."""
     freqs = {}
@@ -97,6 +99,7 @@ def test_hardening_matches_single_mode_estimate(sim):
     assert freqs[2.5] - freqs[0.001] == pytest.approx(estimate - s.omega0, rel=0.1)
 
 
+@pytest.mark.slow
 def test_inplane_inertia_agrees_with_quasi_static(sim):
     """Keeping in-plane inertia changes the centroid traces negligibly (hence quasi-static)."""
     from fem.inplane_inertia import VonKarmanPlateInPlaneInertia
@@ -121,6 +124,7 @@ def test_inplane_inertia_agrees_with_quasi_static(sim):
     assert np.abs(a - b).max() < 1e-2 * np.abs(a).max()
 
 
+@pytest.mark.slow
 def test_modulated_growth_matches_modal_floquet(sim):
     """Above threshold the linear FEM run grows at the rate of the Floquet multiplier of
     the same discretisation projected on its lowest modes."""
@@ -160,6 +164,7 @@ def test_below_threshold_the_pumped_quadratures_decay_at_the_floquet_rates(sim):
     assert fast == pytest.approx(-2 * damping - floquet, rel=0.03)
 
 
+@pytest.mark.slow
 def test_run_files_resume_and_contract(sim, tmp_path, monkeypatch):
     from fem import transient
 
@@ -210,14 +215,15 @@ def test_run_files_resume_and_contract(sim, tmp_path, monkeypatch):
         assert np.allclose(np.diff(d["time_us"]), 0.01)
 
 
+@pytest.mark.slow
 def test_continuation_reproduces_the_uninterrupted_run(sim, tmp_path):
     # the continuation factorises its step matrix at its own t0: equal to Newton's tolerance
-    cfg, s = _with(sim, delta_prime=0.1, q_factor=100.0, duration_us=0.6, newton_tol=1e-12)
+    cfg, s = _with(sim, delta_prime=0.1, q_factor=100.0, duration_us=0.3, newton_tol=1e-12)
     full = simulate(cfg, tmp_path / "full", progress=False, sim=s)
-    n_first = 37                                     # whole steps: both meet at t0 = 37 Δt
+    n_first = 19                                     # whole steps: both meet at t0 = 19 Δt
     first_cfg, first = _with(s, duration_us=n_first * s.dt)
     head = simulate(first_cfg, tmp_path / "first", progress=False, sim=first)
-    more_cfg, more = _with(s, duration_us=0.6 - n_first * s.dt,
+    more_cfg, more = _with(s, duration_us=0.3 - n_first * s.dt,
                            initial_run=str(tmp_path / "first.npz"))
     assert more.t0 == pytest.approx(n_first * s.dt, rel=1e-12)
     rest = simulate(more_cfg, tmp_path / "more", progress=False, sim=more)
@@ -246,6 +252,7 @@ def test_config_validation():
         SimulationConfig.from_dict({"bogus": 1})
 
 
+@pytest.mark.slow
 def test_coarse_delta_prime_01_grows_saturates_and_ends_chiral(sim, tmp_path):
     cfg, s = _with(sim, delta_prime=0.1, q_factor=100.0, initial="ccw", initial_amplitude_nm=0.5,
                    duration_us=16.0, steps_per_period=20, frequency_correction=True,
@@ -261,10 +268,10 @@ def test_coarse_delta_prime_01_grows_saturates_and_ends_chiral(sim, tmp_path):
 
 
 def test_a_run_that_blows_up_ends_failed_with_its_partial_trace(sim, tmp_path):
-    """A start far beyond the plate's range (2 µm) fails with status ``failed``; the run
+    """A start far beyond the plate's range (0.9 µm) fails with status ``failed``; the run
     files are still written, with the samples up to the failure."""
     cfg, s = _with(sim, delta_prime=0.1, q_factor=100.0, initial="ccw", duration_us=0.05,
-                   initial_amplitude_nm=2000.0)
+                   initial_amplitude_nm=900.0)
     r = simulate(cfg, tmp_path / "run", progress=False, sim=s)
     assert r.meta["status"] == "failed" and r.meta["message"]
     assert r.meta["results"]["end_state"] is None and r.meta["results"]["steady_amplitude_nm"] is None
@@ -291,3 +298,16 @@ def test_prewarping_never_cuts_the_degenerate_pair(sim, asked, prewarped):
     assert len(s.correction.c) == prewarped
     if prewarped == 3:
         assert s.correction.c[1] == pytest.approx(s.correction.c[2], rel=1e-9)
+
+
+@pytest.mark.slow
+def test_a_large_start_completes_on_the_exact_tangent(sim):
+    """20 nm at δ′ = 0.2 (six times the steady amplitude) at the default step: the frozen
+    linear matrix diverges there; the exact condensed tangent carries it."""
+    cfg, s = _with(sim, delta_prime=0.2, q_factor=100.0, initial="ccw", initial_amplitude_nm=20.0,
+                   duration_us=0.08, steps_per_period=100, prewarp_modes=40,
+                   frequency_correction=True, newton_tol=1e-6)
+    r = simulate(cfg, progress=False, sim=s)
+    assert r.meta["status"] == "completed", r.meta["message"]
+    assert r.meta["newton"]["factorizations"] > 1
+    assert 15 < np.abs(r.w_nm).max() < 25

@@ -1,5 +1,4 @@
 """Fitting the discrete model to centroid traces of a known trimer."""
-import json
 
 import numpy as np
 import pytest
@@ -130,11 +129,14 @@ def test_non_chiral_start_and_noise():
 
 
 def test_csv_from_another_program_in_other_units(tmp_path, synthetic):
+    """Columns by name in any order, units from the header, comment lines skipped."""
     traces, _, res = synthetic
     path = tmp_path / "export.csv"
-    data = np.column_stack([traces.time_us * 1e3, traces.w_nm.T * 1e3])  # ns and pm
-    np.savetxt(path, data, delimiter=",", header="t_ns,a_pm,b_pm,c_pm", comments="")
-    back = load_traces(path, time_unit="ns", length_unit="pm")
+    data = np.column_stack([traces.w_nm[2] * 1e3, traces.time_us * 1e3, traces.w_nm[0] * 1e3,
+                            traces.w_nm[1] * 1e3])                       # ns and pm
+    np.savetxt(path, data, delimiter=",", header="# exported by another program\n"
+               "w2_pm,time_ns,w0_pm,w1_pm", comments="")
+    back = load_traces(path)
     assert np.allclose(back.time_us, traces.time_us) and np.allclose(back.w_nm, traces.w_nm)
     again = fit_traces(back.with_frequencies(traces.omega0_rad_per_us, traces.omega1_rad_per_us),
                        global_fit=False)
@@ -164,12 +166,13 @@ def test_bad_traces_get_clear_errors(tmp_path):
     csv = tmp_path / "two.csv"
     np.savetxt(csv, np.column_stack([t, osc, osc]), delimiter=",", header="time_us,w0_nm,w1_nm",
                comments="")
-    with pytest.raises(TraceError, match="three displacement columns"):
+    with pytest.raises(TraceError, match="need displacement columns w0, w1, w2"):
         load_traces(csv)
     with pytest.raises(TraceError, match="ω0 and ω1"):
         fit_traces(CentroidTraces(t, np.tile(osc, (3, 1))))
 
 
+@pytest.mark.slow
 def test_fit_and_predict_cli(tmp_path, synthetic):
     from clihelpers import assert_one_line_error, last_json, run_cli
 

@@ -29,11 +29,11 @@ def test_modes_json_contract():
 
 @pytest.mark.parametrize("args, needle", [
     (["modes", "--mesh", "no-such-mesh.vtu"], "neither a preset"),
-    (["modes", "--mesh", "coarse", "--n", "2"], "at least 3"),
+    (["modes", "--mesh", "coarse", "--n", "2"], "must be ≥ 3"),
     (["mesh", "--hole-side-um", "9", "-o", "x.vtu"], "not strictly inside"),
-    (["mesh", "--h-bulk-um", "-1", "-o", "x.vtu"], "must be positive"),
+    (["mesh", "--h-bulk-um", "-1", "-o", "x.vtu"], "must be > 0"),
     (["mesh"], "-o PATH"),
-    (["modes", "--n", "many"], "invalid int"),
+    (["modes", "--n", "many"], "expected an integer"),
 ])
 def test_bad_input_is_one_line_exit_2(args, needle, tmp_path):
     r = run(*args, cwd=tmp_path)
@@ -86,8 +86,8 @@ def test_trimer_other_subcommands(tmp_path):
 
 
 @pytest.mark.parametrize("args, needle", [
-    (["trimer", "fixed-point", "--epsilon", "-1"], "non-negative"),
-    (["trimer", "trajectory", "--t-end", "-5"], "positive"),
+    (["trimer", "fixed-point", "--epsilon", "-1"], "must be ≥ 0"),
+    (["trimer", "trajectory", "--t-end", "-5"], "must be > 0"),
     (["trimer", "period", "--r0", "0.3"], "undamped"),
     (["trimer", "basin", "--epsilon", "0.2"], "below threshold"),
     (["trimer", "sweep", "--param", "k"], "--values"),
@@ -109,6 +109,7 @@ def test_installed_package_is_complete(tmp_path):
     assert int(r.stdout.strip()) > 0
 
 
+@pytest.mark.slow
 def test_full_plate_simulate_through_the_cli_equals_the_python_api(tmp_path):
     from fem.config import SimulationConfig
     from fem.transient import simulate
@@ -124,7 +125,7 @@ def test_full_plate_simulate_through_the_cli_equals_the_python_api(tmp_path):
 
 def test_a_failed_run_exits_1_with_its_files_written(tmp_path):
     r = run("simulate", "--mesh", "coarse", "--delta-prime", "0.1", "--duration-us", "0.05",
-            "--initial", "ccw", "--initial-amplitude-nm", "2000", "--prewarp-modes", "6", "-o",
+            "--initial", "ccw", "--initial-amplitude-nm", "900", "--prewarp-modes", "6", "-o",
             tmp_path / "run", "--quiet", "--json")
     assert r.returncode == 1
     out = json.loads(r.stdout.strip().splitlines()[-1])
@@ -157,6 +158,7 @@ def test_config_file_takes_every_field_and_flags_override_it(tmp_path):
     assert cfg["newton_tol"] == 1e-7 and cfg["frequency_correction"] is False
 
 
+@pytest.mark.slow
 def test_modes_export_png_and_convergence(tmp_path):
     import meshio
     out = last_json(run("modes", "--mesh", "coarse", "--n", "6", "--export", tmp_path / "m.vtu",

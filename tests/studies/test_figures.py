@@ -36,6 +36,7 @@ def test_periods_on_quadrature_curve():
             assert np.nanmax(np.abs(s["T_extracted"] / s["T_predicted"] - 1)) < 0.03
 
 
+@pytest.mark.slow
 def test_basin_radius_quick(tmp_path):
     """The paper's finding: the basin grows with the coupling k; and each result lies
     between the largest radius that converged and the smallest that did not."""

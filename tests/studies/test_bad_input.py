@@ -1,0 +1,191 @@
+"""Bad input, as a new user types it: every case ends in one line on stderr, exit code 2,
+no traceback, and no output file left behind. Grouped by class (docs/reliability.md)."""
+import os
+
+import numpy as np
+import pytest
+from clihelpers import assert_one_line_error, run_cli
+
+SIM = ["simulate", "--mesh", "coarse", "--duration-us", "0.05", "--delta-prime", "0.1"]
+MODAL = SIM + ["--model", "modal"]
+
+
+def _inputs(d):
+    """The files the cases read, made in the case's own folder."""
+    (d / "adir").mkdir()
+    (d / "afile").write_text("x")
+    (d / "trunc.npz").write_bytes(b"PK\x03\x04\x14\x00truncated")
+    np.savez(d / "plain.npz", x=np.ones(3))
+    (d / "notfit.json").write_text('{"alpha": 1}')
+    (d / "trunc_fit.json").write_text('{"alpha": 0.05, "delta"')
+    (d / "plain.ckpt.npz").write_bytes((d / "plain.npz").read_bytes())
+    t = np.arange(0, 3, 0.01)
+    rows = "\n".join(f"{a:.3f},{np.cos(a):.4f},{np.sin(a):.4f},{np.cos(2 * a):.4f}" for a in t)
+    for name, header in {"foo.csv": "foo,bar,baz,qux", "ms.csv": "time_ms,w0_nm,w1_nm,w2_nm",
+                         "unit.csv": "time_fortnights,w0_nm,w1_nm,w2_nm",
+                         "two.csv": "time_us,w0_nm,w1_nm,w5_nm",
+                         "mixed.csv": "time_us,w0_nm,w1_pm,w2_nm"}.items():
+        (d / name).write_text(header + "\n" + rows + "\n")
+    (d / "comment.csv").write_text("# only a comment\n")
+    (d / "noheader.csv").write_text(rows + "\n")
+    (d / "meshdir.vtu").mkdir()
+    from meshes import preset_path
+    (d / "nosidecar.vtu").write_bytes(preset_path("coarse").read_bytes())
+    (d / "nosidecar.json").write_text("{}")
+    (d / "bad.toml").write_text("delta_prime = [0.1\n")
+    (d / "typed.toml").write_text('delta_prime = 0.1\nduration_us = 0.05\nnonlinear = "no"\n')
+    (d / "steps.toml").write_text('delta_prime = 0.1\nduration_us = 0.05\nsteps_per_period = 50.5\n')
+    (d / "unknown.toml").write_text('delta_prime = 0.1\nduration_us = 0.05\ncolour = "red"\n')
+
+
+CASES = {
+    # 1. outputs that cannot be written, refused before any work
+    "prefix is a directory": (SIM + ["-o", "adir"], "is a directory"),
+    "prefix ends in a slash": (SIM + ["-o", "newdir/"], "is a directory"),
+    "prefix under a file": (SIM + ["-o", "afile/run"], "which is a file"),
+    "empty prefix": (SIM + ["-o", ""], "empty"),
+    "modal prefix under a file": (MODAL + ["-o", "afile/run"], "which is a file"),
+    "mesh -o a directory": (["mesh", "-o", "adir"], "is a directory"),
+    "mesh -o not .vtu": (["mesh", "-o", "m.txt"], ".vtu"),
+    "mesh -o under a file": (["mesh", "-o", "afile/m.vtu"], "which is a file"),
+    "fit -o under a file": (["fit", "ms.csv", "-o", "afile/fit.json"], "which is a file"),
+    "fit --plot a directory": (["fit", "ms.csv", "--plot", "adir"], "is a directory"),
+    "modes --png a directory": (["modes", "--mesh", "coarse", "--png", "adir"], "is a directory"),
+    "modes --export not vtu": (["modes", "--mesh", "coarse", "--export", "m.txt"], ".vtu or .xdmf"),
+    "modes --export under a file": (["modes", "--mesh", "coarse", "--export", "afile/m.vtu"],
+                                    "which is a file"),
+    "trimer -o a directory": (["trimer", "trajectory", "--t-end", "10", "-o", "adir"],
+                              "is a directory"),
+    "figures -o a file": (["figures", "threepanel", "-o", "afile"], "not a directory"),
+    # 2. truncated or foreign files
+    "truncated initial run": (SIM + ["--initial-run", "trunc.npz", "-o", "r"], "not a readable"),
+    "plain npz as initial run": (SIM + ["--initial-run", "plain.npz", "-o", "r"], "not a run file"),
+    "missing initial run": (SIM + ["--initial-run", "none.npz", "-o", "r"], "no run file"),
+    "plain npz as checkpoint": (SIM + ["-o", "plain", "--resume"], "not a chiral-plates checkpoint"),
+    "truncated fit trace": (["fit", "trunc.npz"], "not a readable"),
+    "foreign npz as fit trace": (["fit", "plain.npz"], "not a run file"),
+    "missing fit trace": (["fit", "missing"], "no run file"),
+    "mesh path is a directory": (["modes", "--mesh", "meshdir.vtu"], "is a directory"),
+    "mesh file of another kind": (["modes", "--mesh", "afile"], "mesh"),
+    "sidecar without geometry": (["modes", "--mesh", "nosidecar.vtu"], "sidecar"),
+    "predict a truncated fit": (["predict", "trunc_fit.json", "--delta-prime-to", "0.2"],
+                                "not readable JSON"),
+    "predict a foreign json": (["predict", "notfit.json", "--delta-prime-to", "0.2"], "not a fit"),
+    "predict a missing fit": (["predict", "none.json", "--delta-prime-to", "0.2"], "no fit file"),
+    "config is a directory": (["simulate", "--config", "adir", "-o", "r"], "adir"),
+    "config is not TOML": (["simulate", "--config", "bad.toml", "-o", "r"], "bad.toml"),
+    "missing config": (["simulate", "--config", "none.toml", "-o", "r"], "no config file"),
+    # 3. invalid physics or settings
+    "δ′ = 1": (SIM[:-2] + ["--delta-prime", "1", "-o", "r"], "delta_prime must lie in [0, 1)"),
+    "δ′ = 1.5 (modal)": (MODAL[:-4] + ["--model", "modal", "--delta-prime", "1.5", "-o", "r"],
+                         "delta_prime must lie in [0, 1)"),
+    "δ′ negative": (SIM[:-2] + ["--delta-prime", "-0.1", "-o", "r"], "delta_prime"),
+    "duration inf": (SIM + ["--duration-us", "inf", "-o", "r"], "must be finite"),
+    "duration 1e12": (SIM + ["--duration-us", "1e12", "-o", "r"], "samples exceeds"),
+    "duration zero": (SIM + ["--duration-us", "0", "-o", "r"], "duration_us must be positive"),
+    "q NaN": (SIM + ["--q-factor", "nan", "-o", "r"], "must be finite"),
+    "q negative": (SIM + ["--q-factor", "-5", "-o", "r"], "q_factor must be positive"),
+    "rho_inf 2": (SIM + ["--rho-inf", "2", "-o", "r"], "rho_inf"),
+    "steps 50.5": (SIM + ["--steps-per-period", "50.5", "-o", "r"], "expected an integer"),
+    "steps 2": (SIM + ["--steps-per-period", "2", "-o", "r"], "steps_per_period"),
+    "TOML bool as string": (["simulate", "--config", "typed.toml", "-o", "r"], "must be bool"),
+    "TOML int as float": (["simulate", "--config", "steps.toml", "-o", "r"], "must be int"),
+    "TOML unknown key": (["simulate", "--config", "unknown.toml", "-o", "r"], "unknown key"),
+    "modes -3": (MODAL + ["--modes", "-3", "-o", "r"], "must be ≥ 3"),
+    "modes 0": (MODAL + ["--modes", "0", "-o", "r"], "must be ≥ 3"),
+    "modes without modal": (SIM + ["--modes", "12", "-o", "r"], "--model modal"),
+    "resume a modal run": (MODAL + ["--resume", "-o", "r"], "--resume is for the full plate"),
+    "checkpoint interval -1": (SIM + ["--checkpoint-interval-us", "-1", "-o", "r"],
+                               "checkpoint_interval_us must be positive"),
+    "checkpoint interval NaN": (SIM + ["--checkpoint-interval-us", "nan", "-o", "r"],
+                                "must be finite"),
+    "output interval > duration": (SIM + ["--output-interval-us", "1", "-o", "r"],
+                                   "at most duration_us"),
+    "output interval 1e-9": (SIM + ["--output-interval-us", "1e-9", "-o", "r"], "samples exceeds"),
+    "snapshots every 1e-9": (SIM + ["--snapshot-interval-us", "1e-9", "-o", "r"], "snapshots exceed"),
+    "initial amplitude negative": (SIM + ["--initial-amplitude-nm", "-1", "-o", "r"],
+                                   "initial_amplitude_nm"),
+    "initial amplitude 5 µm": (SIM + ["--initial-amplitude-nm", "5000", "-o", "r"],
+                               "initial_amplitude_nm"),
+    "initial unknown": (SIM + ["--initial", "sideways", "-o", "r"], "unknown initial condition"),
+    "newton tol 0": (SIM + ["--newton-tol", "0", "-o", "r"], "newton_tol"),
+    "sigma0 negative": (SIM + ["--sigma0-pa=-1e7", "-o", "r"], "sigma0_pa"),
+    "gamma zero": (SIM + ["--gamma-rad-per-us", "0", "-o", "r"], "gamma_rad_per_us"),
+    "method unknown": (SIM + ["--method", "euler", "-o", "r"], "invalid choice"),
+    "missing δ′": (["simulate", "--mesh", "coarse", "--duration-us", "1", "-o", "r"],
+                   "--delta-prime is required"),
+    "modes --n 100000": (["modes", "--mesh", "coarse", "--n", "100000"], "must be ≤ 500"),
+    "modes thickness 0": (["modes", "--mesh", "coarse", "--thickness-nm", "0"], "must be > 0"),
+    "modes Poisson 0.5": (["modes", "--mesh", "coarse", "--poisson-ratio", "0.5"], "must be < 0.5"),
+    "modal-parameters Q 0": (["modal-parameters", "--mesh", "coarse", "--q-factor", "0"],
+                             "must be > 0"),
+    "mesh hole too big": (["mesh", "--hole-side-um", "9", "-o", "m.vtu"], "not strictly inside"),
+    "mesh side NaN": (["mesh", "--side-um", "nan", "-o", "m.vtu"], "must be finite"),
+    "predict δ′ to 1.2": (["predict", "notfit.json", "--delta-prime-from", "0.1", "--delta-prime-to",
+                           "1.2"], "not a fit"),
+    "predict δ′ from 0": (["predict", "notfit.json", "--delta-prime-from", "0", "--delta-prime-to",
+                           "0.2"], "must be > 0"),
+    "predict nothing": (["predict", "notfit.json"], "not a fit"),
+    "trimer ring of 4": (["trimer", "fixed-point", "--n", "4"], "odd number"),
+    "trimer gamma 0": (["trimer", "floquet", "--gamma", "0"], "must be > 0"),
+    "trimer alpha 0": (["trimer", "fixed-point", "--alpha", "0"], "must be > 0"),
+    "trimer dt 0": (["trimer", "trajectory", "--dt", "0"], "must be > 0"),
+    "trimer window 0": (["trimer", "trajectory", "--window", "0"], "must be > 0"),
+    "trimer window > t_end": (["trimer", "trajectory", "--t-end", "100", "--window", "200"],
+                              "--window at most t_end"),
+    "trimer t_end inf": (["trimer", "trajectory", "--t-end", "inf"], "must be finite"),
+    "trimer period r0 NaN": (["trimer", "period", "--epsilon", "0", "--r0", "nan"], "must be finite"),
+    "trimer period damped": (["trimer", "period", "--r0", "0.3"], "undamped"),
+    "trimer basin 0 points": (["trimer", "basin", "--points", "0"], "must be ≥ 1"),
+    "trimer basin below threshold": (["trimer", "basin", "--epsilon", "0.2"], "below threshold"),
+    "trimer sweep N 0.5": (["trimer", "sweep", "--param", "k", "--range", "0", "1", "0.5"],
+                           "whole number"),
+    "trimer sweep nothing": (["trimer", "sweep", "--param", "k"], "--values"),
+    "trimer sweep negative k": (["trimer", "sweep", "--param", "k", "--values", "-1"],
+                                "non-negative"),
+    "fit ω1 1e6": (["fit", "ms.csv", "--omega0-rad-per-us", "52", "--omega1-rad-per-us", "1e6"],
+                   "not a trimer's spectrum"),
+    "fit window backwards": (["fit", "ms.csv", "--growth-window", "5", "4"], "T0 < T1"),
+    "figures unknown": (["figures", "nosuch"], "unknown figure"),
+    # 4. trace CSV headers read by name
+    "CSV foreign columns": (["fit", "foo.csv", "--omega0-rad-per-us", "52", "--omega1-rad-per-us",
+                             "54"], "unknown column 'foo'"),
+    "CSV unit against the header": (["fit", "ms.csv", "--time-unit", "us"],
+                                    "gives the time in ms"),
+    "CSV unknown unit": (["fit", "unit.csv"], "unknown time unit"),
+    "CSV gap in regions": (["fit", "two.csv"], "need displacement columns"),
+    "CSV mixed units": (["fit", "mixed.csv"], "different units"),
+    "CSV only a comment": (["fit", "comment.csv"], "no header"),
+    "CSV without header": (["fit", "noheader.csv"], "no header"),
+    # 9. argparse's own errors take the same path
+    "unknown flag": (["modes", "--frobnicate"], "unrecognized arguments"),
+    "no subcommand": ([], "required"),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(CASES))
+def test_bad_input(name, tmp_path):
+    args, needle = CASES[name]
+    _inputs(tmp_path)
+    before = {p for p in tmp_path.rglob("*")}
+    r = run_cli(*args, cwd=tmp_path)
+    assert_one_line_error(r, needle)
+    left = {p for p in tmp_path.rglob("*")} - before
+    assert not [p for p in left if p.is_file()], left
+
+
+def test_there_are_enough_cases_and_every_subcommand_has_some():
+    assert len(CASES) >= 60
+    commands = {a[0] if a[0] != "trimer" else f"trimer {a[1]}" for a, _ in CASES.values() if a}
+    assert {"simulate", "modes", "mesh", "fit", "predict", "figures", "modal-parameters",
+            "trimer fixed-point", "trimer trajectory", "trimer floquet", "trimer period",
+            "trimer basin", "trimer sweep"} <= commands
+
+
+def test_debug_shows_the_traceback(tmp_path):
+    r = run_cli("--debug", "fit", "missing", cwd=tmp_path)
+    assert r.returncode == 2 and "Traceback" in r.stderr
+    r = run_cli("fit", "missing", cwd=tmp_path, env={"CHIRAL_PLATES_DEBUG": "1"})
+    assert r.returncode == 2 and "Traceback" in r.stderr
+    assert os.environ.get("CHIRAL_PLATES_DEBUG", "0") == "0"
