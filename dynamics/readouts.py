@@ -20,20 +20,57 @@ DECAYED_FRACTION = 0.01
 """Final amplitude below this fraction of the record's largest: the state decayed."""
 
 
-def refined_peaks(t: np.ndarray, x: np.ndarray, refine: bool = True):
-    """Times and values of the interior local maxima of x(t) on the uniform grid ``t``.
+def _crest_spacing(x: np.ndarray) -> int:
+    """Samples between two maxima at least: 0.7 of the dominant period (from the
+    spectrum), so that noise on a crest does not make it two."""
+    if len(x) < 16:
+        return 1
+    spectrum = np.abs(np.fft.rfft(x - np.mean(x)))
+    k = int(np.argmax(spectrum[1:])) + 1
+    return max(1, int(0.7 * len(x) / k))
 
-    ``refine``: each maximum is moved to the vertex of the parabola through the three
-    samples around it (sampled maxima read low by up to 1 − cos(ωΔt/2)).
+
+HARMONICS = (1, 3)
+"""The refinement's local model: the fundamental and the third harmonic, which the cubic
+stretching adds (the 1:3 internal resonance makes it ~1e-3 of the fundamental)."""
+
+
+def refined_peaks(t: np.ndarray, x: np.ndarray, refine: bool = True):
+    """Times and values of the local maxima of x(t) on the uniform grid ``t``.
+
+    ``refine``: around each sampled maximum, x is fitted by least squares with
+    Σ_h [a_h cos(hωs) + b_h sin(hωs)], h = 1, 3, over a window of 1.1 periods (ω from
+    the spacing of the maxima), and the maximum is that of the fit. On the settled chiral
+    orbit sampled at the plate's 11.5 samples a period this reads the true maximum to
+    4e-6; a parabola through three samples reads 3.7e-4 low, the raw samples up to
+    1 − cos(ωΔt/2) low. Maxima too close to either end for a window are left out.
     """
-    idx, _ = find_peaks(x)
+    idx, _ = find_peaks(x, distance=_crest_spacing(x))
     idx = idx[(idx > 0) & (idx < len(x) - 1)]
-    if not refine:
+    if not refine or len(idx) < 3:
         return t[idx], x[idx]
+    dt = t[1] - t[0]
+    # the period from the maxima's times, each placed by a parabola (integer sample
+    # spacings alone are off by up to half a sample)
     y0, y1, y2 = x[idx - 1], x[idx], x[idx + 1]
     d = y0 - 2 * y1 + y2
-    s = np.where(d != 0, 0.5 * (y0 - y2) / np.where(d != 0, d, 1.0), 0.0)
-    return t[idx] + s * (t[1] - t[0]), y1 - 0.25 * (y0 - y2) * s
+    shift = np.where(d != 0, 0.5 * (y0 - y2) / np.where(d != 0, d, 1.0), 0.0)
+    per = float(np.median(np.diff(idx + shift)))       # samples a period
+    k = max(2, int(round(0.55 * per)))
+    idx = idx[(idx >= k) & (idx < len(x) - k)]
+    if not len(idx):
+        return t[idx], x[idx]
+    omega = 2 * np.pi / (per * dt)
+    s = np.arange(-k, k + 1) * dt
+
+    def design(offsets):   # harmonics, and a linear drift of the fundamental's amplitude
+        cols = [f(h * omega * offsets) for h in HARMONICS for f in (np.cos, np.sin)]
+        return np.column_stack(cols + [offsets * cols[0], offsets * cols[1]])
+    coef = np.linalg.pinv(design(s)) @ x[idx[:, None] + np.arange(-k, k + 1)].T
+    fine = np.linspace(-dt, dt, 401)
+    values = design(fine) @ coef                          # (401, peaks)
+    best = np.argmax(values, axis=0)
+    return t[idx] + fine[best], values[best, np.arange(len(idx))]
 
 
 def _final(t, fraction: float):
@@ -43,9 +80,9 @@ def _final(t, fraction: float):
 def steady_amplitudes(t, w, fraction: float = 0.1, refine: bool = True, settled=None):
     """Mean peak value of each trace over the last ``fraction`` of the record, or None.
 
-    Peaks are refined by a parabola through the three samples around each sampled
-    maximum (``refine``), or taken as sampled (the paper's protocol, which reads low by
-    up to 1 − cos(ωΔt/2)). None where the refined peaks in the window spread by more
+    Peaks are refined (``refine``, see :func:`refined_peaks`: exact to ~1e-5 on the plate's
+    traces), or taken as sampled (the paper's protocol, which reads low by up to
+    1 − cos(ωΔt/2)). None where the refined peaks in the window spread by more
     than 2 % (the run has not settled); ``settled`` (a list of booleans) overrides.
     """
     sel = _final(t, fraction)

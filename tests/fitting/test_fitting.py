@@ -34,7 +34,7 @@ def test_global_fit_recovers_parameters_within_one_percent(synthetic):
 @pytest.mark.slow
 def test_standard_errors_are_honest_and_scale_with_the_noise():
     """Over noise seeds the fitted values scatter by their standard errors (|z| < 3), and
-    the errors grow in proportion to the noise (4× the noise: 3–6× the error)."""
+    the errors grow in proportion to the noise (4× the noise: 3.5–4.5× the error)."""
     sigma = {}
     for noise in (0.0025, 0.01):
         for seed in range(4):
@@ -47,20 +47,20 @@ def test_standard_errors_are_honest_and_scale_with_the_noise():
                 assert abs(g[k] - true[k]) < 3 * e[k], (noise, seed, k)
                 sigma.setdefault(k, {}).setdefault(noise, []).append(e[k])
     for k, by_noise in sigma.items():
-        assert 3 < np.mean(by_noise[0.01]) / np.mean(by_noise[0.0025]) < 6, k
+        assert 3.5 < np.mean(by_noise[0.01]) / np.mean(by_noise[0.0025]) < 4.5, k
 
 
 def test_windowed_procedure_biases_are_as_documented(synthetic):
     """The paper's procedure comes out low, by the amounts docs/fitting.md tabulates
-    (plate-like, Floquet start: α −4.61 %, δ −4.65 %, ε −17.69 %), and the single reduced
-    equation fitted globally by −0.93 %, −1.54 %, +0.35 %."""
+    (plate-like, Floquet start: α −4.83 %, δ −4.74 %, ε −18.05 %), and the single reduced
+    equation fitted globally by −1.05 %, −1.53 %, +0.62 %."""
     traces, truth, res = synthetic
     a_true = true_alpha_in_r_star_units(truth, res.R_star_nm)
     w, r = res.windowed, res.reduced.values
-    for got, want in ((_rel(w.alpha, a_true), -0.0461), (_rel(w.delta, truth["delta"]), -0.0465),
-                      (_rel(w.epsilon, truth["epsilon"]), -0.1769),
-                      (_rel(r["alpha"], a_true), -0.0093), (_rel(r["delta"], truth["delta"]), -0.0154),
-                      (_rel(r["epsilon"], truth["epsilon"]), 0.0035)):
+    for got, want in ((_rel(w.alpha, a_true), -0.0483), (_rel(w.delta, truth["delta"]), -0.0474),
+                      (_rel(w.epsilon, truth["epsilon"]), -0.1805),
+                      (_rel(r["alpha"], a_true), -0.0105), (_rel(r["delta"], truth["delta"]), -0.0153),
+                      (_rel(r["epsilon"], truth["epsilon"]), 0.0062)):
         assert got == pytest.approx(want, abs=0.001)
 
 
@@ -68,7 +68,7 @@ def test_windows_are_ordered_and_r_star_is_the_converged_mean(synthetic):
     traces, truth, res = synthetic
     w = res.windows_us
     assert w.growth[0] < w.growth[1] <= w.peak <= w.ringdown[0] < w.ringdown[1] <= w.converged[0]
-    assert w.converged[1] == pytest.approx(traces.time_us[-1], abs=0.05)
+    assert w.converged[1] == pytest.approx(traces.time_us[-1], abs=0.1)   # the last peak
     tail = np.abs(traces.w_nm[:, traces.time_us > 25]).max()
     assert res.R_star_nm == pytest.approx(tail, rel=5e-3)
 
