@@ -73,6 +73,18 @@ def refined_peaks(t: np.ndarray, x: np.ndarray, refine: bool = True):
     return t[idx] + fine[best], values[best, np.arange(len(idx))]
 
 
+def periodic_maxima(w) -> list[float]:
+    """The maximum of each row of one period of a finely sampled periodic signal (the
+    samples cover the period once, end excluded), refined by a parabola, wrapping round."""
+    out = []
+    for x in np.atleast_2d(w):
+        i = int(np.argmax(x))
+        y0, y1, y2 = x[i - 1], x[i], x[(i + 1) % len(x)]
+        d = y0 - 2 * y1 + y2
+        out.append(float(y1 - 0.125 * (y0 - y2) ** 2 / d if d < 0 else y1))
+    return out
+
+
 def _final(t, fraction: float):
     return t >= t[-1] - fraction * (t[-1] - t[0])
 

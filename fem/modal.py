@@ -20,6 +20,7 @@ import json
 import time
 
 import numpy as np
+from scipy import sparse
 from scipy.integrate import solve_ivp
 from scipy.linalg.blas import dspmv
 
@@ -57,6 +58,7 @@ class StretchingQuartic:
             self.index[l, m] = self.index[m, l] = i
         self.weight = np.array([1.0 if l == m else 2.0 for l, m in self.pairs])
         self._left, self._right = np.array(self.pairs).T
+        self._rows = np.arange(len(self.pairs))
         # A is symmetric: packed storage halves the memory the hot matrix-vector product reads
         self._packed = np.ascontiguousarray(self.matrix[np.tril_indices(len(self.pairs))])
         self.n = n
@@ -96,14 +98,17 @@ class StretchingQuartic:
         return 2 * (s[self.index] @ q)
 
     def jacobian(self, q) -> np.ndarray:
-        """∂f_nl/∂q = Dᵀ A D + 2 S, with D = ∂(pair products)/∂q and S[k, m] = (A pp)_{(k,m)}."""
+        """∂f_nl/∂q = Dᵀ A D + 2 S, with D = ∂(pair products)/∂q (two entries a row, so
+        sparse: the product costs 2P² rather than P²N) and S[k, m] = (A pp)_{(k,m)}."""
         pp = self.pair_products(q)
-        s = self.matrix @ pp
-        d = np.zeros((len(self.pairs), self.n))
-        rows = np.arange(len(self.pairs))
-        np.add.at(d, (rows, self._left), self.weight * q[self._right])
-        np.add.at(d, (rows, self._right), self.weight * q[self._left])
-        return d.T @ (self.matrix @ d) + 2 * s[self.index]
+        s = dspmv(len(self.pairs), 1.0, self._packed, pp)
+        d = sparse.csr_matrix((np.concatenate([self.weight * q[self._right],
+                                               self.weight * q[self._left]]),
+                               (np.tile(self._rows, 2),
+                                np.concatenate([self._left, self._right]))),
+                              shape=(len(self.pairs), self.n))
+        ad = (d.T @ self.matrix).T                  # A D (A symmetric), dense P × N
+        return np.asarray(d.T @ ad) + 2 * s[self.index]
 
 
 def modal_basis(sim: Simulation, n_modes: int, use_cache: bool = True):

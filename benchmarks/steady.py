@@ -1,0 +1,63 @@
+"""Steady state directly against the transient that waits for it, in the same run.
+
+``--model modal`` (default): the chiral periodic orbit of the modal model of ``--mesh``
+at each δ′ (Newton shooting over T/6 from the a-priori averaged fixed point, whose
+computation is counted) against the 30 µs modal transient of the same prepared model
+(the run the paper's protocol needs), with their steady amplitudes side by side. The
+set-up (operators, eigen study, modal basis) is shared and not counted for either. One
+JSON line last.
+
+    python benchmarks/steady.py [--mesh paper] [--delta-prime 0.1 0.2] [--duration-us 30]
+"""
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+
+def modal_rows(args):
+    from dynamics.linsolve import backend_name
+    from fem.modal import simulate_modal
+    from studies.steadystates import modal_family, modal_model, steady
+
+    rows = []
+    for dp in args.delta_prime:
+        model = modal_model(args.mesh, dp, args.modes)
+        t0 = time.perf_counter()     # the start (a-priori r*, c*) counts with the steady state
+        orbit = steady(modal_family(model, "delta-prime", "chiral"))
+        steady_s = time.perf_counter() - t0
+        cfg = model.sim.cfg.replace(duration_us=args.duration_us, initial="ccw" if dp > 0.15 else "mode1")
+        t0 = time.perf_counter()
+        run = simulate_modal(cfg, n_modes=model.n, progress=False, sim=model.sim)
+        transient_s = time.perf_counter() - t0
+        amp_t = run.summary["steady_amplitude_nm"]
+        rows.append({"delta_prime": dp, "steady_s": round(steady_s, 3),
+                     "transient_s": round(transient_s, 2), "ratio": round(transient_s / steady_s, 1),
+                     "steady_amplitude_nm": orbit["amplitude_nm"][0], "iterations": orbit["iterations"],
+                     "transient_amplitude_nm": None if amp_t is None else float(np.mean(amp_t)),
+                     "relative_difference": None if amp_t is None else
+                     float(np.mean(amp_t) / orbit["amplitude_nm"][0] - 1)})
+        print(json.dumps(rows[-1]), flush=True)
+    return {"benchmark": "steady", "model": "modal", "mesh": args.mesh,
+            "modes": args.modes or 34, "sparse_solver": backend_name(), "rows": rows,
+            "min_ratio": min(r["ratio"] for r in rows)}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--model", choices=["modal"], default="modal")
+    ap.add_argument("--mesh", default="paper")
+    ap.add_argument("--delta-prime", type=float, nargs="+", default=[0.1, 0.2])
+    ap.add_argument("--duration-us", type=float, default=30.0)
+    ap.add_argument("--modes", type=int, default=None)
+    args = ap.parse_args()
+    print(json.dumps(modal_rows(args)))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,165 @@
+"""Periodic orbits of pumped models by shooting, with the space-time symmetry of the ring.
+
+The response of a parametrically pumped ring has the period T = 2·(2π/Γ). A chiral orbit
+also obeys x(t + T/m) = S x(t), S the rotation by one region combined with w → −w
+(m = 2N for a ring of N, :class:`OrbitProblem`): then one m-th of the period is enough,
+and the orbit is a fixed point of the reduced map G(z) = S⁻¹ φ(z; t0, t0 + T/m). A state
+z = (x, ẋ) of a model with M = I is flowed by DOP853 together with its variational
+equations (Φ̇ = A(t) Φ with the model's exact tangent), so Newton on G(z) − z is exact.
+
+Stability: the monodromy of the full period is (∂G/∂z)^m (S^m = I), so its Floquet
+multipliers are μ^m for the eigenvalues μ of ∂G/∂z; the orbit is stable when all lie
+inside the unit circle. A forced system has no trivial multiplier 1.
+
+Why shooting and not harmonic balance: the model is small and dense (tens of modes), its
+exact tangent is cheap, and DOP853's error control resolves the 1:3 internal resonance
+without choosing harmonics; with the symmetry the flow spans T/6 (docs/steady.md).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .protocol import SecondOrderModel, identity_mass
+
+
+@dataclass(frozen=True)
+class OrbitProblem:
+    """A periodic orbit to find: the model (M = I), the period T, and optionally the
+    symmetry (S on positions, order m) that the orbit satisfies."""
+
+    model: SecondOrderModel
+    period: float
+    symmetry: np.ndarray | None = None
+    order: int = 1
+    t0: float = 0.0
+    rtol: float = 1e-9         # DOP853 is near its stability limit here: 1e-8 takes more steps
+
+    def __post_init__(self):
+        if not identity_mass(self.model):
+            raise ValueError("shooting needs a model with identity mass")
+        if (self.symmetry is None) != (self.order == 1):
+            raise ValueError("give a symmetry with its order m > 1, or neither")
+
+    @property
+    def n(self) -> int:
+        """Number of positions."""
+        return self.model.mass.shape[0]
+
+    @property
+    def span(self) -> float:
+        """The stretch one shot spans: T/m."""
+        return self.period / self.order
+
+    def state_symmetry(self) -> np.ndarray:
+        """S acting on (x, ẋ)."""
+        s = np.eye(self.n) if self.symmetry is None else self.symmetry
+        return np.kron(np.eye(2), s)
+
+
+def flow(model: SecondOrderModel, z0, t0: float, t1: float, rtol: float = 1e-9,
+         jacobian: bool = True, dense: bool = False):
+    """(z(t1), ∂z(t1)/∂z0 or None, evaluations, solution) of ż = (ẋ, −Cẋ − f(x, t))."""
+    n = model.mass.shape[0]
+    big = 2 * n
+    c = np.asarray(model.damping.toarray() if hasattr(model.damping, "toarray")
+                   else model.damping)
+
+    def rhs(t, y):
+        x, v = y[:n], y[n:big]
+        out = np.empty_like(y)
+        out[:n] = v
+        out[n:big] = -(c @ v) - model.force(x, t)
+        if jacobian:
+            p = y[big:].reshape(big, big)
+            k = model.tangent(x, t)
+            k = k.toarray() if hasattr(k, "toarray") else k
+            out[big:big + n * big] = p[n:].ravel()
+            out[big + n * big:] = (-(k @ p[:n]) - c @ p[n:]).ravel()
+        return out
+    scale = max(np.abs(z0).max(), 1e-300)
+    y0 = np.concatenate([z0, np.eye(big).ravel()]) if jacobian else np.asarray(z0, float)
+    atol = np.concatenate([np.full(big, 1e-3 * rtol * scale), np.full(big * big, 1e-3 * rtol)]) \
+        if jacobian else 1e-3 * rtol * scale
+    sol = solve_ivp(rhs, (t0, t1), y0, method="DOP853", rtol=rtol, atol=atol,
+                    dense_output=dense)
+    if not sol.success:
+        raise RuntimeError(f"the flow failed: {sol.message}")
+    z1 = sol.y[:big, -1]
+    phi = sol.y[big:, -1].reshape(big, big) if jacobian else None
+    return z1, phi, int(sol.nfev), sol
+
+
+def shoot(problem: OrbitProblem, z, jacobian: bool = True):
+    """(G(z) − z, ∂G/∂z − I or None) for the reduced map G = S⁻¹ φ(·; t0, t0 + T/m)."""
+    s_inv = np.linalg.inv(problem.state_symmetry())
+    z1, phi, nfev, _ = flow(problem.model, z, problem.t0, problem.t0 + problem.span,
+                            problem.rtol, jacobian)
+    res = s_inv @ z1 - z
+    jac = s_inv @ phi - np.eye(len(z)) if jacobian else None
+    return res, jac, nfev
+
+
+def multipliers(problem: OrbitProblem, jac) -> np.ndarray:
+    """Floquet multipliers of the full period from ∂G/∂z − I, by decreasing modulus."""
+    mu = np.linalg.eigvals(jac + np.eye(len(jac))) ** problem.order
+    return mu[np.argsort(-np.abs(mu))]
+
+
+@dataclass
+class PeriodicOrbit:
+    """A converged orbit: its state at t0, the full-period multipliers and how it was found."""
+
+    problem: OrbitProblem = field(repr=False)
+    z0: np.ndarray
+    multipliers: np.ndarray
+    iterations: int
+    residual: float
+    evaluations: int
+
+    @property
+    def stable(self) -> bool:
+        """All Floquet multipliers inside the unit circle."""
+        return bool(np.abs(self.multipliers).max() < 1)
+
+    def sample(self, t):
+        """States (2n, len(t)) along the orbit at times ``t`` within one period of t0."""
+        p = self.problem
+        _, _, _, sol = flow(p.model, self.z0, p.t0, p.t0 + p.period, p.rtol * 1e-2,
+                            jacobian=False, dense=True)
+        return sol.sol(np.asarray(t))
+
+
+def solve_orbit(problem: OrbitProblem, z_guess, tol: float = 1e-10, max_iterations: int = 25,
+                verbose=None) -> PeriodicOrbit:
+    """Newton on G(z) = z from ``z_guess`` (a transient's end, a lifted averaged fixed
+    point, or the previous continuation point). Steps are halved while they do not lower
+    the residual; raises RuntimeError when Newton does not converge."""
+    z = np.asarray(z_guess, float).copy()
+    res, jac, nfev = shoot(problem, z)
+    total = nfev
+    for it in range(1, max_iterations + 1):
+        dz = np.linalg.solve(jac, -res)
+        lam, norm0 = 1.0, np.linalg.norm(res)
+        while True:
+            trial = z + lam * dz
+            r_trial, j_trial, nfev = shoot(problem, trial)
+            total += nfev
+            if np.linalg.norm(r_trial) < norm0 or lam < 1e-3:
+                break
+            lam *= 0.5
+        z, res, jac = trial, r_trial, j_trial
+        size = np.linalg.norm(z)
+        if verbose:
+            verbose(it, np.linalg.norm(res) / max(size, 1e-300))
+        small = np.linalg.norm(res) <= 10 * tol * max(size, 1e-300)
+        # converged: the step was below tol, or the residual is so far below it that the
+        # next step would be too (Newton is quadratic there)
+        if small and (np.linalg.norm(lam * dz) <= tol * max(size, 1e-300)
+                      or np.linalg.norm(res) <= 1e-2 * tol * max(size, 1e-300)):
+            return PeriodicOrbit(problem, z, multipliers(problem, jac), it,
+                                 float(np.linalg.norm(res) / max(size, 1e-300)), total)
+    raise RuntimeError(f"the periodic orbit did not converge in {max_iterations} Newton "
+                       f"iterations (relative residual {np.linalg.norm(res) / max(np.linalg.norm(z), 1e-300):.1e})")

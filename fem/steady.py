@@ -1,0 +1,113 @@
+"""Steady states of the modal plate model without transients (:mod:`dynamics.periodic`).
+
+The pump satisfies σ_{j+1}(t) = σ_j(t + T/6) and w → −w is a symmetry, so a chiral
+state obeys w(t + T/6) = −𝓡 w(t) with (𝓡w)(x) = w(R x), R the rotation by +120° (region
+j onto region j+1); checked on a settled transient to its residual ringing (5.5e-5 on
+`coarse`). On the exactly C3v-symmetric meshes 𝓡 maps the span of the modes (whole
+degenerate pairs) onto itself, and its matrix in modal coordinates follows from the
+vertex values: V Φ 𝓡_q = (V Φ)[π], π the vertex permutation of R.
+
+Starts: the ccw travelling mode at a given centroid amplitude and phase against the pump
+(:func:`chiral_start`, e.g. the averaged fixed point of the a-priori discrete model), or
+the end state of a transient (:func:`start_from_run`).
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from dynamics.periodic import OrbitProblem, solve_orbit
+from dynamics.readouts import periodic_maxima, phase_steps
+
+from .modal import ModalModel
+from .simulation import free_coordinates
+from .units import NM_PER_UM
+
+PARAMETERS = ("delta-prime", "detuning", "q-factor")
+
+
+def rotation_in_modes(model: ModalModel) -> np.ndarray:
+    """𝓡 in the modal coordinates of ``model`` ((𝓡w)(x) = w(R x), R = +2π/N)."""
+    tm = model.sim.trimesh
+    a = 2 * np.pi / tm.n_regions
+    rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+    p = tm.mesh.p
+    dist, perm = cKDTree(p.T).query((rot @ p).T)
+    if dist.max() > 1e-9 * tm.geometry.side_um:
+        raise ValueError("the mesh is not symmetric under the rotation by one region")
+    v = model.sim.ops.clamp[model.sim.ops.vertex_dofs] @ model.phi
+    r_q = np.linalg.lstsq(v, v[perm], rcond=None)[0]
+    miss = np.abs(v @ r_q - v[perm]).max() / np.abs(v).max()
+    if miss > 1e-8:
+        raise ValueError(f"the {model.n} modes do not span a rotation-invariant space "
+                         f"(misfit {miss:.1e}): do not cut a degenerate pair")
+    return r_q
+
+
+def orbit_problem(model: ModalModel, branch: str = "chiral", symmetry=None) -> OrbitProblem:
+    """The shooting problem of the ``chiral`` (over T/2N) or ``non-chiral`` orbit."""
+    period = 2 * 2 * np.pi / model.gamma
+    if branch == "chiral":
+        s = -(rotation_in_modes(model) if symmetry is None else symmetry)
+        return OrbitProblem(model, period, s, 2 * model.sim.trimesh.n_regions)
+    if branch == "non-chiral":
+        return OrbitProblem(model, period)
+    raise ValueError(f"branch must be chiral or non-chiral, not '{branch}'")
+
+
+def chiral_start(model: ModalModel, amplitude_nm: float, phase_rad: float) -> np.ndarray:
+    """(q, q̇) at t = 0 of the ccw mode whose centroid j moves as
+    amplitude cos(Γt/2 + φ/2 + c − 2πj/N), c = ``phase_rad`` measured against the pump
+    (the discrete model's c of eq:ansatz; φ the pump's phase offset at t = 0)."""
+    sim = model.sim
+    psi = sim.modes.chiral_modes["ccw"]
+    a = (sim.ops.centroid_probe @ psi)[0]
+    z = amplitude_nm / NM_PER_UM / abs(a) * np.exp(
+        1j * (0.5 * sim.plate.modulation.phase(0.0) + phase_rad - np.angle(a)))
+    w = psi * z
+    y, v = free_coordinates(sim.ops.clamp, np.column_stack([w.real, (1j * model.gamma / 2 * w).real])).T
+    q, qv = model.project(y, v)
+    return np.concatenate([q, qv])
+
+
+def start_from_run(model: ModalModel, end) -> np.ndarray:
+    """(q, q̇) of a run's end state (``RunResult.final_state``), for a run that ended at a
+    whole number of pump periods from t = 0 (so the orbit's phase is that of t = 0)."""
+    q, qv = model.project(end.x, end.v)
+    return np.concatenate([q, qv])
+
+
+def orbit_readout(orbit, model: ModalModel, samples: int = 4096) -> dict:
+    """Centroid amplitudes (true maxima over the period, nm) and phase steps of an orbit."""
+    p = orbit.problem
+    t = p.t0 + np.linspace(0.0, p.period, samples, endpoint=False)
+    w = (model.probe @ orbit.sample(t)[: model.n]) * NM_PER_UM
+    return {"amplitude_nm": periodic_maxima(w),
+            "phase_steps_rad": phase_steps(t, w, model.gamma / 2, 1.0)}
+
+
+def steady_state(model: ModalModel, branch: str = "chiral", guess=None, symmetry=None) -> tuple:
+    """(orbit, read-out) of the modal model's steady state on ``branch`` from ``guess``."""
+    if guess is None:
+        raise ValueError("give a start: chiral_start(…) or start_from_run(…)")
+    orbit = solve_orbit(orbit_problem(model, branch, symmetry), guess)
+    return orbit, orbit_readout(orbit, model)
+
+
+def with_parameter(model: ModalModel, name: str, value: float) -> ModalModel:
+    """``model`` with δ′ (``delta-prime``), Γ/2ω1 (``detuning``) or Q (``q-factor``) set."""
+    w1 = model.sim.omega1
+    if name == "delta-prime":
+        return model.with_pump(delta_prime=value)
+    if name == "detuning":
+        return model.with_pump(gamma_rad_per_us=2 * w1 * value)
+    if name == "q-factor":
+        return model.with_pump(damping_mass=w1 / value)
+    raise ValueError(f"unknown parameter '{name}' (one of {', '.join(PARAMETERS)})")
+
+
+def parameter_value(model: ModalModel, name: str) -> float:
+    """The current value of the continuation parameter ``name``."""
+    w1 = model.sim.omega1
+    return {"delta-prime": model.delta_prime, "detuning": model.gamma / (2 * w1),
+            "q-factor": w1 / model.c[0, 0]}[name]

@@ -1,0 +1,83 @@
+"""Steady states of the discrete ring without transients: periodic orbits of the full
+equations (eq:trimereomwithalpha) and equilibria of the averaged chiral equation
+(eq:reducedeom in the frame turning at Δγ/2), both continued in δ, detuning or Q.
+
+The chiral orbit satisfies x_j(t + T/2N) = −x_{j+1}(t), T = 2·2π/γ: the shooting spans
+T/6 for the trimer (:func:`chiral_symmetry`). Its start: the averaged fixed point
+(r*, c*) of eq:trimerfp as a state (eq:ansatz). A non-chiral orbit is shot over the whole
+period from a transient's end. Parameters are the paper's: ``delta-prime`` is δ,
+``detuning`` is γ/2ω, ``q-factor`` is ω/ε (the quality factor of the travelling mode).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from dynamics.periodic import OrbitProblem, solve_orbit
+from dynamics.readouts import periodic_maxima, phase_steps
+
+from .averaging import fixed_point_amplitude, fixed_point_phase
+from .model import TrimerModel, TrimerParams, chiral_state
+
+PARAMETERS = ("delta-prime", "detuning", "q-factor")
+
+
+def chiral_symmetry(n: int) -> np.ndarray:
+    """S with (S x)_j = −x_{j+1}: a chiral orbit obeys x(t + T/2N) = S x(t)."""
+    return -np.roll(np.eye(n), 1, axis=1)
+
+
+def orbit_problem(params: TrimerParams, branch: str = "chiral") -> OrbitProblem:
+    """The shooting problem of the ``chiral`` (symmetry-reduced) or ``non-chiral`` orbit."""
+    period = 2 * 2 * np.pi / params.gamma_value
+    if branch == "chiral":
+        return OrbitProblem(TrimerModel(params), period, chiral_symmetry(params.n), 2 * params.n)
+    if branch == "non-chiral":
+        return OrbitProblem(TrimerModel(params), period)
+    raise ValueError(f"branch must be chiral or non-chiral, not '{branch}'")
+
+
+def averaged_guess(params: TrimerParams) -> np.ndarray:
+    """The chiral state of the averaged fixed point (r*, c*) at t = 0 (eq:ansatz)."""
+    r, c = fixed_point_amplitude(params), fixed_point_phase(params)
+    if not np.isfinite(r):
+        raise ValueError("no chiral fixed point at these parameters (below threshold)")
+    return chiral_state(r, c, params)
+
+
+def with_parameter(params: TrimerParams, name: str, value: float) -> TrimerParams:
+    """``params`` with the continuation parameter ``name`` set to ``value``."""
+    if name == "delta-prime":
+        return params.with_(delta=float(value))
+    if name == "detuning":
+        return params.with_(gamma=2 * params.omega * float(value))
+    if name == "q-factor":
+        return params.with_(epsilon=params.omega / float(value))
+    raise ValueError(f"unknown parameter '{name}' (one of {', '.join(PARAMETERS)})")
+
+
+def parameter_value(params: TrimerParams, name: str) -> float:
+    """The current value of the continuation parameter ``name``."""
+    return {"delta-prime": params.delta, "detuning": params.gamma_value / (2 * params.omega),
+            "q-factor": params.omega / params.epsilon if params.epsilon else np.inf}[name]
+
+
+def orbit_readout(orbit, params: TrimerParams, samples: int = 2048) -> dict:
+    """Amplitude (max of each x_j over the period) and phase steps of an orbit."""
+    p = orbit.problem
+    t = p.t0 + np.linspace(0.0, p.period, samples, endpoint=False)
+    y = orbit.sample(t)
+    x = y[: params.n]
+    return {"amplitude": periodic_maxima(x),
+            "phase_steps_rad": phase_steps(t, x, params.gamma_value / 2, 1.0)}
+
+
+def steady_state(params: TrimerParams, branch: str = "chiral", guess=None) -> tuple:
+    """(orbit, read-out) of the steady state on ``branch``, from ``guess`` (default: the
+    averaged fixed point, for the chiral branch)."""
+    problem = orbit_problem(params, branch)
+    if guess is None:
+        if branch != "chiral":
+            raise ValueError("a non-chiral orbit needs a start (a transient's end state)")
+        guess = averaged_guess(params)
+    orbit = solve_orbit(problem, guess)
+    return orbit, orbit_readout(orbit, params)

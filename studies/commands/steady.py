@@ -1,0 +1,220 @@
+"""``chiral-plates steady``, ``continuation`` and ``tongue``: steady states without
+transients (docs/steady.md)."""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from .common import POSITIVE, UsageError, check_outputs, emit, number
+from .trimer import add_trimer_params, trimer_params
+
+BRANCHES = ("chiral", "non-chiral")
+
+
+def _model_flags(p, with_delta_prime: bool = True) -> None:
+    p.add_argument("--model", choices=["trimer", "modal"], required=True)
+    p.add_argument("--mesh", default="paper", help="modal: coarse, paper, fine, or a mesh file")
+    p.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
+                   help="modal: number of modes (default 34)")
+    p.add_argument("--q-factor", type=POSITIVE, default=None, help="modal: Q at ω1 (default 100)")
+    if with_delta_prime:
+        p.add_argument("--delta-prime", type=number(lo=0, hi=1, hi_open=True), default=None,
+                       help="modal: modulation strength δ′")
+    p.add_argument("--gamma-rad-per-us", type=POSITIVE, default=None,
+                   help="modal: pump frequency Γ (default 2ω1)")
+    add_trimer_params(p)
+
+
+def register(sub) -> None:
+    """Add ``steady``, ``continuation`` and ``tongue``."""
+    s = sub.add_parser("steady", help="periodic steady state and its Floquet stability",
+                       description="The chiral (symmetry-reduced shooting over T/6) or "
+                                   "non-chiral periodic orbit, found by Newton, and its "
+                                   "Floquet multipliers. Trimer: the flags of chiral-plates "
+                                   "trimer; modal: --mesh, --delta-prime.")
+    _model_flags(s)
+    s.add_argument("--branch", choices=BRANCHES, default="chiral")
+    s.set_defaults(func=run_steady)
+
+    c = sub.add_parser("continuation", help="follow a steady-state branch in a parameter",
+                       description="Pseudo-arclength continuation of the chiral and/or "
+                                   "non-chiral branch, with stability, folds and bifurcations. "
+                                   "Trimer: delta-prime is δ, q-factor is ω/ε.")
+    _model_flags(c, with_delta_prime=False)
+    c.add_argument("--parameter", choices=["delta-prime", "detuning", "q-factor"], required=True)
+    c.add_argument("--from", dest="p_from", type=number(), required=True, help="start value")
+    c.add_argument("--to", dest="p_to", type=number(), required=True, help="end value")
+    c.add_argument("--start", type=number(), default=None,
+                   help="where the branch is first solved (default --from); between --from and "
+                        "--to the branch is followed both ways")
+    c.add_argument("--delta-prime", type=number(lo=0, hi=1, hi_open=True), default=0.1,
+                   help="modal: δ′ when it is not the parameter (default 0.1)")
+    c.add_argument("--branch", choices=BRANCHES + ("both",), default="chiral")
+    c.add_argument("--transients", nargs="*", default=[],
+                   help="runs (RUN prefixes) whose end states are marked on the plot")
+    c.add_argument("-o", "--output", required=True, help="CURVE prefix: CURVE.csv, CURVE.png")
+    c.set_defaults(func=run_continuation)
+
+    t = sub.add_parser("tongue", help="the parametric-instability tongue of the zero state",
+                       description="Threshold δ′ against the pump detuning Γ/2ω1 (linear "
+                                   "Floquet), the discrete model's boundary, and the chiral "
+                                   "steady amplitude inside.")
+    t.add_argument("--model", choices=["trimer", "modal"], required=True)
+    t.add_argument("--mesh", default="paper")
+    t.add_argument("--modes", type=number(int, lo=3, hi=200), default=None)
+    t.add_argument("--detuning", type=number(), nargs=3, metavar=("LO", "HI", "N"),
+                   default=[0.99, 1.01, 11], help="Γ/2ω1 from LO to HI in N values")
+    t.add_argument("--delta-prime", type=number(), nargs=3, metavar=("LO", "HI", "N"),
+                   default=[0.01, 0.3, 12], help="δ′ (trimer: δ) from LO to HI in N values")
+    add_trimer_params(t)
+    t.add_argument("-o", "--output", required=True, help="TONGUE prefix: TONGUE.csv, TONGUE.png")
+    t.set_defaults(func=run_tongue)
+
+
+def _family(args, parameter: str, branch: str, p0: float):
+    from studies import steadystates as ss
+
+    if args.model == "trimer":
+        from reduced.steady import with_parameter
+        params = with_parameter(trimer_params(args), parameter, p0) if parameter else \
+            trimer_params(args)
+        guess = None
+        if branch == "non-chiral":
+            guess = _trimer_transient_end(params)
+        return ss.trimer_family(params, parameter or "delta-prime", branch, guess)
+    delta_prime = p0 if parameter == "delta-prime" else args.delta_prime
+    if delta_prime is None:
+        raise UsageError("--delta-prime is required for --model modal")
+    model = ss.modal_model(args.mesh, delta_prime, args.modes, args.q_factor, args.gamma_rad_per_us)
+    if parameter and parameter != "delta-prime":
+        from fem.steady import with_parameter
+        model = with_parameter(model, parameter, p0)
+    if branch == "chiral":
+        return ss.modal_family(model, parameter or "delta-prime", branch)
+    start, t0, end = ss.transient_start(model)
+    if end["state"] != "non-chiral":
+        raise UsageError(f"the transient from mode 1 ended {end['state']}: no non-chiral state "
+                         f"found to start from at these parameters")
+    return ss.modal_family(model, parameter or "delta-prime", branch, start, t0)
+
+
+def _trimer_transient_end(params):
+    """A non-chiral start of the trimer: the end of a long transient from a random state."""
+    import numpy as np
+
+    from reduced.trajectory import trajectory
+
+    tr = trajectory(params, 0.3 * np.random.default_rng(1).standard_normal(2 * params.n),
+                    t_end=20000.0, window=200.0)
+    if tr.end_state["state"] == "chiral":
+        raise UsageError("the transient from a random start ended chiral: no non-chiral state "
+                         "found to start from at these parameters")
+    return tr.y[:, -1]
+
+
+def run_steady(args) -> int:
+    """One steady state."""
+    from studies.steadystates import steady
+
+    t0 = time.perf_counter()
+    out = steady(_family(args, None, args.branch, 0.0))
+    out.update(model=args.model, branch=args.branch, wall_s=time.perf_counter() - t0)
+    if args.model == "trimer":
+        out["period"] = out.pop("period_us")
+    else:
+        out.update(mesh=args.mesh, delta_prime=args.delta_prime)
+    amp = out.get("amplitude_nm", out.get("amplitude"))
+    emit(out, args.json, f"{args.branch} steady state: amplitude {amp}, "
+                         f"{'stable' if out['stable'] else 'unstable'} (max |ρ| = "
+                         f"{out['floquet_multipliers_abs'][0]:.6f}), {out['iterations']} Newton "
+                         f"iterations, {out['wall_s']:.2f} s")
+    return 0
+
+
+
+def _branch_curve(args, branch: str, start: float) -> dict:
+    """One branch from ``start`` to both ends (and, for the modal chiral branch in δ′,
+    the paper's rule drawn from its δ′ = 0.1 point): run in a worker process each."""
+    import numpy as np
+
+    from studies.steadystates import continuation_between, paper_rule
+
+    family = _family(args, args.parameter, branch, start)
+    curve = continuation_between(family, args.p_from, args.p_to)
+    rows, curve["reference"] = curve["rows"], None
+    ps = [r["parameter"] for r in rows]
+    if branch == "chiral" and args.model == "modal" and args.parameter == "delta-prime" and \
+            rows and min(ps) <= 0.1 <= max(ps):
+        low = [r for r in rows if r["stable"] and r["parameter"] <= 0.15]   # monotone there
+        r0 = float(np.interp(0.1, [r["parameter"] for r in low], [r["amplitude"][0] for r in low]))
+        xs = np.linspace(min(ps), max(ps), 200)
+        curve["reference"] = (xs, paper_rule(family.problem_at(start).model, xs, r0, 0.1),
+                              "the paper's rule from δ′ = 0.1 (a-priori parameters)")
+    return curve
+
+
+def run_continuation(args) -> int:
+    """Follow one or both branches (in parallel, one process each); write CURVE.csv and
+    CURVE.png."""
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
+    from studies.steadyplots import plot_continuation, write_curve_csv
+
+    paths = Path(f"{args.output}.csv"), Path(f"{args.output}.png")
+    check_outputs(*paths)
+    start = args.p_from if args.start is None else args.start
+    if not min(args.p_from, args.p_to) <= start <= max(args.p_from, args.p_to) or \
+            args.p_from == args.p_to:
+        raise UsageError("--from and --to must differ and --start lie between them")
+    t0 = time.perf_counter()
+    branches = BRANCHES if args.branch == "both" else (args.branch,)
+    if len(branches) > 1 and (os.cpu_count() or 1) > 1:
+        with ProcessPoolExecutor(max_workers=len(branches)) as pool:
+            jobs = {b: pool.submit(_branch_curve, args, b, start) for b in branches}
+            curves = {b: job.result() for b, job in jobs.items()}
+    else:
+        curves = {b: _branch_curve(args, b, start) for b in branches}
+    reference = curves.get("chiral", {}).get("reference")
+    write_curve_csv(paths[0], curves)
+    plot_continuation(paths[1], curves, args.parameter, args.model, args.transients, reference,
+                      (min(args.p_from, args.p_to), max(args.p_from, args.p_to)))
+    out = {"files": [str(p) for p in paths], "wall_s": time.perf_counter() - t0,
+           "branches": {b: {"points": len(c["rows"]), "folds": c["folds"],
+                            "zero_state_at": c["zero_state_at"], "bifurcations": c["bifurcations"],
+                            "stop_reason": c["stop_reason"]} for b, c in curves.items()}}
+    emit(out, args.json, "\n".join(
+        f"{b}: {len(c['rows'])} points, folds at {[round(f, 5) for f in c['folds']]}"
+        + (f", meets the zero state at {c['zero_state_at']:.6g}" if c["zero_state_at"] else "")
+        for b, c in curves.items()) + f"\nwrote {paths[0]}, {paths[1]}")
+    return 0
+
+
+def run_tongue(args) -> int:
+    """The tongue of the zero state; write TONGUE.csv and TONGUE.png."""
+    import numpy as np
+
+    from studies.steadyplots import plot_tongue, write_tongue_csv
+    from studies.steadystates import tongue, trimer_tongue
+
+    paths = Path(f"{args.output}.csv"), Path(f"{args.output}.png")
+    check_outputs(*paths)
+    for name, (lo, hi, n), (a, b) in (("detuning", args.detuning, (0.5, 1.5)),
+                                      ("delta-prime", args.delta_prime, (0.0, 1.0))):
+        if not (a <= lo < hi < b and n == int(n) and 2 <= n <= 200):
+            raise UsageError(f"--{name} LO HI N needs {a} ≤ LO < HI < {b} and a whole N in "
+                             "[2, 200]")
+    det = np.linspace(args.detuning[0], args.detuning[1], int(args.detuning[2]))
+    dps = np.linspace(args.delta_prime[0], args.delta_prime[1], int(args.delta_prime[2]))
+    result = trimer_tongue(trimer_params(args), det, dps) if args.model == "trimer" else \
+        tongue(args.mesh, det, dps, args.modes)
+    write_tongue_csv(paths[0], result)
+    plot_tongue(paths[1], result, args.model)
+    centre = min(result["rows"], key=lambda r: abs(r["detuning"] - 1.0))
+    out = {"files": [str(p) for p in paths], "wall_s": result["wall_s"],
+           "threshold_at_resonance": centre["threshold_delta_prime"],
+           "rows": [{k: r[k] for k in ("detuning", "threshold_delta_prime",
+                                       "discrete_threshold_delta_prime")} for r in result["rows"]]}
+    emit(out, args.json, f"threshold at Γ/2ω1 = {centre['detuning']:.4g}: "
+                         f"{centre['threshold_delta_prime']}\nwrote {paths[0]}, {paths[1]}")
+    return 0

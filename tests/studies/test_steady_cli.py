@@ -1,0 +1,71 @@
+"""``steady``, ``continuation`` and ``tongue`` as a user runs them (their JSON/CSV contracts)."""
+import csv
+
+import numpy as np
+import pytest
+from clihelpers import assert_one_line_error, last_json, run_cli
+
+from reduced.averaging import fixed_point_amplitude
+from reduced.model import TrimerParams
+
+STEADY_KEYS = {"phase_steps_rad", "floquet_multipliers_abs", "stable", "iterations", "wall_s"}
+
+
+def test_steady_trimer_contract():
+    out = last_json(run_cli("steady", "--model", "trimer", "--delta", "0.1", "--json"))
+    assert STEADY_KEYS | {"amplitude", "period"} <= set(out)
+    assert len(out["floquet_multipliers_abs"]) == 6 and out["stable"] is True
+    r = fixed_point_amplitude(TrimerParams(epsilon=0.01, delta=0.1, k=1.0))
+    assert np.allclose(out["amplitude"], r, rtol=1e-3)          # averaging: O(δ) away
+
+
+def test_steady_modal_contract():
+    out = last_json(run_cli("steady", "--model", "modal", "--mesh", "coarse", "--modes", "12",
+                            "--delta-prime", "0.1", "--json"))
+    assert STEADY_KEYS | {"amplitude_nm", "period_us", "sparse_solver"} <= set(out)
+    assert out["period_us"] == pytest.approx(2 * 2 * np.pi / (2 * 54.7177), rel=1e-4)
+    assert 2.4 < out["amplitude_nm"][0] < 2.7 and out["stable"]
+
+
+def test_continuation_writes_the_curve_and_its_plot(tmp_path):
+    out = last_json(run_cli("continuation", "--model", "trimer", "--parameter", "delta-prime",
+                            "--from", "0.02", "--to", "0.2", "--start", "0.1", "-o",
+                            tmp_path / "c", "--json"))
+    b = out["branches"]["chiral"]
+    assert b["zero_state_at"] == pytest.approx(0.04, rel=1e-4)      # δ_th = 2ωε
+    with open(tmp_path / "c.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert set(rows[0]) == {"parameter", "amplitude_0", "amplitude_1", "amplitude_2", "stable",
+                            "branch", "fold", "max_multiplier_abs"}
+    p = [float(r["parameter"]) for r in rows]
+    assert len(rows) == b["points"] > 20 and min(p) < 0.045 and max(p) >= 0.2
+    assert (tmp_path / "c.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_tongue_writes_its_table_and_figure(tmp_path):
+    out = last_json(run_cli("tongue", "--model", "trimer", "--detuning", "0.99", "1.01", "5",
+                            "--delta-prime", "0.02", "0.2", "4", "-o", tmp_path / "t", "--json"))
+    assert out["threshold_at_resonance"] == pytest.approx(0.04, rel=1e-4)
+    with open(tmp_path / "t.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 20 and {"detuning", "delta_prime", "threshold_delta_prime",
+                                "discrete_threshold_delta_prime", "amplitude"} <= set(rows[0])
+    assert (tmp_path / "t.png").read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["steady", "--model", "modal", "--mesh", "coarse"], "--delta-prime is required"),
+    (["steady", "--model", "modal", "--mesh", "coarse", "--delta-prime", "0.01"], "below the"),
+    (["steady", "--model", "trimer", "--epsilon", "0.2"], "below threshold"),
+    (["steady", "--model", "trimer", "--branch", "non-chiral"], "ended chiral"),
+    (["continuation", "--model", "trimer", "--parameter", "delta-prime", "--from", "0.1", "--to",
+      "0.1", "-o", "c"], "must differ"),
+    (["continuation", "--model", "trimer", "--parameter", "delta-prime", "--from", "0.1", "--to",
+      "0.2", "--start", "0.5", "-o", "c"], "lie between"),
+    (["tongue", "--model", "trimer", "--detuning", "1.2", "1.1", "5", "-o", "t"], "LO < HI"),
+    (["tongue", "--model", "trimer", "--delta-prime", "0", "0.2", "2.5", "-o", "t"], "whole N"),
+])
+def test_bad_steady_input(args, needle, tmp_path):
+    r = run_cli(*args, cwd=tmp_path)
+    assert_one_line_error(r, needle)
+    assert not list(tmp_path.iterdir())
