@@ -17,6 +17,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from dynamics.linsolve import backend_name  # noqa: E402
+
 
 def main():
     from scipy.integrate import solve_ivp
@@ -58,7 +60,8 @@ def main():
     print(f"ensemble: {s.n_points} trajectories to t = {s.t_end:g} in {ensemble_s:.2f} s; "
           f"scipy loop (from {len(idx)}): {scipy_s:.0f} s; speed-up {scipy_s / ensemble_s:.0f}x; "
           f"verdicts agree: {agree}; f_I({args.p}) = {int(not ok.all())}")
-    print(json.dumps({"benchmark": "basin", "n_trajectories": s.n_points, "t_end": s.t_end,
+    print(json.dumps({"benchmark": "basin",
+                      "sparse_solver": backend_name(), "n_trajectories": s.n_points, "t_end": s.t_end,
                       "p": args.p, "k": args.k, "ensemble_s": round(ensemble_s, 3),
                       "scipy_estimated_s": round(scipy_s, 1), "scipy_subsample": len(idx),
                       "speedup": round(scipy_s / ensemble_s, 1), "verdicts_agree": agree,

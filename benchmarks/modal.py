@@ -43,7 +43,10 @@ def main():
     t0 = time.perf_counter()
     full = simulate(full_cfg, progress=False, sim=full_sim)
     full_s = (time.perf_counter() - t0) * args.duration_us / full_us
-    out = {"benchmark": "modal", "mesh": args.mesh, "modes": modal.meta["model"]["n_modes"],
+    from dynamics.linsolve import backend_name
+
+    out = {"benchmark": "modal", "mesh": args.mesh, "sparse_solver": backend_name(),
+           "modes": modal.meta["model"]["n_modes"],
            "duration_us": args.duration_us, "modal_s": round(modal_s, 2),
            "modal_cold_s": round(modal_cold_s, 2), "speedup_cold": round(full_s / modal_cold_s, 1),
            "full_s": round(full_s, 1), "full_measured_us": full_us,

@@ -16,6 +16,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from dynamics.linsolve import backend_name  # noqa: E402
+
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -45,7 +47,8 @@ def main():
         print(f"{name:7s} {row['triangles']:6d} tri {row['dofs']:6d} dofs  assembly "
               f"{assembly_s:6.2f} s (cache {load_s:.3f} s)  eigen {res.solve_s:6.2f} s  "
               f"ω0 = {row['omega0_rad_per_us']:.6f} rad/µs", flush=True)
-    print(json.dumps({"benchmark": "modes", "presets": rows}))
+    print(json.dumps({"benchmark": "modes",
+                      "sparse_solver": backend_name(), "presets": rows}))
 
 
 if __name__ == "__main__":

@@ -17,6 +17,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from dynamics.linsolve import backend_name  # noqa: E402
+
 
 def steady(integ, model, q0, v0, omega1, steps, duration, gamma):
     from dynamics.linsolve import Factorized
@@ -73,7 +75,8 @@ def main():
                              "amplitude_nm": a, "relative_error": a / reference - 1})
                 print(f"{name:22s} corrected={corrected!s:5s} N={n:4d}: {a:.5f} nm "
                       f"({100 * (a / reference - 1):+.3f} %)", flush=True)
-    print(json.dumps({"benchmark": "step_convergence", "mesh": args.mesh, "modes": args.modes,
+    print(json.dumps({"benchmark": "step_convergence",
+                      "sparse_solver": backend_name(), "mesh": args.mesh, "modes": args.modes,
                       "reference_nm": reference, "rows": rows}))
 
 

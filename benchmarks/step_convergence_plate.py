@@ -23,6 +23,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from dynamics.linsolve import backend_name  # noqa: E402
+
 DEFAULT_SETTINGS = [{"steps_per_period": n, "rho_inf": 0.9, "prewarp_modes": 0} for n in (50, 100, 200)] + \
     [{"steps_per_period": 100, "rho_inf": 0.9, "prewarp_modes": 0, "frequency_correction": False}] + \
     [{"steps_per_period": n, "rho_inf": 0.9, "prewarp_modes": 40} for n in (50, 100)]
@@ -68,7 +70,8 @@ def main():
         print(f"{json.dumps(override):60s} {row['amplitude_nm']:.4f} nm  windows "
               + " ".join(f"{x:.4f}" for x in row["windows_nm"])
               + f"  {row['iterations_per_step']:.2f} it/step", flush=True)
-    print(json.dumps({"benchmark": "step_convergence_plate", "source": args.source,
+    print(json.dumps({"benchmark": "step_convergence_plate",
+                      "sparse_solver": backend_name(), "source": args.source,
                       "duration_us": args.duration_us, "rows": rows}))
 
 

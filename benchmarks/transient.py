@@ -54,7 +54,7 @@ def main():
     full = simulate(full_cfg, progress=True, sim=full_sim)
     full_s = time.perf_counter() - t0
     out = {"benchmark": "transient", "mesh": args.mesh, "free_dofs": int(a.shape[0]),
-           "solver": fac.backend, "factorize_s": round(factor_s, 4),
+           "sparse_solver": fac.backend, "factorize_s": round(factor_s, 4),
            "back_substitution_s": round(solve_s, 5), "force_evaluation_s": round(force_s, 5),
            "step_s": round(step_s, 5), "step_over_back_substitution": round(step_s / solve_s, 2),
            "newton_iterations_per_step": round(n["mean_iterations"], 2),

@@ -5,7 +5,8 @@ against it and the command line offers its keys. To add an integrator: a file wi
 frozen dataclass implementing :class:`Integrator.coefficients` and ``from_settings``,
 and a line here.
 """
-from .base import (Integrator, NewtonStats, State, StepFailure, amplification_matrix,
+from .base import (Integrator, NewtonStats, State, StepFailure, algorithmic_damping,
+                   amplification_matrix,
                    discrete_frequency, hermite, spectral_radius)
 from .generalized_alpha import DEFAULT_RHO_INF, GeneralizedAlpha
 from .newmark import Newmark
@@ -24,6 +25,6 @@ def make_integrator(method: str = "generalized-alpha", rho_inf: float = DEFAULT_
 
 
 __all__ = ["Integrator", "State", "StepFailure", "NewtonStats", "Newmark", "GeneralizedAlpha",
-           "DEFAULT_RHO_INF", "INTEGRATORS", "amplification_matrix", "discrete_frequency", "hermite",
+           "DEFAULT_RHO_INF", "INTEGRATORS", "algorithmic_damping", "amplification_matrix", "discrete_frequency", "hermite",
            "spectral_radius", "make_integrator", "InertiaCorrection", "Prewarped",
            "inertia_correction", "prewarp_factors"]

@@ -179,6 +179,14 @@ def discrete_frequency(integrator: Integrator, omega: float, dt: float) -> float
     return float(abs(np.angle(lam[np.argmax(np.abs(lam.imag))])) / dt)
 
 
+def algorithmic_damping(integrator: Integrator, omega: float, dt: float) -> float:
+    """Decay rate (1/time) that ``integrator`` adds to an undamped oscillator ẍ + ω² x = 0:
+    −ln|λ|/Δt of the principal eigenvalues. A physical damping term ε ẋ decays the
+    amplitude at ε/2, so the scheme adds ε_num = 2 × this rate (in units of 1/time)."""
+    lam = np.linalg.eigvals(amplification_matrix(integrator, omega, dt))
+    return float(-np.log(np.abs(lam[np.argmax(np.abs(lam.imag))])) / dt)
+
+
 def spectral_radius(integrator: Integrator, omega_dt: float) -> float:
     """Largest |eigenvalue| of the amplification matrix at ωΔt."""
     return float(np.abs(np.linalg.eigvals(amplification_matrix(integrator, omega_dt, 1.0))).max())

@@ -53,7 +53,12 @@ def add_json(p) -> None:
 
 
 def emit(payload: dict, as_json: bool, human: str) -> None:
-    """Print ``payload`` as one JSON line, or the human-readable text."""
+    """Print ``payload`` as one JSON line (naming the sparse solver in use, as every JSON
+    output does), or the human-readable text."""
+    if as_json:
+        from dynamics.linsolve import backend_name
+
+        payload = {**payload, "sparse_solver": payload.get("sparse_solver", backend_name())}
     print(json.dumps(payload, allow_nan=False) if as_json else human)
 
 

@@ -1,11 +1,10 @@
 """``chiral-plates figures``: the paper's discrete-model figures as PNGs."""
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
-from .common import UsageError, check_outputs
+from .common import UsageError, check_outputs, emit
 
 
 def register(sub) -> None:
@@ -37,5 +36,5 @@ def run(args) -> int:
         if not args.json:
             print(f"wrote {path} ({time.perf_counter() - t0:.1f} s)", flush=True)
     if args.json:
-        print(json.dumps({"files": files}))
+        emit({"files": files}, True, "")
     return 0

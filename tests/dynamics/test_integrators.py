@@ -129,3 +129,16 @@ def test_low_rank_updated_solve_is_the_woodbury_inverse():
     solve = LowRankUpdated(lambda r: np.linalg.solve(s0, r), b, d)
     rhs = rng.standard_normal(30)
     assert np.allclose(solve(rhs), np.linalg.solve(s0 - b @ np.diag(d) @ b.T, rhs), rtol=1e-12)
+
+
+def test_algorithmic_damping_vanishes_for_the_trapezoidal_rule_and_scales_as_the_cube():
+    """Generalized-α's added decay rate: 0 at ρ∞ = 1, third order in ωΔt below it (a
+    second-order scheme dissipates at (ωΔt)³ relative), and −ln ρ∞/Δt as ωΔt → ∞."""
+    from dynamics.integrators import GeneralizedAlpha, algorithmic_damping
+
+    assert abs(algorithmic_damping(GeneralizedAlpha(1.0), 1.0, 0.1)) < 1e-12
+    ga = GeneralizedAlpha(0.75)
+    rates = [algorithmic_damping(ga, 1.0, dt) / 1.0 for dt in (0.02, 0.01)]
+    # rate·Δt ∝ (ωΔt)⁴ ⇒ the rate ∝ Δt³: halving Δt divides it by 8
+    assert rates[0] / rates[1] == pytest.approx(8.0, rel=0.01)
+    assert algorithmic_damping(ga, 1e6, 1.0) == pytest.approx(-np.log(0.75), rel=1e-3)

@@ -1,0 +1,84 @@
+"""``chiral-plates reproduce --quick``: the paper's workflow end to end on ``coarse`` (real
+modal runs), its stage cache, and report.json against the standalone commands."""
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from clihelpers import last_json, run_cli
+
+pytestmark = pytest.mark.slow
+
+CONTRACT = {"omega_rad_per_us", "R_star_nm", "end_state", "fit", "predicted_R_star_nm_0.2",
+            "prediction_error_rel", "paper", "model", "mesh", "wall_s", "sparse_solver"}
+RUN_KEYS = {"0.1/mode1", "0.2/mode1", "0.2/ccw"}
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    """One quick reproduce into a folder, its JSON and its stderr."""
+    out = tmp_path_factory.mktemp("report")
+    r = run_cli("reproduce", "--quick", "-o", out, "--json")
+    return out, last_json(r), r.stderr
+
+
+def test_report_has_every_contract_key_and_the_paper_states(quick):
+    out, payload, _ = quick
+    report = json.loads((out / "report.json").read_text())
+    assert CONTRACT <= set(report) and CONTRACT <= set(payload)
+    assert set(report["R_star_nm"]) == set(report["end_state"]) == RUN_KEYS
+    assert {"alpha", "delta", "epsilon", "omega", "global"} <= set(report["fit"])
+    assert {"paper_rule", "modal"} <= set(report["predicted_R_star_nm_0.2"])
+    assert set(report["prediction_error_rel"]) == set(report["predicted_R_star_nm_0.2"])
+    assert report["end_state"]["0.1/mode1"] == "chiral"
+    assert report["end_state"]["0.2/ccw"] == "chiral"
+    assert report["model"] == "modal" and report["mesh"] == "coarse"
+    # the modal steady state predicts the modal run's own amplitude (ringing ~1e-4)
+    assert abs(report["prediction_error_rel"]["modal"]) < 1e-3
+    for name in ("comsol_ab", "comsol_c", "comsol_d"):
+        assert (out / f"{name}.png").read_bytes()[:4] == b"\x89PNG"
+    md = (out / "report.md").read_text()
+    assert "| ε, windowed | 0.01318 |" in md and "comsol_d.png" in md and " ± " in md
+
+
+def test_report_equals_the_standalone_commands(quick, tmp_path):
+    out, report, _ = quick
+    r = last_json(run_cli("simulate", "--model", "modal", "--mesh", "coarse", "--delta-prime", "0.2",
+                          "--initial", "ccw", "--duration-us", "30", "-o", tmp_path / "ccw",
+                          "--quiet", "--json"))
+    assert np.mean(r["steady_amplitude_nm"]) == pytest.approx(report["R_star_nm"]["0.2/ccw"], rel=1e-12)
+    assert r["end_state"]["state"] == report["end_state"]["0.2/ccw"]
+    fit = last_json(run_cli("fit", report["files"]["runs"]["0.1/mode1"], "-o", tmp_path / "fit.json",
+                            "--json"))
+    for k in ("alpha", "delta", "epsilon", "omega"):
+        assert fit[k] == pytest.approx(report["fit"][k], rel=1e-12)
+    assert fit["global"]["epsilon"]["value"] == pytest.approx(
+        report["fit"]["global"]["epsilon"]["value"], rel=1e-12)
+    pred = last_json(run_cli("predict", tmp_path / "fit.json", "--delta-prime-to", "0.2", "--json"))
+    assert pred["R_star_nm"] == pytest.approx(report["predicted_R_star_nm_0.2"]["paper_rule"],
+                                              rel=1e-12)
+
+
+def test_a_second_run_computes_nothing(quick):
+    out, first, _ = quick
+    r = run_cli("reproduce", "--quick", "-o", out, "--json")
+    again = last_json(r)
+    assert "[reproduce]" not in r.stderr, r.stderr
+    assert again["R_star_nm"] == first["R_star_nm"] and again["fit"] == first["fit"]
+    assert again["wall_s"] < 5
+
+
+def test_a_changed_delta_prime_recomputes_only_what_depends_on_it(quick):
+    from studies.report import assemble
+    from studies.reproduce import Settings, reproduce
+
+    out, first, _ = quick
+    said = []
+    s = replace(Settings.quick(), delta_prime_to=0.15)
+    report = assemble(s, reproduce(s, out, progress=said.append))
+    assert said[0] == "run 0.15/mode1 (modal)" and said[1] == "run 0.15/ccw (modal)", said
+    assert not any(m.startswith(("eigen", "fit", "run 0.1/")) for m in said), said
+    assert report["R_star_nm"]["0.1/mode1"] == first["R_star_nm"]["0.1/mode1"]
+    assert report["fit"] == first["fit"]
+    # a smaller δ′ gives a smaller chiral amplitude
+    assert report["R_star_nm"]["0.15/ccw"] < first["R_star_nm"]["0.2/ccw"]
