@@ -118,9 +118,10 @@ class SimulationConfig:
             (self.gamma_rad_per_us is None or self.gamma_rad_per_us > 0,
              "gamma_rad_per_us must be positive"),
             (self.initial in ("ccw", "cw") or (self.initial.startswith("mode")
-                                               and self.initial[4:].isdigit()),
-             f"unknown initial condition '{self.initial}' (mode0, mode1, …, ccw or cw; a "
-             "previous run goes to initial_run)"),
+                                               and self.initial[4:].isdigit())
+             or (self.initial.startswith("random") and self.initial[6:].isdigit()),
+             f"unknown initial condition '{self.initial}' (mode0, mode1, …, ccw, cw or "
+             "random0, random1, … (a seeded random field); a previous run goes to initial_run)"),
             (0 < self.initial_amplitude_nm < 1000, "initial_amplitude_nm must lie in (0, 1000) nm"),
             (0 < self.output_interval_us <= self.duration_us,
              "output_interval_us must be positive and at most duration_us"),

@@ -36,10 +36,10 @@ from .units import NM_PER_UM
 
 
 DEFAULT_MODES = 34
-"""The lowest 34 modes include mode 33, the singlet at 1.007·3ω1 that the third harmonic
-of the chiral state drives nearly resonantly (a 1:3 internal resonance): with 30 modes
-the steady amplitude is 0.5 % high, with 34/40/50 it stays within 0.05 %
-(docs/modal.md)."""
+"""The lowest 34 modes include mode 30, the A1 singlet at 0.970·3ω1 that the third
+harmonic of the chiral state drives near resonance (a 1:3 internal resonance, tuned up
+by the chiral amplitude): without it the steady amplitude is 0.5 % high at δ′ = 0.1 and
+2.4 % at 0.2; with 34/40/50 modes it stays within 0.1 % (docs/modal.md)."""
 
 
 class StretchingQuartic:

@@ -135,9 +135,13 @@ class Simulation:
                 other = m.modes[:, 3 - i]
                 w = np.cos(a) * w + np.sin(a) * other
             v = np.zeros_like(w)
+        elif name.startswith("random") and name[6:].isdigit():
+            # a random field: a seeded normal combination of every computed mode, at rest
+            c = np.random.default_rng(int(name[6:])).standard_normal(m.modes.shape[1])
+            w, v = m.modes @ c, np.zeros(m.modes.shape[0])
         else:
-            raise ValueError(f"unknown initial condition '{name}' (mode0…mode5, ccw, cw, or a "
-                             "previous RUN.npz)")
+            raise ValueError(f"unknown initial condition '{name}' (mode0…mode5, ccw, cw, "
+                             "random0, random1, …, or a previous RUN.npz)")
         peak = np.abs(m.vertex_values(w)).max()
         s = cfg.initial_amplitude_nm / NM_PER_UM / peak
         return w * s, v * s

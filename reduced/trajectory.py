@@ -5,13 +5,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .averaging import fixed_point_amplitude
+from .averaging import fixed_point_amplitude, fixed_point_phase
 from dynamics.readouts import classify_end_state, delta_phi_max
 
 from .chirality import chirality_parameter, phase_steps
 from .ensemble import integrate_ensemble, uniform_times
 from .floquet import amplified_mode
-from .model import TrimerParams
+from .model import TrimerParams, chiral_state
 
 
 @dataclass
@@ -74,14 +74,20 @@ class Trajectory:
 
 def initial_state(params: TrimerParams, kind: str = "floquet", norm: float = 0.1,
                   rng=None) -> np.ndarray:
-    """``floquet``: the amplified Floquet mode; ``random``: a random direction; of norm ``norm``."""
+    """``floquet``: the amplified Floquet mode; ``random``: a random direction; of norm
+    ``norm``; ``chiral``: the chiral state of eq:ansatz at ``norm`` times r*."""
     if kind == "floquet":
         return amplified_mode(params, norm)
     if kind == "random":
         rng = np.random.default_rng(0) if rng is None else rng
         d = rng.standard_normal(2 * params.n)
         return norm * d / np.linalg.norm(d)
-    raise ValueError(f"unknown initial condition '{kind}' (floquet or random)")
+    if kind == "chiral":
+        r = fixed_point_amplitude(params)
+        if not np.isfinite(r):
+            raise ValueError("no chiral fixed point at these parameters for the chiral start")
+        return chiral_state(norm * r, fixed_point_phase(params), params)
+    raise ValueError(f"unknown initial condition '{kind}' (floquet, random or chiral)")
 
 
 def trajectory(params: TrimerParams, y0=None, t_end: float = 10000.0, dt: float = 0.05,

@@ -21,9 +21,7 @@ from __future__ import annotations
 
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
@@ -157,21 +155,20 @@ def runs_stage(s: Settings, root, progress) -> dict:
 
 
 def _parallel(jobs: dict, stages: dict) -> dict:
-    """Independent runs on the cores, each single-threaded (PARDISO/BLAS would otherwise
-    oversubscribe); each committed as soon as it finishes."""
-    saved = {k: os.environ.get(k) for k in ("MKL_NUM_THREADS", "OMP_NUM_THREADS")}
-    os.environ.update(MKL_NUM_THREADS="1", OMP_NUM_THREADS="1")   # inherited by the workers
+    """Independent runs on a Dask LocalCluster (the sweep machinery: one single-threaded
+    worker per core, so PARDISO/BLAS do not oversubscribe); each run is committed as soon
+    as it finishes, and a killed worker's run is resumed from its checkpoint."""
+    from dask.distributed import as_completed
+
+    from sweeps import open_client
+
+    client, cluster = open_client(n_workers=max(1, min(len(jobs), os.cpu_count() or 1)))
     try:
-        workers = max(1, min(len(jobs), os.cpu_count() or 1))
-        with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
-            futures = {k: pool.submit(_simulate, *job) for k, job in jobs.items()}
-            return {k: stages[k].commit(f.result()) for k, f in futures.items()}
+        futures = {client.submit(_simulate, *job, pure=False): k for k, job in jobs.items()}
+        return {futures[f]: stages[futures[f]].commit(f.result()) for f in as_completed(futures)}
     finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
+        client.close()
+        cluster.close()
 
 
 # --- 3. the fit ----------------------------------------------------------------------

@@ -217,32 +217,48 @@ def _max_multiplier(model) -> float:
     return float(np.abs(np.linalg.eigvals(phi)).max())
 
 
+def zero_state_threshold(model, detuning: float = 1.0, delta_prime_max: float = 0.5,
+                         par: dict | None = None) -> dict:
+    """The zero state's parametric threshold δ′ at Γ/2ω1 = ``detuning`` (bisection of the
+    linear model's max|ρ| = 1 over one pump period; None above ``delta_prime_max``) and
+    the discrete model's boundary 2ω√(ε² + Δγ²)/δ_per (averaged theory, a-priori
+    parameters of ``model``'s plate and Q)."""
+    from scipy.optimize import brentq
+
+    from fem.modal import discrete_parameters
+
+    linear = model.with_pump()
+    linear.nonlinear = False
+    par = discrete_parameters(model.sim) if par is None else par
+    w1 = model.sim.omega1
+    g = lambda d: np.log(_max_multiplier(  # noqa: E731
+        linear.with_pump(delta_prime=d, gamma_rad_per_us=2 * w1 * detuning)))
+    threshold = brentq(g, 0.0, delta_prime_max, xtol=1e-6) if g(delta_prime_max) > 0 else None
+    per = par["delta_per_delta_prime"] - par["neighbour_delta_per_delta_prime"]
+    om, eps = par["omega"], par["epsilon"]
+    return {"threshold_delta_prime": threshold, "epsilon": eps,
+            "discrete_threshold_delta_prime": float(2 * om * np.hypot(eps, 2 * om * (detuning - 1))
+                                                    / per)}
+
+
 def tongue(mesh: str, detunings, delta_primes, modes: int | None = None, progress=None) -> dict:
     """The zero state's stability over (Γ/2ω1, δ′) for the modal model: the threshold δ′
     at each detuning (bisection of max|ρ| = 1, linear model), the discrete model's
     boundary δ = 2ω√(ε² + Δγ²) (a-priori parameters, averaged theory) beside it, and the
     chiral steady amplitude at each grid point inside the tongue."""
-    from scipy.optimize import brentq
-
-    from fem.modal import discrete_parameters
-    from fem.steady import orbit_problem
     from dynamics.periodic import solve_orbit
+    from fem.modal import discrete_parameters
+    from fem.steady import orbit_problem, orbit_readout, rotation_in_modes
 
     t_wall = time.perf_counter()
     base = modal_model(mesh, 0.1, modes)
-    linear = base.with_pump()
-    linear.nonlinear = False
     par = discrete_parameters(base.sim)
-    per = par["delta_per_delta_prime"] - par["neighbour_delta_per_delta_prime"]
-    w1, om, eps = base.sim.omega1, par["omega"], par["epsilon"]
-    from fem.steady import orbit_readout, rotation_in_modes
+    w1 = base.sim.omega1
     symmetry = rotation_in_modes(base)
     rows = []
     for det in detunings:
-        g = lambda d: np.log(_max_multiplier(linear.with_pump(delta_prime=d, gamma_rad_per_us=2 * w1 * det)))  # noqa: E731
-        hi = max(delta_primes)
-        threshold = brentq(g, 0.0, hi, xtol=1e-6) if g(hi) > 0 else None
-        discrete = 2 * om * np.hypot(eps, 2 * om * (det - 1)) / per
+        zero = zero_state_threshold(base, det, max(delta_primes), par)
+        threshold, discrete = zero["threshold_delta_prime"], zero["discrete_threshold_delta_prime"]
         amps, stable, previous = {}, {}, None
         # down each column from its largest δ′, each point started from the one above it
         for d in sorted(delta_primes, reverse=True):

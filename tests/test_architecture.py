@@ -10,11 +10,12 @@ ROOT = Path(__file__).resolve().parents[1]
 ALLOWED = {
     "dynamics": set(),
     "runfiles": set(),
+    "sweeps": {"runfiles"},
     "meshes": {"runfiles"},
     "fem": {"dynamics", "runfiles", "meshes"},
     "reduced": {"dynamics", "runfiles"},
     "fitting": {"dynamics", "runfiles", "reduced"},
-    "studies": {"dynamics", "runfiles", "meshes", "fem", "reduced", "fitting"},
+    "studies": {"dynamics", "runfiles", "sweeps", "meshes", "fem", "reduced", "fitting"},
 }
 LONG_FUNCTION_EXEMPT = {("reduced/ensemble.py", "_one")}   # the line-by-line port of RK45
 MAX_FUNCTION_LINES = 80

@@ -129,7 +129,9 @@ def run_predict(args) -> int:
     params["omega"] = fit["omega"]
     ratios = _ratios(args, fit)
     out = predict_steady_amplitude(fit["R_star_nm"], params, ratios)
-    out.update(ratios=ratios, R_star0_nm=fit["R_star_nm"], fit_used=args.use)
+    # the fit's model is the three-oscillator trimer, whose prediction is the paper's rule
+    out.update(ratios=ratios, R_star0_nm=fit["R_star_nm"], fit_used=args.use, model="trimer",
+               R_star_nm_paper_rule=out["R_star_nm"])
     emit(out, args.json, f"predicted steady amplitude R* = {out['R_star_nm']:.6g} nm "
                          f"(from {fit['R_star_nm']:.6g} nm, ratio {out['r_star_ratio']:.6f})")
     return 0

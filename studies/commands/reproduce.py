@@ -44,6 +44,9 @@ def run(args) -> int:
     if not str(args.output).strip():
         raise UsageError("-o: the output folder is empty")
     check_outputs(folders=[args.output])
+    from meshes import load_mesh
+
+    load_mesh(s.mesh)                  # a bad mesh is refused before any stage starts
     say = (lambda msg: print(f"[reproduce] {msg}", file=sys.stderr, flush=True))
     report = assemble(s, reproduce(s, args.output, progress=say))
     files = write_report(report, args.output)

@@ -22,7 +22,7 @@ FLAGS = {  # config field → help (the default is quoted from the dataclass)
     "steps_per_period": "steps per period 2π/ω1",
     "prewarp_modes": "lowest modes rung at their exact frequency (0: off)",
     "gamma_rad_per_us": "pump frequency Γ (overrides 2ω1)",
-    "initial": "mode0 … mode5, ccw, cw",
+    "initial": "mode0 … mode5, ccw, cw, or randomSEED (a random combination of the modes)",
     "initial_run": "continue a previous RUN from its end state, time and pump phase "
                    "(the run spans [t_end, t_end + duration])",
     "initial_amplitude_nm": "peak of the initial shape (nm)",

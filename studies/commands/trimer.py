@@ -95,15 +95,8 @@ def run_fixed_point(args) -> int:
 def _start(args, p):
     import numpy as np
 
-    from reduced.averaging import fixed_point_amplitude, fixed_point_phase
-    from reduced.model import chiral_state
     from reduced.trajectory import initial_state
 
-    if args.initial == "chiral":
-        r = fixed_point_amplitude(p)
-        if not np.isfinite(r):
-            raise UsageError("no chiral fixed point at these parameters for --initial chiral")
-        return chiral_state(args.initial_norm * r, fixed_point_phase(p), p)
     return initial_state(p, args.initial, args.initial_norm, np.random.default_rng(args.seed))
 
 

@@ -195,6 +195,7 @@ def test_fit_and_predict_cli(tmp_path, synthetic):
         rule = out["R_star_nm"] * (r_star(trimer_of(dict(params, delta=2 * params["delta"])))
                                    / r_star(trimer_of(params)))
         assert pred["R_star_nm"] == pytest.approx(rule, rel=1e-12) and pred["fit_used"] == use
+        assert pred["model"] == "trimer" and pred["R_star_nm_paper_rule"] == pred["R_star_nm"]
     # a CSV fit does not know its run's δ′: predict asks for it
     assert_one_line_error(run_cli("predict", tmp_path / "fit.json", "--delta-prime-to", "0.2"),
                           "--delta-prime-from")

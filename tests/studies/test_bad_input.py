@@ -160,6 +160,27 @@ CASES = {
     # 9. argparse's own errors take the same path
     "unknown flag": (["modes", "--frobnicate"], "unrecognized arguments"),
     "no subcommand": ([], "required"),
+    # steady states
+    "steady δ′ ≥ 1": (["steady", "--model", "modal", "--mesh", "coarse", "--delta-prime", "1.5"],
+                     "must be < 1"),
+    "steady below threshold": (["steady", "--model", "modal", "--mesh", "coarse",
+                                "--delta-prime", "0.001"], "below the parametric threshold"),
+    "steady bad branch": (["steady", "--model", "trimer", "--branch", "sideways"], "invalid choice"),
+    "continuation empty range": (["continuation", "--model", "trimer", "--parameter", "delta-prime",
+                                  "--from", "0.1", "--to", "0.1", "-o", "c"], "must differ"),
+    "continuation start outside": (["continuation", "--model", "trimer", "--parameter", "detuning",
+                                    "--from", "0.9", "--to", "1.1", "--start", "2", "-o", "c"],
+                                   "lie between them"),
+    "tongue reversed": (["tongue", "--model", "trimer", "--detuning", "1.02", "0.98", "5", "-o", "t"],
+                        "LO < HI"),
+    # reproduce and sweeps
+    "reproduce bad mesh": (["reproduce", "--mesh", "nope", "-o", "r"], "neither a preset"),
+    "reproduce output is a file": (["reproduce", "-o", "afile"], "not a directory"),
+    "reproduce too few modes": (["reproduce", "--modes", "2", "-o", "r"], "must be ≥ 3"),
+    "sweep missing spec": (["sweep", "missing.toml"], "no sweep spec"),
+    "sweep spec not TOML": (["sweep", "afile"], "afile"),
+    "sweep spec not a sweep": (["sweep", "unknown.toml"], "unknown key(s)"),
+    "sweep-plot not a sweep": (["sweep-plot", "adir"], "not a sweep folder"),
 }
 
 
@@ -180,7 +201,8 @@ def test_there_are_enough_cases_and_every_subcommand_has_some():
     commands = {a[0] if a[0] != "trimer" else f"trimer {a[1]}" for a, _ in CASES.values() if a}
     assert {"simulate", "modes", "mesh", "fit", "predict", "figures", "modal-parameters",
             "trimer fixed-point", "trimer trajectory", "trimer floquet", "trimer period",
-            "trimer basin", "trimer sweep"} <= commands
+            "trimer basin", "trimer sweep", "steady", "continuation", "tongue", "reproduce",
+            "sweep", "sweep-plot"} <= commands
 
 
 def test_debug_shows_the_traceback(tmp_path):

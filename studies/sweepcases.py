@@ -1,0 +1,132 @@
+"""What one case of a sweep is, per ``kind`` of SPEC.toml: ``runner(case, folder) -> dict``.
+
+Each runner calls the engine its standalone command calls, so a row equals that
+command's JSON for the same inputs (tests/studies/test_sweep.py):
+
+* ``trimer``: ``chiral-plates trimer trajectory`` (fields: the TrimerParams fields,
+  ``t_end``, ``dt``, ``window``, ``initial``, ``initial_norm``, ``seed``);
+* ``trimer-basin``: ``chiral-plates trimer basin`` (TrimerParams fields, ``points``,
+  ``t_end``, ``seed``);
+* ``simulate``: ``chiral-plates simulate`` (``model`` fem|modal, ``modes``, and any
+  SimulationConfig field); the run files go to the case folder;
+* ``steady``: ``chiral-plates steady`` of the modal model (``mesh``, ``delta_prime``,
+  ``modes``, ``q_factor``, ``gamma_rad_per_us``, ``branch``) or the trimer (``model =
+  "trimer"`` and TrimerParams fields);
+* ``threshold``: the zero state's parametric threshold δ′ of the modal model at
+  ``q_factor`` and ``detuning`` (linear Floquet, bisection), beside the discrete model's
+  δ > 2ω√(ε² + Δγ²) with its a-priori parameters at that Q.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+TRIMER_FIELDS = ("epsilon", "delta", "k", "gamma", "alpha", "n")
+
+
+def _trimer_params(case: dict):
+    from reduced.model import TrimerParams
+
+    return TrimerParams(**{k: case[k] for k in TRIMER_FIELDS if k in case})
+
+
+def _unknown(case: dict, allowed) -> None:
+    extra = set(case) - set(allowed)
+    if extra:
+        raise ValueError(f"unknown field(s) {', '.join(sorted(extra))}")
+
+
+def trimer_case(case: dict, folder) -> dict:
+    """One trajectory of the discrete trimer and its read-outs."""
+    from reduced.trajectory import initial_state, trajectory
+
+    _unknown(case, TRIMER_FIELDS + ("t_end", "dt", "window", "initial", "initial_norm", "seed"))
+    p = _trimer_params(case)
+    y0 = initial_state(p, case.get("initial", "floquet"), case.get("initial_norm", 0.1),
+                       np.random.default_rng(case.get("seed", 0)))
+    t0 = time.perf_counter()
+    tr = trajectory(p, y0, t_end=case.get("t_end", 10000.0), dt=case.get("dt", 0.05),
+                    window=case.get("window", 200.0))
+    out = tr.summary()
+    out.pop("params", None)
+    out["wall_s"] = time.perf_counter() - t0
+    return out
+
+
+def trimer_basin_case(case: dict, folder) -> dict:
+    """p_basin of app:basin for one parameter set."""
+    from reduced.basin import BasinSettings, basin_radius
+
+    _unknown(case, TRIMER_FIELDS + ("points", "t_end", "seed"))
+    s = BasinSettings(n_points=case.get("points", 300), t_end=case.get("t_end", 2000.0),
+                      seed=case.get("seed", 0))
+    t0 = time.perf_counter()
+    res = basin_radius(_trimer_params(case), s)
+    return {"p_basin": res.p_basin, "evaluations": len(res.evaluations),
+            "wall_s": time.perf_counter() - t0}
+
+
+_PREPARED: dict = {}   # per worker process: the last Simulation of each mesh (modes, operators)
+
+
+def simulate_case(case: dict, folder) -> dict:
+    """A plate run (full or modal) into the case folder; the simulate JSON's read-outs."""
+    from fem.config import SimulationConfig
+
+    values = {k: v for k, v in case.items() if k not in ("model", "modes")}
+    cfg = SimulationConfig.from_dict(values)
+    prefix = str(folder / "run")
+    if case.get("model", "fem") == "modal":
+        from fem.modal import modal_simulation, simulate_modal
+        sim = modal_simulation(cfg, _PREPARED.get(cfg.mesh))
+        _PREPARED[cfg.mesh] = sim
+        result = simulate_modal(cfg, prefix, n_modes=case.get("modes"), progress=False, sim=sim)
+    else:
+        from pathlib import Path
+
+        from fem.transient import simulate
+        result = simulate(cfg, prefix, resume=Path(prefix + ".ckpt.npz").exists(), progress=False)
+    meta = result.meta
+    if meta["status"] != "completed":
+        raise RuntimeError(f"run ended '{meta['status']}': {meta['message']}")
+    r = meta["results"]
+    return {"steady_amplitude_nm": r["steady_amplitude_nm"], "phase_steps_rad": r["phase_steps_rad"],
+            "end_state": r["end_state"]["state"], "direction": r["end_state"]["direction"],
+            "delta_phi_max_rad": r["end_state"]["delta_phi_max_rad"],
+            "omega0_rad_per_us": meta["omega0_rad_per_us"],
+            "omega1_rad_per_us": meta["omega1_rad_per_us"], "wall_s": meta["wall_s"]}
+
+
+def steady_case(case: dict, folder) -> dict:
+    """A periodic steady state (``steady`` JSON, lists flattened by the table)."""
+    from .steadystates import modal_family, modal_model, steady, trimer_family
+
+    branch = case.get("branch", "chiral")
+    if case.get("model", "modal") == "trimer":
+        _unknown(case, TRIMER_FIELDS + ("model", "branch"))
+        out = steady(trimer_family(_trimer_params(case), "delta-prime", branch))
+    else:
+        _unknown(case, ("model", "mesh", "delta_prime", "modes", "q_factor", "gamma_rad_per_us",
+                        "branch"))
+        model = modal_model(case.get("mesh", "paper"), case["delta_prime"], case.get("modes"),
+                            case.get("q_factor"), case.get("gamma_rad_per_us"))
+        out = steady(modal_family(model, "delta-prime", branch))
+    return {k: v for k, v in out.items() if k not in ("rhs_evaluations",)}
+
+
+def threshold_case(case: dict, folder) -> dict:
+    """The modal model's parametric threshold δ′ at (Q, Γ/2ω1) and the discrete model's."""
+    from .steadystates import modal_model, zero_state_threshold
+
+    _unknown(case, ("mesh", "modes", "q_factor", "detuning", "delta_prime_max"))
+    t0 = time.perf_counter()
+    model = modal_model(case.get("mesh", "paper"), 0.1, case.get("modes"), case["q_factor"])
+    out = zero_state_threshold(model, case.get("detuning", 1.0), case.get("delta_prime_max", 0.5))
+    out["wall_s"] = time.perf_counter() - t0
+    return out
+
+
+RUNNERS = {"trimer": trimer_case, "trimer-basin": trimer_basin_case, "simulate": simulate_case,
+           "steady": steady_case, "threshold": threshold_case}
+"""The case kinds of SPEC.toml."""

@@ -1,0 +1,198 @@
+"""Pictures of sweep tables (``[plot] kind = …`` in SPEC.toml; ``chiral-plates sweep-plot``).
+
+* ``basin``: which starts reach the chiral state, per δ′: start rotation within the
+  degenerate pair × initial amplitude, one marker per start family, coloured by the
+  end state (ccw, cw, non-chiral, decayed); the fractions in the titles and returned.
+* ``amplitude``: transients' steady amplitude against δ′, over the continuation curve
+  (``curve`` = a CURVE.csv of ``chiral-plates continuation``) and the paper's rule from
+  the δ′ = ``fit_delta_prime`` case's own fit.
+* ``threshold``: the modal threshold δ′ against Q next to the discrete model's.
+* ``basin-radius``: p_basin against ``x`` (k by default), like Fig. basin_radius.
+* ``xy``: column ``y`` against column ``x`` (``color``: one line per value).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from runfiles import atomic_write
+
+STATE_COLOURS = {"chiral ccw": "tab:red", "chiral cw": "tab:blue", "non-chiral": "tab:green",
+                 "decayed": "0.6", "unsettled": "tab:orange", "error": "k"}
+FAMILY_MARKERS = {"mode1": "o", "mode2": "s", "mode0": "^", "random": "x", "ccw": "D", "cw": "v"}
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _num(rows, col):
+    return np.array([float(r[col]) if r.get(col, "") != "" else np.nan for r in rows])
+
+
+def _state(r) -> str:
+    if r.get("status") == "error":
+        return "error"
+    s = r.get("end_state", "")
+    return f"chiral {r.get('direction')}" if s == "chiral" else s
+
+
+def _family(initial: str) -> str:
+    return "random" if initial.startswith("random") else initial
+
+
+def basin(rows, ax_of, plot) -> dict:
+    """The basin map; returns the fraction of each end state per δ′."""
+    fractions = {}
+    dps = sorted({float(r["delta_prime"]) for r in rows})
+    for ax, dp in zip(ax_of(len(dps)), dps):
+        sub = [r for r in rows if float(r["delta_prime"]) == dp]
+        states = [_state(r) for r in sub]
+        fr = {s: states.count(s) / len(states) for s in sorted(set(states))}
+        fractions[f"{dp:g}"] = fr
+        for r, s in zip(sub, states):
+            fam = _family(r.get("initial", "mode1"))
+            ax.scatter(float(r.get("initial_rotation_deg") or 0.0), float(r["initial_amplitude_nm"]),
+                       c=STATE_COLOURS.get(s, "k"), marker=FAMILY_MARKERS.get(fam, "o"), s=40)
+        ax.set_yscale("log")
+        ax.set_xlabel("rotation of the start within the degenerate pair (°)")
+        ax.set_ylabel("initial amplitude (nm)")
+        ax.set_title(f"δ′ = {dp:g}: " + ", ".join(f"{s} {100 * f:.0f} %" for s, f in fr.items()),
+                     fontsize=9)
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], ls="", marker="o", color=c, label=s)
+               for s, c in STATE_COLOURS.items()]
+    handles += [Line2D([], [], ls="", marker=m, color="k", label=f"start {f}")
+                for f, m in FAMILY_MARKERS.items()
+                if any(_family(r.get("initial", "mode1")) == f for r in rows)]
+    ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1))
+    return {"fractions": fractions}
+
+
+def amplitude(rows, ax_of, plot) -> dict:
+    """Transient end states over the continuation curve and the paper's rule."""
+    ax = ax_of(1)[0]
+    dp = _num(rows, "delta_prime")
+    amp = np.nanmean(np.column_stack([_num(rows, f"steady_amplitude_nm_{j}") for j in range(3)]), 1)
+    chiral = np.array([r.get("end_state") == "chiral" for r in rows])
+    if plot.get("curve"):
+        curve = _read_csv(plot["curve"])
+        for branch, colour in (("chiral", "tab:red"), ("non-chiral", "tab:blue")):
+            c = [r for r in curve if r["branch"] == branch]
+            p, a = _num(c, "parameter"), _num(c, "amplitude_0")
+            st = np.array([r["stable"] == "True" for r in c])
+            ax.plot(p, np.where(st, a, np.nan), "-", color=colour, lw=1.2, label=f"{branch}: stable")
+            ax.plot(p, np.where(~st, a, np.nan), "--", color=colour, lw=0.8,
+                    label=f"{branch}: unstable")
+    ax.plot(dp[chiral], amp[chiral], "ko", ms=5, label="transients: chiral end state")
+    ax.plot(dp[~chiral], amp[~chiral], "kx", ms=6, label="transients: other end state")
+    out = {}
+    d0 = plot.get("fit_delta_prime")
+    if d0 is not None:
+        grid, rule = _paper_rule(rows, float(d0))
+        ax.plot(grid, rule, "k-.", lw=1.2, label=f"the paper's rule from the δ′ = {d0:g} fit")
+        out["paper_rule_nm"] = dict(zip([f"{g:.4g}" for g in grid], rule.tolist()))
+    ax.set_xlabel("δ′")
+    ax.set_ylabel("steady amplitude (nm)")
+    ax.legend(fontsize=7)
+    return out
+
+
+def _paper_rule(rows, d0: float):
+    """eq:newFEMfp from the fit of the case run at δ′ = d0 (its own run files)."""
+    from fitting import fit_traces, load_traces, predict_steady_amplitude
+
+    row = next(r for r in rows if float(r["delta_prime"]) == d0 and r.get("end_state") == "chiral")
+    fit = fit_traces(load_traces(Path(row["folder"]) / "run"))
+    g = fit.trimer.values
+    params = {"alpha": g["alpha"], "delta": g["delta"], "epsilon": g["epsilon"], "omega": fit.omega}
+    grid = np.unique(_num(rows, "delta_prime"))
+    rule = []
+    for d in grid:
+        try:
+            rule.append(predict_steady_amplitude(fit.R_star_nm, params, {"delta": d / d0})["R_star_nm"])
+        except ValueError:          # below the threshold: no steady state
+            rule.append(np.nan)
+    return grid, np.array(rule)
+
+
+def threshold(rows, ax_of, plot) -> dict:
+    """Threshold δ′ against Q: the modal model's and the discrete model's."""
+    ax = ax_of(1)[0]
+    q = _num(rows, "q_factor")
+    order = np.argsort(q)
+    ax.plot(q[order], _num(rows, "threshold_delta_prime")[order], "o-", label="modal: linear Floquet")
+    ax.plot(q[order], _num(rows, "discrete_threshold_delta_prime")[order], "r--",
+            label="discrete model: δ > 2ωε (a-priori parameters)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("Q")
+    ax.set_ylabel("threshold δ′")
+    ax.legend(fontsize=8)
+    return {}
+
+
+def basin_radius(rows, ax_of, plot) -> dict:
+    """p_basin against a parameter (k by default)."""
+    ax = ax_of(1)[0]
+    x = plot.get("x", "k")
+    v = _num(rows, x)
+    order = np.argsort(v)
+    ax.plot(v[order], _num(rows, "p_basin")[order], "o-", color="tab:blue")
+    ax.set_xlabel(x)
+    ax.set_ylabel("p_basin")
+    return {}
+
+
+def xy(rows, ax_of, plot) -> dict:
+    """Column ``y`` against column ``x``, one line per value of ``color``."""
+    ax = ax_of(1)[0]
+    groups = sorted({r.get(plot["color"], "") for r in rows}) if plot.get("color") else [None]
+    for g in groups:
+        sub = [r for r in rows if g is None or r.get(plot["color"], "") == g]
+        x, y = _num(sub, plot["x"]), _num(sub, plot["y"])
+        o = np.argsort(x)
+        ax.plot(x[o], y[o], "o-", label=None if g is None else f"{plot['color']} = {g}")
+    ax.set_xlabel(plot["x"])
+    ax.set_ylabel(plot["y"])
+    if plot.get("color"):
+        ax.legend(fontsize=8)
+    return {}
+
+
+KINDS = {"basin": basin, "amplitude": amplitude, "threshold": threshold,
+         "basin-radius": basin_radius, "xy": xy}
+
+
+def _read_csv(path):
+    import csv
+
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def plot_table(rows: list[dict], plot: dict, path) -> dict:
+    """Draw ``rows`` (table.csv rows) as ``plot['kind']`` into the PNG ``path``; returns
+    the numbers the picture shows (e.g. the basin fractions)."""
+    kind = plot.get("kind")
+    if kind not in KINDS:
+        raise ValueError(f"[plot] kind must be one of {', '.join(KINDS)}, got {kind!r}")
+    plt = _plt()
+    fig = plt.figure(figsize=(11 if kind == "basin" else 8, 5))
+
+    def ax_of(n):
+        return [fig.add_subplot(1, n, i + 1) for i in range(n)]
+    ok = [r for r in rows if r.get("status") != "error"] if kind != "basin" else rows
+    summary = KINDS[kind](ok, ax_of, plot)
+    if plot.get("title"):
+        fig.suptitle(plot["title"], fontsize=10)
+    fig.tight_layout()
+    atomic_write(Path(path), lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
+    plt.close(fig)
+    return summary

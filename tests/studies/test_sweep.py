@@ -1,0 +1,101 @@
+"""Sweeps on a real dask.distributed LocalCluster (two workers, no mocks): a failing case
+is recorded and the others complete, a killed worker's case is retried, a re-run computes
+nothing, and the table's rows equal the standalone commands'."""
+import csv
+import json
+import os
+import warnings
+from pathlib import Path
+
+import pytest
+from clihelpers import ROOT, last_json, run_cli
+
+from sweeps import load_spec, run_sweep
+
+pytestmark = pytest.mark.slow
+TESTS = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def scheduler():
+    """A LocalCluster of two single-threaded worker processes that import tests/."""
+    from dask.distributed import LocalCluster
+
+    path = os.pathsep.join([str(TESTS), str(ROOT), os.environ.get("PYTHONPATH", "")])
+    warnings.filterwarnings("ignore", message=".*already in use.*")   # another cluster's port
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                      env={"PYTHONPATH": path, "MKL_NUM_THREADS": "1"}) as cluster:
+        yield cluster.scheduler_address
+
+
+def spec_file(tmp_path, text):
+    p = tmp_path / "spec.toml"
+    p.write_text(text)
+    return p
+
+
+def test_a_failing_case_is_recorded_a_killed_worker_retried_a_rerun_computes_nothing(
+        scheduler, tmp_path):
+    from sweephelpers import square_case
+
+    spec = load_spec(spec_file(tmp_path, """
+kind = "square"
+[grid]
+x = [0, 1, 2, 3, 4, 5]
+[[cases]]
+x = 6
+kill = true
+"""))
+    out = tmp_path / "out"
+    res = run_sweep(spec, square_case, out, scheduler=scheduler, progress=False)
+    by_x = {r["x"]: r for r in res.rows}
+    assert res.failed == 1 and by_x[3]["status"] == "error"
+    assert "case 3 fails on purpose" in by_x[3]["error"]
+    assert all(by_x[x]["y"] == x * x for x in (0, 1, 2, 4, 5, 6))
+    assert by_x[6]["attempts"] == 2          # its first worker was killed; Dask reran it
+    rows = list(csv.DictReader(open(out / "table.csv")))
+    assert len(rows) == 7 and rows[3]["status"] == "error"
+    again = run_sweep(spec, square_case, out, scheduler=scheduler, progress=False)
+    assert again.computed == 0 and again.reused == 6 and again.failed == 1   # only the error retried
+
+
+def test_the_table_equals_the_standalone_commands(scheduler, tmp_path):
+    spec = spec_file(tmp_path, """
+kind = "trimer"
+batch = 3
+[fixed]
+epsilon = 0.01
+t_end = 2000.0
+[grid]
+delta = [0.1, 0.2]
+k = [0.5, 1.0, 1.5]
+""")
+    out = last_json(run_cli("sweep", spec, "-o", tmp_path / "out", "--scheduler", scheduler,
+                            "--json"))
+    assert out["cases"] == 6 and out["computed"] == 6 and out["failed"] == 0
+    rows = list(csv.DictReader(open(tmp_path / "out" / "table.csv")))
+    for r in (rows[0], rows[4]):
+        one = last_json(run_cli("trimer", "trajectory", "--epsilon", "0.01", "--delta", r["delta"],
+                                "--k", r["k"], "--t-end", "2000", "--json"))
+        assert [float(r[f"steady_amplitude_{j}"]) for j in range(3)] == one["steady_amplitude"]
+        assert r["end_state_state"] == one["end_state"]["state"]
+    # the local cluster (no --scheduler) gives the same table; a re-run computes nothing
+    local = last_json(run_cli("sweep", spec, "-o", tmp_path / "local", "--workers", "2", "--json"))
+    assert local["computed"] == 6
+    rows2 = list(csv.DictReader(open(tmp_path / "local" / "table.csv")))
+    strip = lambda rs: [{k: v for k, v in r.items() if k not in ("folder", "wall_s")} for r in rs]  # noqa: E731
+    assert strip(rows2) == [{**r, "status": "done"} for r in strip(rows)]
+    again = last_json(run_cli("sweep", spec, "-o", tmp_path / "local", "--json"))
+    assert again["computed"] == 0 and again["reused"] == 6
+
+
+def test_bad_sweep_input_is_a_one_line_error(tmp_path):
+    from clihelpers import assert_one_line_error
+
+    assert_one_line_error(run_cli("sweep", tmp_path / "missing.toml"), "no sweep spec")
+    bad = spec_file(tmp_path, 'kind = "trimer"\n[fixed]\nepsilon = 0.01\nbogus = 2\n')
+    r = run_cli("sweep", bad, "-o", tmp_path / "o", "--workers", "1", "--json")
+    assert r.returncode == 1 and json.loads(r.stdout.splitlines()[-1])["failed"] == 1
+    assert "unknown field(s) bogus" in r.stderr
+    assert_one_line_error(run_cli("sweep", bad, "--scheduler", "tcp://127.0.0.1:9", "-o",
+                                  tmp_path / "p"), "--scheduler")
