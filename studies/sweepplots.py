@@ -46,6 +46,17 @@ def _family(initial: str) -> str:
     return "random" if initial.startswith("random") else initial
 
 
+FAMILY_X = {"mode0": 220.0, "random": 240.0}
+"""Where the starts that have no rotation sit on the basin map's x axis."""
+
+
+def _x_of(r) -> float:
+    fam = _family(r.get("initial", "mode1"))
+    if fam == "random":                   # one column per seed
+        return FAMILY_X["random"] + 10 * int(r["initial"][6:])
+    return FAMILY_X.get(fam, float(r.get("initial_rotation_deg") or 0.0))
+
+
 def basin(rows, ax_of, plot) -> dict:
     """The basin map; returns the fraction of each end state per δ′."""
     fractions = {}
@@ -56,11 +67,14 @@ def basin(rows, ax_of, plot) -> dict:
         fr = {s: states.count(s) / len(states) for s in sorted(set(states))}
         fractions[f"{dp:g}"] = fr
         for r, s in zip(sub, states):
-            fam = _family(r.get("initial", "mode1"))
-            ax.scatter(float(r.get("initial_rotation_deg") or 0.0), float(r["initial_amplitude_nm"]),
-                       c=STATE_COLOURS.get(s, "k"), marker=FAMILY_MARKERS.get(fam, "o"), s=40)
+            ax.scatter(_x_of(r), float(r["initial_amplitude_nm"]), c=STATE_COLOURS.get(s, "k"),
+                       marker=FAMILY_MARKERS.get(_family(r.get("initial", "mode1")), "o"), s=40)
         ax.set_yscale("log")
-        ax.set_xlabel("rotation of the start within the degenerate pair (°)")
+        ticks = [0, 45, 90, 135, 180]
+        ax.set_xticks(ticks + [FAMILY_X["mode0"], FAMILY_X["random"] + 15],
+                      [str(t) for t in ticks] + ["mode 0", "random"])
+        ax.axvline(200, color="0.8", lw=0.8)
+        ax.set_xlabel("rotation of the start within the degenerate pair (°) | other starts")
         ax.set_ylabel("initial amplitude (nm)")
         ax.set_title(f"δ′ = {dp:g}: " + ", ".join(f"{s} {100 * f:.0f} %" for s, f in fr.items()),
                      fontsize=9)

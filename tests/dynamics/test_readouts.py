@@ -21,6 +21,16 @@ def test_refined_peaks_find_the_true_maximum_between_samples():
     assert np.abs(x - 2.5).max() < 2e-3 * 2.5 < np.abs(raw - 2.5).max()
 
 
+def test_refined_peaks_read_a_trace_with_a_third_harmonic_exactly():
+    """The chiral orbit carries a 3ω component (the 1:3 resonance): the refinement fits
+    it, so the maxima are exact to 1e-6; a fit of the fundamental alone reads them 7e-3 off."""
+    x = 2.5 * np.cos(OMEGA * T + 0.3) + 0.02 * np.cos(3 * (OMEGA * T + 0.3) + 0.4)
+    s = np.linspace(0, 2 * np.pi, 200001)
+    true = (2.5 * np.cos(s) + 0.02 * np.cos(3 * s + 0.4)).max()
+    _, peaks = refined_peaks(T, x)
+    assert np.abs(peaks / true - 1).max() < 3e-6      # the fundamental alone: 7e-3
+
+
 def test_lock_in_is_exact_for_a_harmonic_trace():
     c = lock_in(T, _ring([2.0, 1.0, 0.5], [0.3, -1.0, 2.0]), OMEGA)
     assert np.allclose(np.abs(c), [1.0, 0.5, 0.25], rtol=1e-3)
