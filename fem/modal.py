@@ -20,9 +20,7 @@ import json
 import time
 
 import numpy as np
-from scipy import sparse
 from scipy.integrate import solve_ivp
-from scipy.linalg.blas import dspmv
 
 from dynamics.integrators import NewtonStats, State
 from runfiles import RunLock, RunPaths
@@ -30,6 +28,7 @@ from runfiles import RunLock, RunPaths
 from .config import SimulationConfig
 from .eigen import eigen_study
 from .operators import cached
+from .quartic import StretchingQuartic
 from .simulation import Simulation
 from .transient import RunResult, run_metadata, sample_times, write_run_files
 from .units import NM_PER_UM
@@ -40,75 +39,6 @@ DEFAULT_MODES = 34
 harmonic of the chiral state drives near resonance (a 1:3 internal resonance, tuned up
 by the chiral amplitude): without it the steady amplitude is 0.5 % high at δ′ = 0.1 and
 2.4 % at 0.2; with 34/40/50 modes it stays within 0.1 % (docs/modal.md)."""
-
-
-class StretchingQuartic:
-    """U_nl(q) = ½ Σ q_l q_m q_n q_p A[(l,m),(n,p)] on the basis ``phi`` (columns, free coords).
-
-    ``matrix`` may be given (a cached A for the same basis) instead of being built.
-    """
-
-    def __init__(self, p, phi, matrix: np.ndarray | None = None):
-        n = phi.shape[1]
-        self.pairs = self.mode_pairs(n)
-        self.matrix = self.build(p, phi) if matrix is None else np.asarray(matrix)
-        # q_l q_m summed over ordered pairs: off-diagonal pairs count twice
-        self.index = np.zeros((n, n), int)
-        for i, (l, m) in enumerate(self.pairs):
-            self.index[l, m] = self.index[m, l] = i
-        self.weight = np.array([1.0 if l == m else 2.0 for l, m in self.pairs])
-        self._left, self._right = np.array(self.pairs).T
-        self._rows = np.arange(len(self.pairs))
-        # A is symmetric: packed storage halves the memory the hot matrix-vector product reads
-        self._packed = np.ascontiguousarray(self.matrix[np.tril_indices(len(self.pairs))])
-        self.n = n
-
-    @staticmethod
-    def mode_pairs(n: int) -> list[tuple[int, int]]:
-        """(l, m) with l ≤ m: the index of the packed quartic."""
-        return [(l, m) for l in range(n) for m in range(l, n)]
-
-    @classmethod
-    def build(cls, p, phi) -> np.ndarray:
-        """A = ∫ E_lm · hC · E_np from one in-plane solve per mode pair."""
-        pairs = cls.mode_pairs(phi.shape[1])
-        gx, gy = p.gx @ phi, p.gy @ phi                      # (points, n)
-        strains = []
-        for l, m in pairs:
-            e = (0.5 * gx[:, l] * gx[:, m], 0.5 * gy[:, l] * gy[:, m],
-                 0.5 * (gx[:, l] * gy[:, m] + gy[:, l] * gx[:, m]))
-            strains.append(p.condensed_strain(e))
-        s = np.array(strains)                                  # (pairs, 3, points)
-        ns = np.array([p.membrane_resultants(*x) for x in s]) * p.dx   # hC : E, weighted
-        a = s.reshape(len(pairs), -1) @ ns.reshape(len(pairs), -1).T   # one BLAS product
-        return 0.5 * (a + a.T)
-
-    def pair_products(self, q):
-        """w_p q_l q_m over the packed pairs p = (l, m) (off-diagonal pairs count twice)."""
-        return q[self._left] * q[self._right] * self.weight
-
-    def energy(self, q) -> float:
-        """U_nl(q) (fJ)."""
-        pp = self.pair_products(q)
-        return 0.5 * pp @ self.matrix @ pp
-
-    def force(self, q) -> np.ndarray:
-        """∂U_nl/∂q = 2 Σ A[(k,m),(n,p)] q_m q_n q_p."""
-        s = dspmv(len(self.pairs), 1.0, self._packed, self.pair_products(q))
-        return 2 * (s[self.index] @ q)
-
-    def jacobian(self, q) -> np.ndarray:
-        """∂f_nl/∂q = Dᵀ A D + 2 S, with D = ∂(pair products)/∂q (two entries a row, so
-        sparse: the product costs 2P² rather than P²N) and S[k, m] = (A pp)_{(k,m)}."""
-        pp = self.pair_products(q)
-        s = dspmv(len(self.pairs), 1.0, self._packed, pp)
-        d = sparse.csr_matrix((np.concatenate([self.weight * q[self._right],
-                                               self.weight * q[self._left]]),
-                               (np.tile(self._rows, 2),
-                                np.concatenate([self._left, self._right]))),
-                              shape=(len(self.pairs), self.n))
-        ad = (d.T @ self.matrix).T                  # A D (A symmetric), dense P × N
-        return np.asarray(d.T @ ad) + 2 * s[self.index]
 
 
 def modal_basis(sim: Simulation, n_modes: int, use_cache: bool = True):
@@ -291,7 +221,7 @@ def _run_modal(cfg, paths, n_modes, sim, rtol, use_cache) -> RunResult:
     return result
 
 
-def discrete_parameters(sim: Simulation) -> dict:
+def discrete_parameters(sim: Simulation, with_internal_resonance: bool = False) -> dict:
     """A-priori parameters of the discrete trimer (eq:trimereomwithalpha) from the FEM operators.
 
     Localised resonator coordinates from the three lowest modes (in-phase φ0, and the
@@ -301,6 +231,8 @@ def discrete_parameters(sim: Simulation) -> dict:
     the off-diagonal of K/ω0²; the prestress modulation of region j gives
     δ = (ψ_jᵀ ΔK_j ψ_j)/ω0² per unit δ′; ε = α_dM/ω0; and α = A_jjjj/ω0² from the
     stretching quartic, with lengths measured as centroid displacement (1/nm²).
+    ``with_internal_resonance`` adds ``internal_resonance``: the A1 singlets near 3ω1
+    (:mod:`fem.internal_resonance`).
     """
     n = sim.trimesh.n_regions
     if n != 3:
@@ -323,7 +255,7 @@ def discrete_parameters(sim: Simulation) -> dict:
     a_self = float(np.mean(np.diag(cubic)))
     centroid = np.abs(np.diag(p.probe @ psi)) * NM_PER_UM   # nm of centroid motion per unit x
     alpha = a_self / w0 ** 2 / float(np.mean(centroid)) ** 2
-    return {
+    out = {
         "omega": w1 / w0, "k": float(-np.mean(k_psi[~np.eye(n, dtype=bool)])),
         "delta_per_delta_prime": delta, "neighbour_delta_per_delta_prime": neighbour,
         "epsilon": float(p.mass_damping / w0) if p.mass_damping is not None else None,
@@ -332,3 +264,7 @@ def discrete_parameters(sim: Simulation) -> dict:
         "omega0_rad_per_us": w0, "omega1_rad_per_us": w1,
         "prestress_model": p.prestress_model,
     }
+    if with_internal_resonance:     # an eigen study of 34 modes: only where asked
+        from .internal_resonance import internal_resonance
+        out["internal_resonance"] = internal_resonance(sim, psi / centroid, w1 / w0)
+    return out

@@ -159,7 +159,8 @@ def run_modal_parameters(args) -> int:
         values["q_factor"] = args.q_factor
     if args.prestress is not None:
         values["prestress_model"] = args.prestress
-    out = discrete_parameters(Simulation(SimulationConfig.from_dict(values)))
+    out = discrete_parameters(Simulation(SimulationConfig.from_dict(values)),
+                              with_internal_resonance=True)
     out["mesh"] = args.mesh
     emit(out, args.json, "\n".join(f"{k:32s} {v}" for k, v in out.items()))
     return 0

@@ -74,7 +74,8 @@ def test_modal_run_files_and_cli(tmp_path):
     assert out["end_state"]["state"] == "chiral" and out["end_state"]["direction"] == "ccw"
     assert (tmp_path / "run.csv").read_text().startswith("time_us,w0_nm,w1_nm,w2_nm")
     par = last_json(run_cli("modal-parameters", "--mesh", "coarse", "--json"))
-    assert {"omega", "k", "delta_per_delta_prime", "epsilon", "alpha"} <= set(par)
+    assert {"omega", "k", "delta_per_delta_prime", "epsilon", "alpha", "internal_resonance"} <= set(par)
+    assert [e["mode"] for e in par["internal_resonance"]] == [30, 33]
 
 
 def test_a_priori_parameters_are_consistent(sim):

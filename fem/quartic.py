@@ -1,0 +1,76 @@
+"""The exact stretching energy of the von Kármán plate on a modal basis: a quartic form in
+the modal coordinates, built once from one in-plane solve per mode pair."""
+from __future__ import annotations
+
+import numpy as np
+from scipy import sparse
+from scipy.linalg.blas import dspmv
+
+
+class StretchingQuartic:
+    """U_nl(q) = ½ Σ q_l q_m q_n q_p A[(l,m),(n,p)] on the basis ``phi`` (columns, free coords).
+
+    ``matrix`` may be given (a cached A for the same basis) instead of being built.
+    """
+
+    def __init__(self, p, phi, matrix: np.ndarray | None = None):
+        n = phi.shape[1]
+        self.pairs = self.mode_pairs(n)
+        self.matrix = self.build(p, phi) if matrix is None else np.asarray(matrix)
+        # q_l q_m summed over ordered pairs: off-diagonal pairs count twice
+        self.index = np.zeros((n, n), int)
+        for i, (l, m) in enumerate(self.pairs):
+            self.index[l, m] = self.index[m, l] = i
+        self.weight = np.array([1.0 if l == m else 2.0 for l, m in self.pairs])
+        self._left, self._right = np.array(self.pairs).T
+        self._rows = np.arange(len(self.pairs))
+        # A is symmetric: packed storage halves the memory the hot matrix-vector product reads
+        self._packed = np.ascontiguousarray(self.matrix[np.tril_indices(len(self.pairs))])
+        self.n = n
+
+    @staticmethod
+    def mode_pairs(n: int) -> list[tuple[int, int]]:
+        """(l, m) with l ≤ m: the index of the packed quartic."""
+        return [(l, m) for l in range(n) for m in range(l, n)]
+
+    @classmethod
+    def build(cls, p, phi) -> np.ndarray:
+        """A = ∫ E_lm · hC · E_np from one in-plane solve per mode pair."""
+        pairs = cls.mode_pairs(phi.shape[1])
+        gx, gy = p.gx @ phi, p.gy @ phi                      # (points, n)
+        strains = []
+        for l, m in pairs:
+            e = (0.5 * gx[:, l] * gx[:, m], 0.5 * gy[:, l] * gy[:, m],
+                 0.5 * (gx[:, l] * gy[:, m] + gy[:, l] * gx[:, m]))
+            strains.append(p.condensed_strain(e))
+        s = np.array(strains)                                  # (pairs, 3, points)
+        ns = np.array([p.membrane_resultants(*x) for x in s]) * p.dx   # hC : E, weighted
+        a = s.reshape(len(pairs), -1) @ ns.reshape(len(pairs), -1).T   # one BLAS product
+        return 0.5 * (a + a.T)
+
+    def pair_products(self, q):
+        """w_p q_l q_m over the packed pairs p = (l, m) (off-diagonal pairs count twice)."""
+        return q[self._left] * q[self._right] * self.weight
+
+    def energy(self, q) -> float:
+        """U_nl(q) (fJ)."""
+        pp = self.pair_products(q)
+        return 0.5 * pp @ self.matrix @ pp
+
+    def force(self, q) -> np.ndarray:
+        """∂U_nl/∂q = 2 Σ A[(k,m),(n,p)] q_m q_n q_p."""
+        s = dspmv(len(self.pairs), 1.0, self._packed, self.pair_products(q))
+        return 2 * (s[self.index] @ q)
+
+    def jacobian(self, q) -> np.ndarray:
+        """∂f_nl/∂q = Dᵀ A D + 2 S, with D = ∂(pair products)/∂q (two entries a row, so
+        sparse: the product costs 2P² rather than P²N) and S[k, m] = (A pp)_{(k,m)}."""
+        pp = self.pair_products(q)
+        s = dspmv(len(self.pairs), 1.0, self._packed, pp)
+        d = sparse.csr_matrix((np.concatenate([self.weight * q[self._right],
+                                               self.weight * q[self._left]]),
+                               (np.tile(self._rows, 2),
+                                np.concatenate([self._left, self._right]))),
+                              shape=(len(self.pairs), self.n))
+        ad = (d.T @ self.matrix).T                  # A D (A symmetric), dense P × N
+        return np.asarray(d.T @ ad) + 2 * s[self.index]
