@@ -8,8 +8,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import tomllib
 import types
 import typing
+from pathlib import Path
+
+from .errors import RunFileError
 
 
 def _accepts(kind, value) -> bool:
@@ -62,3 +66,15 @@ def config_from_dict(cls, values: dict, where: str = "configuration"):
         # an int given for a float field is stored as the float it means (one hash per value)
         clean[k] = float(v) if _wants_float(hints[k]) and isinstance(v, int) else v
     return cls(**clean)
+
+
+def read_toml(path, what: str = "file") -> dict:
+    """The TOML file at ``path`` as a dict; a missing or unreadable file is a one-line
+    :class:`RunFileError` ("no WHAT 'PATH'", or the parser's first line)."""
+    try:
+        return tomllib.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise RunFileError(f"no {what} '{path}'") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError, IsADirectoryError) as exc:
+        first = str(exc).splitlines()[0] if str(exc) else "unreadable"
+        raise RunFileError(f"{path}: {first}") from None

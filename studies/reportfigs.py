@@ -11,31 +11,18 @@ from pathlib import Path
 
 import numpy as np
 
-from runfiles import atomic_write, read_run
+from runfiles import read_run
+
+from .figures.common import pyplot, save
 
 COLORS = ("tab:blue", "tab:green", "tab:orange")   # region j's colour in every panel
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
-
-
-def _save(fig, path) -> Path:
-    path = Path(path)
-    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
-    _plt().close(fig)
-    return path
 
 
 def plot_plate_and_modes(result, path) -> Path:
     """Fig. comsol(a, b) from an eigen study of six or more modes."""
     from matplotlib.tri import Triangulation
 
-    plt = _plt()
+    plt = pyplot()
     tm = result.operators.trimesh
     m, g = tm.mesh, tm.geometry
     tri = Triangulation(m.p[0], m.p[1], m.t.T)
@@ -60,7 +47,7 @@ def plot_plate_and_modes(result, path) -> Path:
     fig.suptitle(f"{tm.name} mesh, {tm.n_triangles} triangles; next mode ω3 = {w[3]:.2f} rad/µs "
                  f"(split of modes 1, 2: {abs(w[2] - w[1]) / w[1]:.1e})", fontsize=10)
     fig.tight_layout()
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def _traces(ax, run, lw=0.4):
@@ -71,7 +58,7 @@ def _traces(ax, run, lw=0.4):
 def plot_comsol_c(report: dict, path) -> Path:
     """Fig. comsol(c): the δ′ = 0.1 traces, zooms of the first and last 1 µs, the
     reduced-equation overlay (global-fit parameters)."""
-    plt = _plt()
+    plt = pyplot()
     key = report["run_keys"]["fitted"]
     run = read_run(report["files"]["runs"][key])
     t = run.time_us
@@ -94,12 +81,12 @@ def plot_comsol_c(report: dict, path) -> Path:
         ax.set_ylabel("w (nm)")
         ax.set_title("early" if k == 0 else "late", fontsize=9)
     fig.tight_layout()
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def plot_comsol_d(report: dict, path) -> Path:
     """Fig. comsol(d): the δ′ = 0.2 traces from both starts, the predictions as lines."""
-    plt = _plt()
+    plt = pyplot()
     keys = report["run_keys"]["predicted"]
     fig, axes = plt.subplots(len(keys), 1, figsize=(10, 6), sharex=True)
     preds = report[report["predicted_key"]]
@@ -119,4 +106,4 @@ def plot_comsol_d(report: dict, path) -> Path:
         ax.legend(fontsize=7, loc="lower right", ncol=2)
     axes[-1].set_xlabel("t (µs)")
     fig.tight_layout()
-    return _save(fig, path)
+    return save(fig, path)

@@ -16,19 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from runfiles import atomic_write
+from .figures.common import pyplot, save
 
 STATE_COLOURS = {"chiral ccw": "tab:red", "chiral cw": "tab:blue", "non-chiral": "tab:green",
                  "decayed": "0.6", "unsettled": "tab:orange", "error": "k"}
 FAMILY_MARKERS = {"mode1": "o", "mode2": "s", "mode0": "^", "random": "x", "ccw": "D", "cw": "v"}
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
 
 
 def _num(rows, col):
@@ -197,7 +189,7 @@ def plot_table(rows: list[dict], plot: dict, path) -> dict:
     kind = plot.get("kind")
     if kind not in KINDS:
         raise ValueError(f"[plot] kind must be one of {', '.join(KINDS)}, got {kind!r}")
-    plt = _plt()
+    plt = pyplot()
     fig = plt.figure(figsize=(11 if kind == "basin" else 8, 5))
 
     def ax_of(n):
@@ -207,6 +199,5 @@ def plot_table(rows: list[dict], plot: dict, path) -> dict:
     if plot.get("title"):
         fig.suptitle(plot["title"], fontsize=10)
     fig.tight_layout()
-    atomic_write(Path(path), lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
-    plt.close(fig)
+    save(fig, path)
     return summary

@@ -22,11 +22,12 @@ of cases is deterministic: grid (last axis fastest), then list, then random.
 from __future__ import annotations
 
 import itertools
-import tomllib
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
+
+from runfiles.config import read_toml
+from runfiles.errors import RunFileError
 
 MAX_CASES = 100_000
 
@@ -126,12 +127,9 @@ def load_spec(path, kinds=None) -> SweepSpec:
     """Read and check SPEC.toml; ``kinds`` (if given) are the known case kinds."""
     where = str(path)
     try:
-        raw = tomllib.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise SpecError(f"no sweep spec '{where}'") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError, IsADirectoryError) as exc:
-        raise SpecError(f"{where}: {str(exc).splitlines()[0] if str(exc) else 'unreadable'}") \
-            from None
+        raw = read_toml(path, "sweep spec")
+    except RunFileError as exc:
+        raise SpecError(str(exc)) from None
     unknown = set(raw) - {"kind", "fixed", "grid", "cases", "random", "batch", "plot"}
     if unknown:
         raise SpecError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}")

@@ -6,8 +6,6 @@ the dataclass owns every default.
 """
 from __future__ import annotations
 
-import tomllib
-from pathlib import Path
 
 from .common import UsageError, add_json, emit, number
 
@@ -81,13 +79,9 @@ def register(sub) -> None:
 def _read_toml(path: str) -> dict:
     from fem.config import SimulationConfig
 
-    try:
-        raw = tomllib.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise UsageError(f"no config file '{path}'") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError, IsADirectoryError) as exc:
-        raise UsageError(f"{path}: {str(exc).splitlines()[0] if str(exc) else 'unreadable'}") \
-            from None
+    from runfiles.config import read_toml
+
+    raw = read_toml(path, "config file")
     fields = set(SimulationConfig.__dataclass_fields__)
     values = {}
     for k, v in raw.items():
