@@ -181,16 +181,17 @@ def _damping(r: dict) -> list[str]:
         lines.append(f"| {row['rho_inf']} | {row['steps_per_period']} | {row['epsilon_num']:.2e} | "
                      f"{row['epsilon_num'] / d['epsilon_rayleigh']:.3f} |")
     run = r["uncertainty"].get("damping_run", DAMPING_RUN_COARSE)
-    where = "this report's" if "damping_run" in r["uncertainty"] else "a measured (docs/reproduce.md)"
-    lines += ["", f"The run itself, {where} full-plate δ′ = 0.1 run on `{run['mesh']}` with "
-              f"ρ∞ = {run['settings']['rho_inf']} and {run['settings']['steps_per_period']} steps "
-              f"per period (`{run['command']}`), fits windowed ε = {run['windowed_epsilon']:.5f} "
-              f"and global ε = {run['global_epsilon']:.5f}: no higher than at the default step "
-              f"(windowed {eps:.5f}, global {g['value']:.5f} here). The table's ε_num is the "
-              "undamped oscillator's; with the Rayleigh term discretised too the measured decay "
-              "does not rise. So COMSOL-like algorithmic damping does not produce the paper's "
-              "high ε on this evidence; its cause stays open (the paper's mesh, 0.9 % stiff, "
-              "changes ω/Q by less than 1 %)."]
+    where = ("run by this report" if "damping_run" in r["uncertainty"]
+             else "measured once for docs/reproduce.md")
+    lines += ["", f"A full-plate δ′ = 0.1 run on `{run['mesh']}` with ρ∞ = "
+              f"{run['settings']['rho_inf']} and {run['settings']['steps_per_period']} steps per "
+              f"period, {where} (`{run['command']}`), fits windowed ε = "
+              f"{run['windowed_epsilon']:.5f} and global ε = {run['global_epsilon']:.5f}: no "
+              f"higher than this report's run (windowed {eps:.5f}, global {g['value']:.5f}). Why "
+              "the measured decay does not follow the table (the undamped oscillator's) is not "
+              "measured here. So COMSOL-like algorithmic damping does not produce the paper's "
+              "high ε on this evidence; its cause stays open (the paper's ω1/ω0 moves ω/Q by "
+              "0.6 %)."]
     return lines
 
 
