@@ -2,8 +2,8 @@
 fully symmetric (A1) singlets near 3ω1 that the third harmonic of the chiral state drives.
 
 For each such mode φ_z (a singlet whose centroid values are equal) within ``window`` of
-3ω1, in the discrete model's units (τ = ω0 t; x_j and z measured as centroid
-displacement in nm, like α of :func:`fem.modal.discrete_parameters`):
+3ω1, in the discrete model's units (τ = ω0 t; x_j measured as centroid displacement in
+nm, like α of :func:`fem.modal.discrete_parameters`, and z scaled to the same mass):
 
 * ``omega_ratio`` Ω_z/ω0 and ``over_3omega1`` Ω_z/(3ω1), ``epsilon`` its damping (mass
   damping: the trimer's ε);
@@ -12,7 +12,8 @@ displacement in nm, like α of :func:`fem.modal.discrete_parameters`):
 * ``tuning``: its stiffness grows with the chiral amplitude, Ω_z,eff² = Ω_z² + ``tuning`` · r²
   (the period mean of ∂²U_nl/∂z²/ω0² at r = 1), so Ω_z,eff/(3ω1) at the δ′ = 0.1 amplitude
   says how close the resonance is;
-* ``centroid_weight``: z's own displacement at a centroid per unit z (1: by the scaling).
+* ``centroid_weight``: z's displacement at each centroid (nm) per unit z, z having the
+  resonator coordinates' mass (so one energy gives all the equations).
 
 The exact stretching quartic restricted to (ψ_0, ψ_1, ψ_2, φ_z) gives all of them.
 """
@@ -38,7 +39,7 @@ def a1_singlets(sim, n_modes: int = 34, window: float = 0.05):
         c = p.probe @ phi[:, i]
         a1 = np.ptp(c) < 1e-6 * np.abs(c).max() and np.abs(c).max() > 0
         if a1 and min(near) > 1e-6 and abs(w[i] / (3 * sim.omega1) - 1) < window:
-            out.append((i, phi[:, i] / (c[0] * NM_PER_UM)))    # z = centroid nm
+            out.append((i, phi[:, i]))                        # M-orthonormal
     return out
 
 
@@ -51,18 +52,21 @@ def internal_resonance(sim, psi_nm: np.ndarray, omega: float, n_modes: int = 34,
     tau = np.linspace(0.0, 2 * np.pi / omega, 64, endpoint=False)
     x = np.cos(omega * tau[:, None] - 2 * np.pi * np.arange(3) / 3)     # chiral, r = 1
     entries = []
-    for index, phi_z in a1_singlets(sim, n_modes, window):
-        basis = np.column_stack([psi_nm, phi_z])
-        quartic = StretchingQuartic(p, basis)
+    # the resonators' mass in centroid-nm coordinates; z gets the same mass, so that one
+    # energy gives every equation after division by it
+    m_x = float(np.mean(np.diag(psi_nm.T @ (p.mass @ psi_nm))))
+    for index, phi in a1_singlets(sim, n_modes, window):
+        phi_z = phi * np.sqrt(m_x)
+        quartic = StretchingQuartic(p, np.column_stack([psi_nm, phi_z]))
         q = np.column_stack([x, np.zeros(len(tau))])
-        m_z = float(phi_z @ (p.mass @ phi_z))        # z's mass in these units: forces / m_z
-        fz = np.array([quartic.force(qi)[3] for qi in q]) / (m_z * w0 ** 2)
-        kzz = np.array([quartic.jacobian(qi)[3, 3] for qi in q]) / (m_z * w0 ** 2)
+        fz = np.array([quartic.force(qi)[3] for qi in q]) / (m_x * w0 ** 2)
+        kzz = np.array([quartic.jacobian(qi)[3, 3] for qi in q]) / (m_x * w0 ** 2)
         forcing = 2 * abs(np.fft.rfft(fz)[3]) / len(tau)
-        omega_z = float(np.sqrt(phi_z @ (p.k_lin0 @ phi_z) / m_z)) / w0
+        omega_z = float(np.sqrt(phi_z @ (p.k_lin0 @ phi_z) / m_x)) / w0
         entry = {"mode": index, "omega_ratio": omega_z, "over_3omega1": omega_z / (3 * omega),
                  "epsilon": float(p.mass_damping / w0) if p.mass_damping is not None else None,
-                 "forcing": float(forcing), "tuning": float(kzz.mean()), "centroid_weight": 1.0,
-                 "units": "τ = ω0 t; x_j, z in nm of centroid displacement"}
+                 "forcing": float(forcing), "tuning": float(kzz.mean()),
+                 "centroid_weight": float((p.probe @ phi_z)[0] * NM_PER_UM),
+                 "units": "τ = ω0 t; x_j in nm of centroid displacement, z of the same mass"}
         entries.append(entry)
     return entries

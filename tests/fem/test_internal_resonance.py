@@ -17,16 +17,19 @@ def setting():
     return model, discrete_parameters(model.sim, with_internal_resonance=True)
 
 
-def test_the_resonant_singlets_are_modes_30_and_33_and_30_is_driven_hardest(setting):
+def test_the_resonant_singlets_are_modes_30_and_33_and_the_amplitude_tunes_30_towards_3w(setting):
     model, par = setting
     entries = {e["mode"]: e for e in par["internal_resonance"]}
     assert set(entries) == {30, 33}
     w = np.sqrt(np.diag(model.k0))
     for i, e in entries.items():
         assert e["over_3omega1"] == pytest.approx(w[i] / (3 * model.sim.omega1), rel=1e-6)
-        assert e["tuning"] > 0           # the chiral state's stretching stiffens the singlet
-    # mode 30's cubic forcing by a pure chiral state is an order of magnitude above 33's
-    assert entries[30]["forcing"] > 5 * entries[33]["forcing"]
+        assert e["tuning"] > 0 and e["forcing"] > 0   # the chiral state stiffens and drives it
+    # at 2.5 nm the stiffening brings mode 30 (below 3ω1) closer and pushes 33 (above) away
+    tuned = {i: np.sqrt(e["omega_ratio"] ** 2 + e["tuning"] * 2.5 ** 2) / (3 * par["omega"])
+             for i, e in entries.items()}
+    assert abs(tuned[30] - 1) < abs(entries[30]["over_3omega1"] - 1)
+    assert abs(tuned[33] - 1) > abs(entries[33]["over_3omega1"] - 1)
 
 
 def test_the_tuned_frequency_is_the_orbit_averaged_tangent(setting):
