@@ -13,7 +13,12 @@ nm, like α of :func:`fem.modal.discrete_parameters`, and z scaled to the same m
   (the period mean of ∂²U_nl/∂z²/ω0² at r = 1), so Ω_z,eff/(3ω1) at the δ′ = 0.1 amplitude
   says how close the resonance is;
 * ``centroid_weight``: z's displacement at each centroid (nm) per unit z, z having the
-  resonator coordinates' mass (so one energy gives all the equations).
+  resonator coordinates' mass (so one energy gives all the equations);
+* ``pump_own_per_delta_prime``, ``pump_neighbour_per_delta_prime``: the modulated
+  stiffness of region j between φ_z and ψ_j (own) and ψ_k, k ≠ j, per unit δ′ (over ω0²).
+  The pump at 2ω moves the chiral state's ω motion to 3ω on the singlet through it:
+  on `paper` this linear, pump-mediated path carries most of the resonance's effect
+  (docs/modal.md).
 
 The exact stretching quartic restricted to (ψ_0, ψ_1, ψ_2, φ_z) gives all of them.
 """
@@ -63,7 +68,14 @@ def internal_resonance(sim, psi_nm: np.ndarray, omega: float, n_modes: int = 34,
         kzz = np.array([quartic.jacobian(qi)[3, 3] for qi in q]) / (m_x * w0 ** 2)
         forcing = 2 * abs(np.fft.rfft(fz)[3]) / len(tau)
         omega_z = float(np.sqrt(phi_z @ (p.k_lin0 @ phi_z) / m_x)) / w0
+        # the pump's linear coupling: region j's modulated stiffness between φ_z and ψ_k,
+        # per unit δ′ (own k = j, neighbour k ≠ j); it moves the chiral state's ω motion
+        # to 3ω on the singlet (pump at 2ω) — the larger part of the resonance
+        ck = np.array([[phi_z @ (p.delta_k[j] @ psi_nm[:, k]) for k in range(3)]
+                       for j in range(3)]) / (m_x * w0 ** 2)
         entry = {"mode": index, "omega_ratio": omega_z, "over_3omega1": omega_z / (3 * omega),
+                 "pump_own_per_delta_prime": float(np.mean(np.diag(ck))),
+                 "pump_neighbour_per_delta_prime": float(np.mean(ck[~np.eye(3, dtype=bool)])),
                  "epsilon": float(p.mass_damping / w0) if p.mass_damping is not None else None,
                  "forcing": float(forcing), "tuning": float(kzz.mean()),
                  "centroid_weight": float((p.probe @ phi_z)[0] * NM_PER_UM),

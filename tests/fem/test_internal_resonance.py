@@ -25,6 +25,7 @@ def test_the_resonant_singlets_are_modes_30_and_33_and_the_amplitude_tunes_30_to
     for i, e in entries.items():
         assert e["over_3omega1"] == pytest.approx(w[i] / (3 * model.sim.omega1), rel=1e-6)
         assert e["tuning"] > 0 and e["forcing"] > 0   # the chiral state stiffens and drives it
+        assert abs(e["pump_own_per_delta_prime"]) > abs(e["pump_neighbour_per_delta_prime"]) > 0
     # at 2.5 nm the stiffening brings mode 30 (below 3ω1) closer and pushes 33 (above) away
     tuned = {i: np.sqrt(e["omega_ratio"] ** 2 + e["tuning"] * 2.5 ** 2) / (3 * par["omega"])
              for i, e in entries.items()}
