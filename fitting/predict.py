@@ -44,3 +44,18 @@ def predict_steady_amplitude(r_star_nm: float, params: dict, ratios: dict) -> di
         raise ValueError("no steady state for the old or the new parameters (below threshold)")
     return {"R_star_nm": r_star_nm * new / old, "r_star_ratio": new / old,
             "parameters_old": dict(params), "parameters_new": new_params}
+
+
+def predict_extended(r_star_nm: float, params: dict, internal_resonance: list, delta_prime: float,
+                     ratio: float) -> dict:
+    """R*₁ in nm by the extended discrete model (reduced/extended.py): the fitted trimer
+    plus the plate's A1 singlets near 3ω with their a-priori couplings
+    (``internal_resonance`` of ``chiral-plates modal-parameters``, lengths in centroid nm),
+    the pump — δ and the simulation's δ′ together — scaled by ``ratio``."""
+    from reduced.extended import ExtendedParams, Singlet, predict_ratio
+
+    singlets = tuple(Singlet.from_apriori(e, r_star_nm) for e in internal_resonance)
+    ext = ExtendedParams(trimer_of(params), singlets, delta_prime)
+    out = predict_ratio(ext, ratio)
+    return {"R_star_nm": r_star_nm * out["ratio"], "r_star_ratio": out["ratio"],
+            "stable": out["stable"], "singlets": len(singlets)}

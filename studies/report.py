@@ -65,7 +65,7 @@ def assemble(s, stages: dict) -> dict:
     f = fit["fit"]
     r_star = {k: run_amplitude_nm(v) for k, v in runs.items()}
     ref = _chiral_reference(runs, s.predicted_keys)
-    preds = {k: predicted[k] for k in ("paper_rule", "paper_rule_windowed", "modal")}
+    preds = {k: predicted[k] for k in ("paper_rule", "paper_rule_windowed", "extended", "modal")}
     errors = {k: (v / r_star[ref] - 1 if ref else None) for k, v in preds.items()}
     return {
         "model": s.model, "mesh": s.mesh, "settings": asdict(s),

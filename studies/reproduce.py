@@ -10,7 +10,8 @@ reads them back; a changed input recomputes what depends on it):
    plate's runs go in parallel, one thread each);
 3. ``fit``: the windowed procedure of app:comsolfit and the global fit, on δ′ = 0.1;
 4. ``predict``: the δ′ = 0.2 chiral amplitude by the paper's rule (eq:newFEMfp) from
-   either fit, and by the modal model's steady state at δ′ = 0.2;
+   either fit, by the extended discrete model (the fit plus the A1 singlets near 3ω1,
+   reduced/extended.py) and by the modal model's steady state at δ′ = 0.2;
 5. ``uncertainty``: what the project can measure here (modal N: 34 against 40 modes;
    transient against steady state) and the damping question of the report.
 
@@ -221,7 +222,7 @@ def modal_steady_nm(mesh: str, delta_prime: float, modes: int) -> dict:
 def predict_stage(s: Settings, fit: dict, root, progress) -> dict:
     """Every predictor of the δ′ = 0.2 chiral amplitude (nm)."""
     st = _stage(root, "predict", {"fit": fit["path"], "mesh": s.mesh, "modes": s.modes,
-                                  "delta_prime_to": s.delta_prime_to})
+                                  "delta_prime_to": s.delta_prime_to, "predictors": 4})
     done = st.load()
     if done is not None:
         return done
@@ -230,7 +231,24 @@ def predict_stage(s: Settings, fit: dict, root, progress) -> dict:
     modal = modal_steady_nm(s.mesh, s.delta_prime_to, s.modes)
     return st.commit({"paper_rule": paper_rule(f, s.delta_prime_to, "global"),
                       "paper_rule_windowed": paper_rule(f, s.delta_prime_to, "windowed"),
-                      "modal": modal["R_star_nm"], "modal_stable": modal["stable"]})
+                      "extended": extended_rule(f, s), "modal": modal["R_star_nm"],
+                      "modal_stable": modal["stable"]})
+
+
+def extended_rule(fit: dict, s: Settings) -> float:
+    """The extended discrete model's prediction (``predict`` on a ``fit --model extended``):
+    the global fit plus the plate's A1 singlets near 3ω1, a priori from the mesh."""
+    from fem.modal import discrete_parameters
+    from fitting.predict import predict_extended
+
+    from .steadystates import modal_model
+
+    sim = modal_model(s.mesh, s.delta_prime_from, s.modes).sim
+    entries = discrete_parameters(sim, with_internal_resonance=True)["internal_resonance"]
+    params = {k: fit["global"][k]["value"] for k in ("alpha", "delta", "epsilon")}
+    params["omega"] = fit["omega"]
+    return float(predict_extended(fit["R_star_nm"], params, entries, s.delta_prime_from,
+                                  s.delta_prime_to / s.delta_prime_from)["R_star_nm"])
 
 
 # --- 5. what the uncertainty and the damping question rest on -------------------------

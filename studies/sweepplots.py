@@ -5,7 +5,8 @@
   end state (ccw, cw, non-chiral, decayed); the fractions in the titles and returned.
 * ``amplitude``: transients' steady amplitude against δ′, over the continuation curve
   (``curve`` = a CURVE.csv of ``chiral-plates continuation``) and the paper's rule from
-  the δ′ = ``fit_delta_prime`` case's own fit.
+  the δ′ = ``fit_delta_prime`` case's own fit (and, with ``extended = true``, the
+  extended discrete model's prediction from the same fit).
 * ``threshold``: the modal threshold δ′ against Q next to the discrete model's.
 * ``basin-radius``: p_basin against ``x`` (k by default), like Fig. basin_radius.
 * ``xy``: column ``y`` against column ``x`` (``color``: one line per value).
@@ -101,31 +102,52 @@ def amplitude(rows, ax_of, plot) -> dict:
     out = {}
     d0 = plot.get("fit_delta_prime")
     if d0 is not None:
-        grid, rule = _paper_rule(rows, float(d0))
+        grid, rule, ext = _predictions(rows, float(d0), bool(plot.get("extended")))
         ax.plot(grid, rule, "k-.", lw=1.2, label=f"the paper's rule from the δ′ = {d0:g} fit")
         out["paper_rule_nm"] = dict(zip([f"{g:.4g}" for g in grid], rule.tolist()))
+        if ext is not None:
+            ax.plot(grid, ext, "m-", lw=1.2, label=f"extended model from the δ′ = {d0:g} fit")
+            out["extended_nm"] = dict(zip([f"{g:.4g}" for g in grid], ext.tolist()))
     ax.set_xlabel("δ′")
     ax.set_ylabel("steady amplitude (nm)")
     ax.legend(fontsize=7)
     return out
 
 
-def _paper_rule(rows, d0: float):
-    """eq:newFEMfp from the fit of the case run at δ′ = d0 (its own run files)."""
+def _predictions(rows, d0: float, extended: bool):
+    """eq:newFEMfp (and the extended model) from the fit of the case run at δ′ = d0 (its
+    own run files), at every δ′ of the table."""
     from fitting import fit_traces, load_traces, predict_steady_amplitude
+    from fitting.predict import predict_extended
 
     row = next(r for r in rows if float(r["delta_prime"]) == d0 and r.get("end_state") == "chiral")
     fit = fit_traces(load_traces(Path(row["folder"]) / "run"))
     g = fit.trimer.values
     params = {"alpha": g["alpha"], "delta": g["delta"], "epsilon": g["epsilon"], "omega": fit.omega}
+    entries = _singlets(row) if extended else None
     grid = np.unique(_num(rows, "delta_prime"))
-    rule = []
+    rule, ext = [], []
     for d in grid:
         try:
             rule.append(predict_steady_amplitude(fit.R_star_nm, params, {"delta": d / d0})["R_star_nm"])
         except ValueError:          # below the threshold: no steady state
             rule.append(np.nan)
-    return grid, np.array(rule)
+        if extended:
+            try:
+                ext.append(predict_extended(fit.R_star_nm, params, entries, d0, d / d0)["R_star_nm"])
+            except (ValueError, RuntimeError):    # below threshold, or no orbit near there
+                ext.append(np.nan)
+    return grid, np.array(rule), (np.array(ext) if extended else None)
+
+
+def _singlets(row) -> list:
+    """The a-priori A1 singlets near 3ω1 of the row's mesh (modal-parameters)."""
+    from fem.modal import discrete_parameters
+
+    from .steadystates import modal_model
+
+    sim = modal_model(row.get("mesh") or "paper", float(row["delta_prime"])).sim
+    return discrete_parameters(sim, with_internal_resonance=True)["internal_resonance"]
 
 
 def threshold(rows, ax_of, plot) -> dict:

@@ -28,6 +28,9 @@ def register(sub) -> None:
         ft.add_argument(f"--{name}-window", type=number(), nargs=2, metavar=("T0_US", "T1_US"),
                         help=f"override the automatic {name} window (µs)")
     ft.add_argument("--no-global", action="store_true", help="only the paper's windowed fits")
+    ft.add_argument("--model", choices=["trimer", "extended"], default="trimer",
+                    help="extended: also record the plate's A1 singlets near 3ω1 a priori "
+                         "(from the run's mesh; reduced/extended.py) for predict")
     ft.add_argument("--plot", help="write a PNG of traces, envelope, windows and fits")
     ft.add_argument("-o", "--output", help="write the fit as JSON (input of predict)")
     add_json(ft)
@@ -65,6 +68,9 @@ def run_fit(args) -> int:
     t0 = time.perf_counter()
     result = fit_traces(traces, windows, global_fit=not args.no_global)
     out = result.to_dict()
+    out["model"] = args.model
+    if args.model == "extended":
+        out["extended"] = _apriori_singlets(out)
     out["wall_s"] = time.perf_counter() - t0
     files = []
     if args.plot:
@@ -88,6 +94,24 @@ def run_fit(args) -> int:
     lines += [f"wrote {f}" for f in files]
     emit(out, args.json, "\n".join(lines))
     return 0
+
+
+def _apriori_singlets(fit: dict) -> dict:
+    """The run's A1 singlets near 3ω1 from its mesh and prestress (modal-parameters)."""
+    from fem.config import SimulationConfig
+    from fem.modal import discrete_parameters
+    from fem.simulation import Simulation
+    from runfiles.fitfile import source_config
+
+    cfg = source_config(fit)
+    if not cfg or "mesh" not in cfg or "delta_prime" not in cfg:
+        raise UsageError("--model extended needs a run file whose configuration names its mesh "
+                         "and δ′ (a CSV carries neither)")
+    keep = {k: cfg[k] for k in ("mesh", "q_factor", "prestress_model", "sigma0_pa") if k in cfg}
+    sim = Simulation(SimulationConfig.from_dict({**keep, "frequency_correction": False,
+                                                 "prewarp_modes": 0}))
+    par = discrete_parameters(sim, with_internal_resonance=True)
+    return {"internal_resonance": par["internal_resonance"], "delta_prime": cfg["delta_prime"]}
 
 
 def _ratios(args, fit) -> dict:
@@ -129,9 +153,16 @@ def run_predict(args) -> int:
     params["omega"] = fit["omega"]
     ratios = _ratios(args, fit)
     out = predict_steady_amplitude(fit["R_star_nm"], params, ratios)
-    # the fit's model is the three-oscillator trimer, whose prediction is the paper's rule
     out.update(ratios=ratios, R_star0_nm=fit["R_star_nm"], fit_used=args.use, model="trimer",
                R_star_nm_paper_rule=out["R_star_nm"])
+    if fit.get("model") == "extended":
+        if set(ratios) != {"delta"}:
+            raise UsageError("the extended model predicts a change of δ′ only")
+        from fitting.predict import predict_extended
+        ext = fit["extended"]
+        out.update(predict_extended(fit["R_star_nm"], params, ext["internal_resonance"],
+                                    ext["delta_prime"], ratios["delta"]), model="extended")
     emit(out, args.json, f"predicted steady amplitude R* = {out['R_star_nm']:.6g} nm "
-                         f"(from {fit['R_star_nm']:.6g} nm, ratio {out['r_star_ratio']:.6f})")
+                         f"({out['model']} model; the paper's rule: "
+                         f"{out['R_star_nm_paper_rule']:.6g} nm; from {fit['R_star_nm']:.6g} nm)")
     return 0

@@ -28,7 +28,9 @@ def test_report_has_every_contract_key_and_the_paper_states(quick):
     assert CONTRACT <= set(report) and CONTRACT <= set(payload)
     assert set(report["R_star_nm"]) == set(report["end_state"]) == RUN_KEYS
     assert {"alpha", "delta", "epsilon", "omega", "global"} <= set(report["fit"])
-    assert {"paper_rule", "modal"} <= set(report["predicted_R_star_nm_0.2"])
+    assert {"paper_rule", "extended", "modal"} <= set(report["predicted_R_star_nm_0.2"])
+    errors = report["prediction_error_rel"]       # the extended model beats the paper's rule
+    assert abs(errors["extended"]) < abs(errors["paper_rule"])
     assert set(report["prediction_error_rel"]) == set(report["predicted_R_star_nm_0.2"])
     assert report["end_state"]["0.1/mode1"] == "chiral"
     assert report["end_state"]["0.2/ccw"] == "chiral"

@@ -1,0 +1,149 @@
+"""The trimer extended by the plate's fully symmetric singlets near 3ω: the 1:3 internal
+resonance (docs/modal.md) as a discrete model.
+
+eq:trimereomwithalpha for x_j (lengths in R*, τ = ω0 t) plus one coordinate z_s per A1
+singlet, with the resonators' mass, coupled through one energy and the pump:
+
+    z̈ + ε_z ż + Ω_z² z + g·(4/3)Σ_j x_j³ + h·z·(2/3)Σ_j x_j² + δ′ Σ_j cos(γτ + β_j) Σ_k C_jk x_k = 0
+    ẍ_j + (trimer terms) + 4g·z·x_j² + (2/3)h·z²·x_j + δ′ Σ_i cos(γτ + β_i) C_ij z = 0
+
+g (the 3ω forcing of a chiral state r cos(ωτ − 2πj/3): g r³), h (its tuning
+Ω_z,eff² = Ω_z² + h r²) and C (own on the diagonal, neighbour off it, per unit δ′) are
+the a-priori values of ``chiral-plates modal-parameters`` (key ``internal_resonance``),
+rescaled to lengths in R*. The centroid a trace measures is x_j + w_z z. With g = h = 0
+and C = 0 every x trajectory and fixed point is the trimer's (tests/reduced).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dynamics.periodic import OrbitProblem, solve_orbit
+from dynamics.readouts import periodic_maxima
+
+from .model import TrimerModel, TrimerParams
+from .steady import averaged_guess, chiral_symmetry
+
+
+@dataclass(frozen=True)
+class Singlet:
+    """One fully symmetric coordinate z (units of the model: lengths in R*, time 1/ω0)."""
+
+    omega_ratio: float            # Ω_z/ω0
+    epsilon: float                # its damping
+    forcing: float = 0.0          # g
+    tuning: float = 0.0           # h
+    centroid_weight: float = 0.0  # w_z: centroid displacement per unit z
+    pump_own: float = 0.0         # C_jj per unit δ′
+    pump_neighbour: float = 0.0   # C_jk, k ≠ j, per unit δ′
+
+    @classmethod
+    def from_apriori(cls, entry: dict, r_star_nm: float) -> "Singlet":
+        """From an ``internal_resonance`` entry (lengths in centroid nm) for lengths in R*."""
+        s = r_star_nm ** 2          # cubic-force coefficients scale with length²
+        return cls(entry["omega_ratio"], entry["epsilon"], entry["forcing"] * s,
+                   entry["tuning"] * s, entry["centroid_weight"],
+                   entry["pump_own_per_delta_prime"], entry["pump_neighbour_per_delta_prime"])
+
+    def pump_matrix(self, n: int) -> np.ndarray:
+        """C: own on the diagonal, neighbour off it."""
+        return self.pump_neighbour * np.ones((n, n)) + (self.pump_own - self.pump_neighbour) * np.eye(n)
+
+
+@dataclass(frozen=True)
+class ExtendedParams:
+    """The trimer, its singlets and the simulation's δ′ (which sets the pump coupling)."""
+
+    trimer: TrimerParams
+    singlets: tuple = field(default_factory=tuple)
+    delta_prime: float = 0.1
+
+    def scaled(self, factor: float) -> "ExtendedParams":
+        """The same plate pumped ``factor`` times harder: δ and δ′ scaled together."""
+        return ExtendedParams(self.trimer.with_(delta=self.trimer.delta * factor), self.singlets,
+                              self.delta_prime * factor)
+
+
+class ExtendedModel:
+    """The equations of the module docstring as a :class:`dynamics.SecondOrderModel`."""
+
+    def __init__(self, params: ExtendedParams):
+        p, n, m = params.trimer, params.trimer.n, len(params.singlets)
+        self.params, self.n = params, n + m
+        self._trimer = TrimerModel(p)
+        self._c = [s.pump_matrix(n) * params.delta_prime for s in params.singlets]
+        self.mass = np.eye(n + m)
+        self.damping = np.diag([p.epsilon] * n + [s.epsilon for s in params.singlets])
+        self.mass_damping, self.inertia_correction = None, None
+        self.norm_weights = np.ones(n + m)
+
+    def _pump(self, t):
+        p = self.params.trimer
+        return np.cos(p.gamma_value * t + p.betas)
+
+    def force(self, q, t: float) -> np.ndarray:
+        """f(q, t) of the module docstring."""
+        n = self.params.trimer.n
+        x, f = q[:n], np.empty(self.n)
+        f[:n] = self._trimer.force(x, t)
+        cj = self._pump(t)
+        for i, (s, c) in enumerate(zip(self.params.singlets, self._c)):
+            z = q[n + i]
+            f[:n] += 4 * s.forcing * z * x ** 2 + (2 / 3) * s.tuning * z * z * x + (cj @ c) * z
+            f[n + i] = (s.omega_ratio ** 2 * z + (4 / 3) * s.forcing * np.sum(x ** 3)
+                        + (2 / 3) * s.tuning * z * np.sum(x ** 2) + cj @ (c @ x))
+        return f
+
+    def tangent(self, q, t: float) -> np.ndarray:
+        """∂f/∂q (exact)."""
+        n = self.params.trimer.n
+        x, jac = q[:n], np.zeros((self.n, self.n))
+        jac[:n, :n] = self._trimer.tangent(x, t)
+        cj = self._pump(t)
+        for i, (s, c) in enumerate(zip(self.params.singlets, self._c)):
+            z, k = q[n + i], n + i
+            jac[:n, :n] += np.diag(8 * s.forcing * z * x + (2 / 3) * s.tuning * z * z)
+            jac[:n, k] = 4 * s.forcing * x ** 2 + (4 / 3) * s.tuning * z * x + cj @ c
+            jac[k, :n] = 4 * s.forcing * x ** 2 + (4 / 3) * s.tuning * z * x + cj @ c
+            jac[k, k] = s.omega_ratio ** 2 + (2 / 3) * s.tuning * np.sum(x ** 2)
+        return jac
+
+
+def orbit_problem(params: ExtendedParams) -> OrbitProblem:
+    """The chiral orbit over T/6: (S x)_j = −x_{j+1}, S z = −z (z moves at 3ω)."""
+    n, m = params.trimer.n, len(params.singlets)
+    s = np.zeros((n + m, n + m))
+    s[:n, :n] = chiral_symmetry(n)
+    s[n:, n:] = -np.eye(m)
+    return OrbitProblem(ExtendedModel(params), 2 * 2 * np.pi / params.trimer.gamma_value, s, 2 * n)
+
+
+def centroid_amplitude(orbit, params: ExtendedParams, samples: int = 2048) -> float:
+    """Mean over the resonators of the maximum of x_j + Σ w_z z over the period."""
+    n = params.trimer.n
+    p = orbit.problem
+    y = orbit.sample(p.t0 + np.linspace(0.0, p.period, samples, endpoint=False))
+    w = y[:n] + sum(s.centroid_weight * y[n + i] for i, s in enumerate(params.singlets))
+    return float(np.mean(periodic_maxima(np.atleast_2d(w))))
+
+
+def chiral_steady_state(params: ExtendedParams, start=None):
+    """(orbit, centroid amplitude) of the chiral state, from the trimer's averaged fixed
+    point (z at rest) unless ``start`` is given."""
+    n, m = params.trimer.n, len(params.singlets)
+    if start is None:
+        g = averaged_guess(params.trimer)
+        start = np.concatenate([g[:n], np.zeros(m), g[n:], np.zeros(m)])
+    orbit = solve_orbit(orbit_problem(params), start)
+    return orbit, centroid_amplitude(orbit, params)
+
+
+def predict_ratio(params: ExtendedParams, factor: float, steps: int = 10) -> dict:
+    """R*(factor·δ′)/R*(δ′) of the chiral state, following the branch in ``steps`` equal
+    steps of the pump (δ and δ′ together) from the fitted one."""
+    orbit, r0 = chiral_steady_state(params)
+    r = r0
+    for k in range(1, steps + 1):
+        orbit, r = chiral_steady_state(params.scaled(1 + (factor - 1) * k / steps), orbit.z0)
+    return {"ratio": r / r0, "amplitude_old": r0, "amplitude_new": r, "stable": orbit.stable}

@@ -1,0 +1,63 @@
+"""The trimer extended by A1 singlets (reduced/extended.py): exact tangent, the
+zero-coupling limit is the trimer, the chiral orbit is where its own transient settles,
+and the mode-30-like coupling lowers the δ-doubling ratio."""
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from dynamics.protocol import first_order_rhs
+from reduced.extended import (ExtendedModel, ExtendedParams, Singlet, chiral_steady_state,
+                              predict_ratio)
+from reduced.model import TrimerModel, TrimerParams
+from reduced.steady import steady_state
+
+TRIMER = TrimerParams.from_omega(1.0492, epsilon=0.0105, delta=0.0915, alpha=0.0587)
+# the paper plate's mode 30 on the scale of R* = 2.54 nm (modal-parameters, paper)
+MODE30 = Singlet(3.0515, 0.0105, 2.71e-4 * 2.54 ** 2, 0.0329 * 2.54 ** 2, 0.22, 0.0260, -0.0138)
+
+
+def test_the_tangent_is_the_exact_derivative():
+    m = ExtendedModel(ExtendedParams(TRIMER, (MODE30,), 0.1))
+    rng = np.random.default_rng(1)
+    q, dq = rng.normal(size=4), 1e-6 * rng.normal(size=4)
+    fd = (m.force(q + dq, 0.3) - m.force(q - dq, 0.3)) / 2
+    assert np.allclose(m.tangent(q, 0.3) @ dq, fd, rtol=1e-7, atol=1e-14)
+
+
+def test_zero_coupling_is_the_trimer():
+    free = Singlet(3.05, 0.0105)                         # no forcing, tuning or pump
+    ext = ExtendedParams(TRIMER, (free,), 0.1)
+    _, amp = chiral_steady_state(ext)
+    _, trimer = steady_state(TRIMER)
+    assert amp == pytest.approx(np.mean(trimer["amplitude"]), rel=1e-9)
+    # trajectories: x identical to the trimer's, z stays at rest
+    y0 = np.array([0.1, -0.05, 0.02, 0.0, 0.0, 0.03, -0.01, 0.0])
+    t = np.linspace(0, 200, 401)
+    a = solve_ivp(first_order_rhs(ExtendedModel(ext)), (0, 200), y0, t_eval=t, rtol=1e-10,
+                  atol=1e-12)
+    b = solve_ivp(first_order_rhs(TrimerModel(TRIMER)), (0, 200), np.delete(y0, [3, 7]),
+                  t_eval=t, rtol=1e-10, atol=1e-12)
+    assert np.abs(a.y[:3] - b.y[:3]).max() < 1e-8 and np.abs(a.y[3]).max() == 0.0
+
+
+@pytest.mark.slow
+def test_the_chiral_orbit_is_where_its_transient_settles():
+    ext = ExtendedParams(TRIMER, (MODE30,), 0.1)
+    orbit, amp = chiral_steady_state(ext)
+    assert orbit.stable
+    y0 = orbit.z0 * 1.05                                  # 5 % off the orbit
+    t_end = 3000.0
+    t = np.linspace(t_end - 2 * orbit.problem.period, t_end, 400)
+    sol = solve_ivp(first_order_rhs(ExtendedModel(ext)), (0, t_end), y0, t_eval=t, rtol=1e-9,
+                    atol=1e-11, method="DOP853")
+    w = sol.y[:3] + MODE30.centroid_weight * sol.y[3]
+    assert w.max(axis=1).mean() == pytest.approx(amp, rel=2e-4)
+
+
+def test_the_singlet_lowers_the_doubling_ratio_as_the_plate_does():
+    """Without z the ratio R*(2δ)/R*(δ) is the trimer's; the pump-coupled singlet below
+    3ω, tuned towards it by the amplitude, lowers it (docs/modal.md: 1.4249 → 1.3877 in
+    the plate's Galerkin models)."""
+    plain = predict_ratio(ExtendedParams(TRIMER, (Singlet(3.0515, 0.0105),), 0.1), 2.0)
+    coupled = predict_ratio(ExtendedParams(TRIMER, (MODE30,), 0.1), 2.0)
+    assert coupled["stable"] and coupled["ratio"] < plain["ratio"] - 0.01
