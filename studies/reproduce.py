@@ -84,6 +84,8 @@ class Settings:
 
 
 def _stage(root, name, inputs) -> KeyedResult:
+    """A stage's store; a stage whose result gains a field bumps its ``schema`` input, so
+    an older result is recomputed rather than read."""
     return KeyedResult(Path(root) / "stages", name, inputs)
 
 
@@ -222,7 +224,7 @@ def modal_steady_nm(mesh: str, delta_prime: float, modes: int) -> dict:
 def predict_stage(s: Settings, fit: dict, root, progress) -> dict:
     """Every predictor of the δ′ = 0.2 chiral amplitude (nm)."""
     st = _stage(root, "predict", {"fit": fit["path"], "mesh": s.mesh, "modes": s.modes,
-                                  "delta_prime_to": s.delta_prime_to, "predictors": 4})
+                                  "delta_prime_to": s.delta_prime_to, "schema": 2})
     done = st.load()
     if done is not None:
         return done
@@ -255,7 +257,7 @@ def extended_rule(fit: dict, s: Settings) -> float:
 def uncertainty_stage(s: Settings, root, progress) -> dict:
     """Modal truncation (34 against 40 modes, steady states at δ′ = 0.1 and 0.2) and the
     damping measurements of :func:`damping_question`."""
-    st = _stage(root, "uncertainty", {"mesh": s.mesh, "modes": s.modes,
+    st = _stage(root, "uncertainty", {"mesh": s.mesh, "modes": s.modes, "schema": 2,
                                       "delta_prime": [s.delta_prime_from, s.delta_prime_to]})
     done = st.load()
     if done is not None:
