@@ -221,7 +221,8 @@ def _run_modal(cfg, paths, n_modes, sim, rtol, use_cache) -> RunResult:
     return result
 
 
-def discrete_parameters(sim: Simulation, with_internal_resonance: bool = False) -> dict:
+def discrete_parameters(sim: Simulation, with_internal_resonance: bool = False,
+                        resonance_modes: int = 34) -> dict:
     """A-priori parameters of the discrete trimer (eq:trimereomwithalpha) from the FEM operators.
 
     Localised resonator coordinates from the three lowest modes (in-phase φ0, and the
@@ -232,7 +233,7 @@ def discrete_parameters(sim: Simulation, with_internal_resonance: bool = False) 
     δ = (ψ_jᵀ ΔK_j ψ_j)/ω0² per unit δ′; ε = α_dM/ω0; and α = A_jjjj/ω0² from the
     stretching quartic, with lengths measured as centroid displacement (1/nm²).
     ``with_internal_resonance`` adds ``internal_resonance``: the A1 singlets near 3ω1
-    (:mod:`fem.internal_resonance`).
+    among the lowest ``resonance_modes`` (:mod:`fem.internal_resonance`).
     """
     n = sim.trimesh.n_regions
     if n != 3:
@@ -266,5 +267,6 @@ def discrete_parameters(sim: Simulation, with_internal_resonance: bool = False) 
     }
     if with_internal_resonance:     # an eigen study of 34 modes: only where asked
         from .internal_resonance import internal_resonance
-        out["internal_resonance"] = internal_resonance(sim, psi / centroid, w1 / w0)
+        out["internal_resonance"] = internal_resonance(sim, psi / centroid, w1 / w0,
+                                                       n_modes=resonance_modes)
     return out

@@ -51,11 +51,23 @@ def predict_extended(r_star_nm: float, params: dict, internal_resonance: list, d
     """R*₁ in nm by the extended discrete model (reduced/extended.py): the fitted trimer
     plus the plate's A1 singlets near 3ω with their a-priori couplings
     (``internal_resonance`` of ``chiral-plates modal-parameters``, lengths in centroid nm),
-    the pump — δ and the simulation's δ′ together — scaled by ``ratio``."""
+    the pump — δ and the simulation's δ′ together — scaled by ``ratio``.
+
+    The singlets enter as a factor on the paper's rule: the extended orbit's amplitude
+    ratio over the same orbit solver's ratio without singlets. So with no singlets (or
+    zero couplings) the prediction is the paper's rule exactly, and the fitted α, δ, ε keep
+    the averaged theory they were fitted with.
+    """
     from reduced.extended import ExtendedParams, Singlet, predict_ratio
 
+    rule = predict_steady_amplitude(r_star_nm, params, {"delta": ratio})
     singlets = tuple(Singlet.from_apriori(e, r_star_nm) for e in internal_resonance)
-    ext = ExtendedParams(trimer_of(params), singlets, delta_prime)
-    out = predict_ratio(ext, ratio)
-    return {"R_star_nm": r_star_nm * out["ratio"], "r_star_ratio": out["ratio"],
-            "stable": out["stable"], "singlets": len(singlets)}
+    if not singlets:
+        return {"R_star_nm": rule["R_star_nm"], "r_star_ratio": rule["r_star_ratio"],
+                "singlet_factor": 1.0, "stable": True, "singlets": 0}
+    trimer = trimer_of(params)
+    with_z = predict_ratio(ExtendedParams(trimer, singlets, delta_prime), ratio)
+    without = predict_ratio(ExtendedParams(trimer, (), delta_prime), ratio)
+    factor = with_z["ratio"] / without["ratio"]
+    return {"R_star_nm": rule["R_star_nm"] * factor, "r_star_ratio": rule["r_star_ratio"] * factor,
+            "singlet_factor": factor, "stable": with_z["stable"], "singlets": len(singlets)}

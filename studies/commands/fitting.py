@@ -110,8 +110,13 @@ def _apriori_singlets(fit: dict) -> dict:
     keep = {k: cfg[k] for k in ("mesh", "q_factor", "prestress_model", "sigma0_pa") if k in cfg}
     sim = Simulation(SimulationConfig.from_dict({**keep, "frequency_correction": False,
                                                  "prewarp_modes": 0}))
-    par = discrete_parameters(sim, with_internal_resonance=True)
-    return {"internal_resonance": par["internal_resonance"], "delta_prime": cfg["delta_prime"]}
+    # a modal run has only its lowest N modes: only the singlets among them are physics
+    from runfiles import read_run
+    model = read_run(fit["source"]["path"]).meta.get("model") or {}
+    n_modes = model.get("n_modes", 34) if model.get("kind") == "modal" else 34
+    par = discrete_parameters(sim, with_internal_resonance=True, resonance_modes=n_modes)
+    return {"internal_resonance": par["internal_resonance"], "delta_prime": cfg["delta_prime"],
+            "modes_searched": n_modes}
 
 
 def _ratios(args, fit) -> dict:

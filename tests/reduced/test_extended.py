@@ -61,3 +61,16 @@ def test_the_singlet_lowers_the_doubling_ratio_as_the_plate_does():
     plain = predict_ratio(ExtendedParams(TRIMER, (Singlet(3.0515, 0.0105),), 0.1), 2.0)
     coupled = predict_ratio(ExtendedParams(TRIMER, (MODE30,), 0.1), 2.0)
     assert coupled["stable"] and coupled["ratio"] < plain["ratio"] - 0.01
+
+
+def test_without_singlets_the_prediction_is_the_papers_rule_exactly():
+    """No regression where the plate has no resonant singlet (a 12-mode modal model)."""
+    from fitting.predict import predict_extended, predict_steady_amplitude
+
+    params = {"alpha": 0.0587, "delta": 0.0915, "epsilon": 0.0105, "omega": 1.0492}
+    rule = predict_steady_amplitude(2.54, params, {"delta": 2.0})["R_star_nm"]
+    assert predict_extended(2.54, params, [], 0.1, 2.0)["R_star_nm"] == rule
+    free = {"omega_ratio": 3.05, "epsilon": 0.0105, "forcing": 0.0, "tuning": 0.0,
+            "centroid_weight": 0.2, "pump_own_per_delta_prime": 0.0,
+            "pump_neighbour_per_delta_prime": 0.0}
+    assert predict_extended(2.54, params, [free], 0.1, 2.0)["R_star_nm"] == pytest.approx(rule, rel=1e-9)
