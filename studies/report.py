@@ -227,7 +227,12 @@ def markdown(r: dict) -> str:
               "| predictor | R*(0.2) (nm) | error |", "|---|---|---|"]
     for k, v in r[r["predicted_key"]].items():
         lines.append(f"| {k} | {v:.4f} | {_pct(r['prediction_error_rel'][k])} |")
-    lines += ["", "## Against the paper", "", *_table(r), "", "## Damping", "", *_damping(r), "",
+    lines += ["", "paper_rule: eq:newFEMfp on the global fit (`chiral-plates predict`); "
+              "paper_rule_windowed: the same on the paper's windowed fit; extended: the global "
+              "fit plus the plate's A1 singlets near 3ω1 with their a-priori couplings (`fit "
+              "--model extended`, docs/modal.md); modal: the modal model's own chiral steady "
+              "state (shooting, docs/steady.md).",
+              "", "## Against the paper", "", *_table(r), "", "## Damping", "", *_damping(r), "",
               "## Uncertainty", "",
               "Each ± above adds in quadrature: the modal truncation measured here (" + ", ".join(
                   f"δ′ = {d}: {m['modes'][0]} → {m['modes'][1]} modes {_pct(m['relative'])}"
