@@ -46,7 +46,7 @@ def test_the_chiral_orbit_is_where_its_transient_settles():
     orbit, amp = chiral_steady_state(ext)
     assert orbit.stable
     y0 = orbit.z0 * 1.05                                  # 5 % off the orbit
-    t_end = 3000.0
+    t_end = 1500.0                                        # e^(−εt/2) ≈ 4e-4
     t = np.linspace(t_end - 2 * orbit.problem.period, t_end, 400)
     sol = solve_ivp(first_order_rhs(ExtendedModel(ext)), (0, t_end), y0, t_eval=t, rtol=1e-9,
                     atol=1e-11, method="DOP853")

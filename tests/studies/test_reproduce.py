@@ -84,3 +84,20 @@ def test_a_changed_delta_prime_recomputes_only_what_depends_on_it(quick):
     assert report["fit"] == first["fit"]
     # a smaller δ′ gives a smaller chiral amplitude
     assert report["R_star_nm"]["0.15/ccw"] < first["R_star_nm"]["0.2/ccw"]
+
+
+def test_the_extended_prediction_beats_the_papers_rule(quick, tmp_path):
+    """``fit --model extended`` and ``predict`` on the quick report's δ′ = 0.1 run: closer
+    to the modal model's own δ′ = 0.2 steady state than the paper's rule (docs/modal.md:
+    +0.9 % against +2.0 % on paper, +1.2 % against +2.5 % on coarse)."""
+    out, report, _ = quick
+    fit = last_json(run_cli("fit", report["files"]["runs"]["0.1/mode1"], "--model", "extended",
+                            "-o", tmp_path / "fit.json", "--json"))
+    assert fit["model"] == "extended"
+    assert [e["mode"] for e in fit["extended"]["internal_resonance"]] == [30, 33]
+    pred = last_json(run_cli("predict", tmp_path / "fit.json", "--delta-prime-to", "0.2", "--json"))
+    assert pred["model"] == "extended" and pred["stable"]
+    assert pred["R_star_nm"] == pytest.approx(report["predicted_R_star_nm_0.2"]["extended"],
+                                              rel=1e-9)
+    truth = report["predicted_R_star_nm_0.2"]["modal"]
+    assert abs(pred["R_star_nm"] / truth - 1) < 0.6 * abs(pred["R_star_nm_paper_rule"] / truth - 1)
