@@ -112,7 +112,7 @@ def run_sweep(spec: SweepSpec, runner, out, scheduler: str | None = None,
     from tqdm import tqdm
 
     t0 = time.perf_counter()
-    out = Path(out)
+    out = Path(out).resolve()     # workers started elsewhere write to the same folder
     out.mkdir(parents=True, exist_ok=True)
     cases = spec.expand()
     stores = [case_store(out, spec.kind, c) for c in cases]
