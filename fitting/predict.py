@@ -20,6 +20,17 @@ def trimer_of(params: dict) -> TrimerParams:
                                    delta=params["delta"], alpha=params["alpha"])
 
 
+def fit_parameters(fit: dict, use: str = "global") -> dict:
+    """α, δ, ε and ω of a fit (the dict of ``chiral-plates fit --json`` / FIT.json): the
+    global fit's values, or (``use="windowed"``) the paper's windowed ones at its top level."""
+    if use == "global":
+        params = {k: fit["global"][k]["value"] for k in ("alpha", "delta", "epsilon")}
+    else:
+        params = {k: fit[k] for k in ("alpha", "delta", "epsilon")}
+    params["omega"] = fit["omega"]
+    return params
+
+
 def scaled_parameters(params: dict, ratios: dict) -> dict:
     """Discrete parameters scaled by the simulation-parameter ratios (α′₁/α′₀, …)."""
     return {k: params[k] * ratios.get(k, 1.0) for k in PARAMETERS}

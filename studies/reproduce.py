@@ -203,13 +203,11 @@ def paper_rule(fit: dict, delta_prime_to: float, which: str = "global") -> float
     """eq:newFEMfp: R* at ``delta_prime_to`` from the fit, δ scaled by the ratio of the δ′
     (``predict``'s rule, the fitted run's δ′ from the fit's source)."""
     from fitting import predict_steady_amplitude
+    from fitting.predict import fit_parameters
 
-    source = fit["global"] if which == "global" else fit
-    params = {k: (source[k]["value"] if which == "global" else source[k])
-              for k in ("alpha", "delta", "epsilon")}
-    params["omega"] = fit["omega"]
     ratios = {"delta": delta_prime_to / fit["source"]["config"]["delta_prime"]}
-    return float(predict_steady_amplitude(fit["R_star_nm"], params, ratios)["R_star_nm"])
+    return float(predict_steady_amplitude(fit["R_star_nm"], fit_parameters(fit, which),
+                                          ratios)["R_star_nm"])
 
 
 def modal_steady_nm(mesh: str, delta_prime: float, modes: int) -> dict:
@@ -240,16 +238,12 @@ def predict_stage(s: Settings, fit: dict, root, progress) -> dict:
 def extended_rule(fit: dict, s: Settings) -> float:
     """The extended discrete model's prediction (``predict`` on a ``fit --model extended``):
     the global fit plus the plate's A1 singlets near 3ω1, a priori from the mesh."""
-    from fem.modal import discrete_parameters
-    from fitting.predict import predict_extended
+    from fem.modal import run_singlets
+    from fitting.predict import fit_parameters, predict_extended
 
-    from .steadystates import modal_model
-
-    sim = modal_model(s.mesh, s.delta_prime_from, s.modes).sim
-    entries = discrete_parameters(sim, with_internal_resonance=True)["internal_resonance"]
-    params = {k: fit["global"][k]["value"] for k in ("alpha", "delta", "epsilon")}
-    params["omega"] = fit["omega"]
-    return float(predict_extended(fit["R_star_nm"], params, entries, s.delta_prime_from,
+    entries = run_singlets(fit["source"]["config"], s.modes if s.model == "modal" else 34)
+    return float(predict_extended(fit["R_star_nm"], fit_parameters(fit), entries,
+                                  s.delta_prime_from,
                                   s.delta_prime_to / s.delta_prime_from)["R_star_nm"])
 
 

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sweeps.table import read_table
+
 from .figures.common import pyplot, save
 
 STATE_COLOURS = {"chiral ccw": "tab:red", "chiral cw": "tab:blue", "non-chiral": "tab:green",
@@ -89,7 +91,7 @@ def amplitude(rows, ax_of, plot) -> dict:
     amp = np.nanmean(np.column_stack([_num(rows, f"steady_amplitude_nm_{j}") for j in range(3)]), 1)
     chiral = np.array([r.get("end_state") == "chiral" for r in rows])
     if plot.get("curve"):
-        curve = _read_csv(plot["curve"])
+        curve = read_table(plot["curve"])
         for branch, colour in (("chiral", "tab:red"), ("non-chiral", "tab:blue")):
             c = [r for r in curve if r["branch"] == branch]
             p, a = _num(c, "parameter"), _num(c, "amplitude_0")
@@ -117,14 +119,15 @@ def amplitude(rows, ax_of, plot) -> dict:
 def _predictions(rows, d0: float, extended: bool):
     """eq:newFEMfp (and the extended model) from the fit of the case run at δ′ = d0 (its
     own run files), at every δ′ of the table."""
+    from fem.modal import run_singlets
     from fitting import fit_traces, load_traces, predict_steady_amplitude
-    from fitting.predict import predict_extended
+    from fitting.predict import fit_parameters, predict_extended
 
     row = next(r for r in rows if float(r["delta_prime"]) == d0 and r.get("end_state") == "chiral")
-    fit = fit_traces(load_traces(Path(row["folder"]) / "run"))
-    g = fit.trimer.values
-    params = {"alpha": g["alpha"], "delta": g["delta"], "epsilon": g["epsilon"], "omega": fit.omega}
-    entries = _singlets(row) if extended else None
+    traces = load_traces(Path(row["folder"]) / "run")
+    fit = fit_traces(traces)
+    params = fit_parameters(fit.to_dict())
+    entries = run_singlets(traces.config, int(row.get("modes") or 34)) if extended else None
     grid = np.unique(_num(rows, "delta_prime"))
     rule, ext = [], []
     for d in grid:
@@ -138,16 +141,6 @@ def _predictions(rows, d0: float, extended: bool):
             except (ValueError, RuntimeError):    # below threshold, or no orbit near there
                 ext.append(np.nan)
     return grid, np.array(rule), (np.array(ext) if extended else None)
-
-
-def _singlets(row) -> list:
-    """The a-priori A1 singlets near 3ω1 of the row's mesh (modal-parameters)."""
-    from fem.modal import discrete_parameters
-
-    from .steadystates import modal_model
-
-    sim = modal_model(row.get("mesh") or "paper", float(row["delta_prime"])).sim
-    return discrete_parameters(sim, with_internal_resonance=True)["internal_resonance"]
 
 
 def threshold(rows, ax_of, plot) -> dict:
@@ -196,13 +189,6 @@ def xy(rows, ax_of, plot) -> dict:
 
 KINDS = {"basin": basin, "amplitude": amplitude, "threshold": threshold,
          "basin-radius": basin_radius, "xy": xy}
-
-
-def _read_csv(path):
-    import csv
-
-    with open(path, newline="") as fh:
-        return list(csv.DictReader(fh))
 
 
 def plot_table(rows: list[dict], plot: dict, path) -> dict:

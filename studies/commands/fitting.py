@@ -98,24 +98,18 @@ def run_fit(args) -> int:
 
 def _apriori_singlets(fit: dict) -> dict:
     """The run's A1 singlets near 3ω1 from its mesh and prestress (modal-parameters)."""
-    from fem.config import SimulationConfig
-    from fem.modal import discrete_parameters
-    from fem.simulation import Simulation
+    from fem.modal import run_singlets
+    from runfiles import read_run
     from runfiles.fitfile import source_config
 
     cfg = source_config(fit)
     if not cfg or "mesh" not in cfg or "delta_prime" not in cfg:
         raise UsageError("--model extended needs a run file whose configuration names its mesh "
                          "and δ′ (a CSV carries neither)")
-    keep = {k: cfg[k] for k in ("mesh", "q_factor", "prestress_model", "sigma0_pa") if k in cfg}
-    sim = Simulation(SimulationConfig.from_dict({**keep, "frequency_correction": False,
-                                                 "prewarp_modes": 0}))
     # a modal run has only its lowest N modes: only the singlets among them are physics
-    from runfiles import read_run
     model = read_run(fit["source"]["path"]).meta.get("model") or {}
     n_modes = model.get("n_modes", 34) if model.get("kind") == "modal" else 34
-    par = discrete_parameters(sim, with_internal_resonance=True, resonance_modes=n_modes)
-    return {"internal_resonance": par["internal_resonance"], "delta_prime": cfg["delta_prime"],
+    return {"internal_resonance": run_singlets(cfg, n_modes), "delta_prime": cfg["delta_prime"],
             "modes_searched": n_modes}
 
 
@@ -145,17 +139,14 @@ def _ratios(args, fit) -> dict:
 def run_predict(args) -> int:
     """The paper's rule (eq:newFEMfp) on the fitted parameters."""
     from fitting import predict_steady_amplitude
+    from fitting.predict import fit_parameters
     from runfiles.fitfile import load_fit
 
     fit = load_fit(args.fit)
-    if args.use == "global":
-        if "global" not in fit:
-            raise UsageError(f"{args.fit} has no global fit (refit without --no-global or use "
-                             "--use windowed)")
-        params = {k: fit["global"][k]["value"] for k in ("alpha", "delta", "epsilon")}
-    else:
-        params = {k: fit[k] for k in ("alpha", "delta", "epsilon")}
-    params["omega"] = fit["omega"]
+    if args.use == "global" and "global" not in fit:
+        raise UsageError(f"{args.fit} has no global fit (refit without --no-global or use "
+                         "--use windowed)")
+    params = fit_parameters(fit, args.use)
     ratios = _ratios(args, fit)
     out = predict_steady_amplitude(fit["R_star_nm"], params, ratios)
     out.update(ratios=ratios, R_star0_nm=fit["R_star_nm"], fit_used=args.use, model="trimer",
