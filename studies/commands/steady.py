@@ -131,7 +131,6 @@ def run_steady(args) -> int:
     return 0
 
 
-
 def _branch_curve(args, branch: str, start: float) -> dict:
     """One branch from ``start`` to both ends (and, for the modal chiral branch in δ′,
     the paper's rule drawn from its δ′ = 0.1 point): run in a worker process each."""
