@@ -282,3 +282,20 @@ def run_singlets(config: dict, n_modes: int = 34) -> list[dict]:
                                                  "prewarp_modes": 0}))
     return discrete_parameters(sim, with_internal_resonance=True,
                                resonance_modes=n_modes)["internal_resonance"]
+
+
+def run_internal_resonance(prefix) -> dict | None:
+    """The ``extended`` entry of a ``fit --model extended``: the A1 singlets near 3ω1 of
+    the plate that run ``prefix`` simulated (a modal run: among its own lowest N modes,
+    the only singlets its physics has) and the run's δ′; None when the run's
+    configuration does not name its mesh and δ′."""
+    from runfiles import read_run
+
+    run = read_run(prefix)
+    cfg = run.meta.get("config") or {}
+    if "mesh" not in cfg or "delta_prime" not in cfg:
+        return None
+    model = run.meta.get("model") or {}
+    n_modes = model.get("n_modes", 34) if model.get("kind") == "modal" else 34
+    return {"internal_resonance": run_singlets(cfg, n_modes), "delta_prime": cfg["delta_prime"],
+            "modes_searched": n_modes}

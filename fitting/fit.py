@@ -14,7 +14,7 @@ from reduced.averaging import integrate_reduced
 from reduced.model import TrimerParams
 
 from .envelope import amplitude_trace
-from .global_fit import GlobalFit, fit_reduced, fit_trimer, initial_state
+from .global_fit import GlobalFit, fit_extended, fit_reduced, fit_trimer, initial_state
 from .traces import CentroidTraces
 from .windowed import WindowedFit, windowed_fit
 from .windows import Windows, choose_windows
@@ -38,6 +38,7 @@ class FitResult:
     overlay_windowed_nm: np.ndarray = field(repr=False)
     source: str = ""
     source_config: dict | None = None
+    extended: GlobalFit | None = None
 
     @property
     def omega(self) -> float:
@@ -61,10 +62,13 @@ class FitResult:
             out["global"] = self.trimer.to_dict()
         if self.reduced is not None:
             out["global_reduced"] = self.reduced.to_dict()
+        if self.extended is not None:
+            out["global_extended"] = self.extended.to_dict()
         return out
 
 
-def fit_traces(traces: CentroidTraces, windows: dict | None = None, global_fit: bool = True
+def fit_traces(traces: CentroidTraces, windows: dict | None = None, global_fit: bool = True,
+               internal_resonance: list | None = None, delta_prime: float | None = None
                ) -> FitResult:
     """Fit the discrete trimer to ``traces`` (see the module docstring).
 
@@ -76,6 +80,10 @@ def fit_traces(traces: CentroidTraces, windows: dict | None = None, global_fit: 
         Optional overrides ``{"growth": (t0, t1), "ringdown": …, "converged": …}`` in µs.
     global_fit
         Also run the global fits (a few seconds).
+    internal_resonance, delta_prime
+        The plate's A1 singlets near 3ω1 (entries of ``chiral-plates modal-parameters``,
+        lengths in centroid nm) and the run's δ′: then the extended model is fitted too
+        (``extended``; its singlets a priori, rescaled to this fit's R*).
     """
     traces.require_frequencies()
     w0, omega = traces.omega0_rad_per_us, traces.omega
@@ -92,7 +100,7 @@ def fit_traces(traces: CentroidTraces, windows: dict | None = None, global_fit: 
                       w0 * (win.peak - t_start))
     tau = w0 * (t - t_start)
     x = w / r_star
-    trimer = reduced = None
+    trimer = reduced = extended = None
     if global_fit:
         start = {"alpha": wf.alpha, "delta": wf.delta, "epsilon": wf.epsilon}
         # compare envelopes a period in from either end (no extrapolated peaks)
@@ -100,6 +108,11 @@ def fit_traces(traces: CentroidTraces, windows: dict | None = None, global_fit: 
         g = tau_grid[inner][:: max(1, inner.sum() // 1500)]
         trimer = fit_trimer(tau, x, omega, start, g)
         reduced = fit_reduced(tau, x, omega, start, g, np.interp(g, tau_grid, env_nm / r_star))
+        if internal_resonance:
+            from reduced.extended import Singlet
+
+            singlets = [Singlet.from_apriori(e, r_star) for e in internal_resonance]
+            extended = fit_extended(tau, x, omega, trimer.values, g, singlets, delta_prime)
     # overlay: reduced equation from A(0) = ½(x(0) − iẋ(0)/ω) of region 0, the one whose
     # modulation has no phase offset
     y0 = initial_state(tau, x)
@@ -113,4 +126,4 @@ def fit_traces(traces: CentroidTraces, windows: dict | None = None, global_fit: 
     windowed_curve = overlay({"alpha": wf.alpha, "delta": wf.delta, "epsilon": wf.epsilon})
     best = overlay(trimer.values) if trimer else windowed_curve
     return FitResult(wf, win, r_star, w0, traces.omega1_rad_per_us, trimer, reduced, grid_us,
-                     env_nm, t, best, windowed_curve, traces.source, traces.config)
+                     env_nm, t, best, windowed_curve, traces.source, traces.config, extended)

@@ -98,6 +98,33 @@ def fit_trimer(tau, x, omega: float, start: dict, grid) -> GlobalFit:
     the model's envelope at the same times: one residual per measured peak, so the
     residuals are independent and the standard errors scale with the noise.
     """
+    def model(alpha, delta, eps):
+        return TrimerParams.from_omega(omega, epsilon=eps, delta=delta, alpha=alpha, n=len(x))
+
+    return _fit_ring(tau, x, omega, start, grid, model,
+                     "trimer (eq:trimereomwithalpha), per-oscillator envelopes")
+
+
+def fit_extended(tau, x, omega: float, start: dict, grid, singlets, delta_prime: float
+                 ) -> GlobalFit:
+    """:func:`fit_trimer` for the extended model (reduced/extended.py): the trimer's α, δ,
+    ε fitted with the A1 ``singlets`` (lengths in R*) a priori, the run's ``delta_prime``
+    setting their pump coupling, the singlets starting at rest, and the model read at
+    the centroids as the plate is, x_j + Σ w_z z (so its 3ω content enters the peaks)."""
+    from reduced.extended import ExtendedParams
+
+    def model(alpha, delta, eps):
+        trimer = TrimerParams.from_omega(omega, epsilon=eps, delta=delta, alpha=alpha, n=len(x))
+        return ExtendedParams(trimer, tuple(singlets), delta_prime)
+
+    return _fit_ring(tau, x, omega, start, grid, model,
+                     "extended trimer (reduced/extended.py), centroid envelopes")
+
+
+def _fit_ring(tau, x, omega, start, grid, model, name) -> GlobalFit:
+    """The global fit of :func:`fit_trimer` for any ``model(α, δ, ε)`` the ensemble
+    integrator takes: extra coordinates start at rest, ``centroid_readout`` (where the
+    parameters have one) maps the state to the measured traces."""
     if not omega >= 1:
         raise TraceError(f"ω = ω1/ω0 = {omega:.6g} < 1: not a trimer spectrum")
     peaks = oscillator_peaks(tau, x, grid[0], grid[-1])
@@ -107,23 +134,25 @@ def fit_trimer(tau, x, omega: float, start: dict, grid) -> GlobalFit:
     # the initial state is fitted too, y0 = y_est + s ⊙ p, s the size of its positions and
     # of its velocities (a noisy first sample would otherwise bias every parameter)
     s = np.repeat([np.abs(y_est[:n]).max(), np.abs(y_est[n:]).max()], n) + 1e-300
+    extra = getattr(model(start["alpha"], start["delta"], start["epsilon"]), "dof", n) - n
+    rest = np.zeros(extra)
     count = [0]
-    max_steps = int(200 * tau[-1]) + 10_000    # ~20 RK steps a period at most: bounded work
+    max_steps = int(200 * (1 + extra) * tau[-1]) + 10_000   # ~20 RK steps a period: bounded
 
     def residual(theta):
         count[0] += 1
-        alpha, delta, eps = theta[:3]
-        p = TrimerParams.from_omega(omega, epsilon=eps, delta=delta, alpha=alpha, n=n)
-        res = integrate_ensemble((y_est + s * theta[3:])[None], p, (0.0, tau[-1]), tau,
-                                 max_steps=max_steps)
+        p = model(*theta[:3])
+        y0 = y_est + s * theta[3:]
+        y0 = np.concatenate([y0[:n], rest, y0[n:], rest])
+        res = integrate_ensemble(y0[None], p, (0.0, tau[-1]), tau, max_steps=max_steps)
         if not res.success[0]:
             return np.full(data.size, 1e3)
-        return envelopes_at(tau, res.y[0][:n], times) - data
+        readout = getattr(p, "centroid_readout", None)
+        w = readout(res.y[0]) if readout else res.y[0][:n]
+        return envelopes_at(tau, w, times) - data
 
     names = NAMES[:3] + tuple(f"initial_{k}" for k in range(2 * n))
-    return _least_squares(residual, start, 1e-4,
-                          "trimer (eq:trimereomwithalpha), per-oscillator envelopes", count,
-                          extra=2 * n, names=names)
+    return _least_squares(residual, start, 1e-4, name, count, extra=2 * n, names=names)
 
 
 def fit_reduced(tau, x, omega: float, start: dict, grid, env) -> GlobalFit:

@@ -22,9 +22,12 @@ def trimer_of(params: dict) -> TrimerParams:
 
 def fit_parameters(fit: dict, use: str = "global") -> dict:
     """α, δ, ε and ω of a fit (the dict of ``chiral-plates fit --json`` / FIT.json): the
-    global fit's values, or (``use="windowed"``) the paper's windowed ones at its top level."""
-    if use == "global":
-        params = {k: fit["global"][k]["value"] for k in ("alpha", "delta", "epsilon")}
+    global fit's values, the extended model's (``use="extended"``: key ``global_extended``
+    of ``fit --model extended``, the global ones where the plate has no singlet to fit
+    with), or (``use="windowed"``) the paper's windowed ones at its top level."""
+    if use in ("global", "extended"):
+        key = "global_extended" if use == "extended" and "global_extended" in fit else "global"
+        params = {k: fit[key][k]["value"] for k in ("alpha", "delta", "epsilon")}
     else:
         params = {k: fit[k] for k in ("alpha", "delta", "epsilon")}
     params["omega"] = fit["omega"]
@@ -59,26 +62,32 @@ def predict_steady_amplitude(r_star_nm: float, params: dict, ratios: dict) -> di
 
 def predict_extended(r_star_nm: float, params: dict, internal_resonance: list, delta_prime: float,
                      ratio: float) -> dict:
-    """R*₁ in nm by the extended discrete model (reduced/extended.py): the fitted trimer
-    plus the plate's A1 singlets near 3ω with their a-priori couplings
-    (``internal_resonance`` of ``chiral-plates modal-parameters``, lengths in centroid nm),
-    the pump — δ and the simulation's δ′ together — scaled by ``ratio``.
+    """R*₁ in nm by the extended discrete model (reduced/extended.py): the trimer of
+    ``params`` (the extended global fit's, or the trimer's) plus the plate's A1 singlets
+    near 3ω with their a-priori couplings (``internal_resonance`` of ``chiral-plates
+    modal-parameters``, lengths in centroid nm), the pump — δ and the simulation's δ′
+    together — scaled by ``ratio``.
 
-    The singlets enter as a factor on the paper's rule: the extended orbit's amplitude
-    ratio over the same orbit solver's ratio without singlets. So with no singlets (or
-    zero couplings) the prediction is the paper's rule exactly, and the fitted α, δ, ε keep
-    the averaged theory they were fitted with.
+    ``R_star_nm``: the singlets as a factor on the paper's rule, the extended orbit's
+    amplitude ratio over the same orbit solver's ratio without singlets. So with no
+    singlets (or zero couplings) it is the paper's rule exactly, and the fitted α, δ, ε
+    keep the averaged theory whose scaling the plate follows (docs/modal.md: on a plate
+    without a singlet the rule is exact to 0.07 %, the trimer's own orbit 0.29 % low).
+    ``R_star_nm_orbit``: the extended model's own chiral orbit, R*₀ times its ratio — what
+    a simulation of the model itself gives.
     """
     from reduced.extended import ExtendedParams, Singlet, predict_ratio
 
     rule = predict_steady_amplitude(r_star_nm, params, {"delta": ratio})
     singlets = tuple(Singlet.from_apriori(e, r_star_nm) for e in internal_resonance)
-    if not singlets:
-        return {"R_star_nm": rule["R_star_nm"], "r_star_ratio": rule["r_star_ratio"],
-                "singlet_factor": 1.0, "stable": True, "singlets": 0}
     trimer = trimer_of(params)
     with_z = predict_ratio(ExtendedParams(trimer, singlets, delta_prime), ratio)
+    if not singlets:
+        return {"R_star_nm": rule["R_star_nm"], "r_star_ratio": rule["r_star_ratio"],
+                "R_star_nm_orbit": r_star_nm * with_z["ratio"], "singlet_factor": 1.0,
+                "stable": with_z["stable"], "singlets": 0}
     without = predict_ratio(ExtendedParams(trimer, (), delta_prime), ratio)
     factor = with_z["ratio"] / without["ratio"]
     return {"R_star_nm": rule["R_star_nm"] * factor, "r_star_ratio": rule["r_star_ratio"] * factor,
-            "singlet_factor": factor, "stable": with_z["stable"], "singlets": len(singlets)}
+            "R_star_nm_orbit": r_star_nm * with_z["ratio"], "singlet_factor": factor,
+            "stable": with_z["stable"], "singlets": len(singlets)}

@@ -5,7 +5,9 @@ initial-step rule, error norm, step-size controller and quartic dense output), s
 trajectory follows ``solve_ivp(method="RK45")`` with the same tolerances step for step,
 and the results agree with it to round-off amplified by the dynamics. Every
 trajectory carries its own parameters (ε, δ, k, γ, α), so a whole parameter sweep is a
-single call. The paper integrates each trajectory with solve_ivp (rtol 1e-6,
+single call. The same kernel integrates the extended model of reduced/extended.py (the
+trimer plus its A1 singlets; with none it is the trimer's arithmetic exactly), which the
+extended global fit (fitting/global_fit.py) integrates once per evaluation. The paper integrates each trajectory with solve_ivp (rtol 1e-6,
 atol 1e-9; app:methods); this does the same work some hundreds of times faster.
 """
 from __future__ import annotations
@@ -15,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from .model import TrimerParams, oscillator_acceleration
+from .model import oscillator_acceleration
 
 _C = np.array([0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1])
 _A = np.array([
@@ -44,11 +46,38 @@ _acceleration = njit(cache=True)(oscillator_acceleration)   # the one equation o
 
 @njit(cache=True, fastmath=False)
 def _rhs(t, y, p, n, out):
+    # y = (x_0 … x_{n−1}, z_0 … z_{m−1}, their velocities); p = (ε, δ, k, γ, α) and six
+    # numbers per singlet z_s of reduced/extended.py: Ω², ε_z, g, h, δ′C_own, δ′C_nb
     eps, dlt, k, gam, alp = p[0], p[1], p[2], p[3], p[4]
+    m = (p.size - 5) // 6
+    dof = n + m
     for j in range(n):
-        out[j] = y[n + j]
-        out[n + j] = _acceleration(t, 2 * np.pi * j / n, y[j], y[n + j], y[(j + 1) % n],
-                                   y[(j + n - 1) % n], eps, dlt, k, gam, alp)
+        out[j] = y[dof + j]
+        out[dof + j] = _acceleration(t, 2 * np.pi * j / n, y[j], y[dof + j], y[(j + 1) % n],
+                                     y[(j + n - 1) % n], eps, dlt, k, gam, alp)
+    if m == 0:
+        return
+    sum_c, sum_x, sum_x2, sum_x3 = 0.0, 0.0, 0.0, 0.0
+    for j in range(n):
+        sum_c += np.cos(gam * t + 2 * np.pi * j / n)
+        sum_x += y[j]
+        sum_x2 += y[j] * y[j]
+        sum_x3 += y[j] * y[j] * y[j]
+    cx = 0.0     # Σ_j c_j x_j
+    for j in range(n):
+        cx += np.cos(gam * t + 2 * np.pi * j / n) * y[j]
+    for s in range(m):
+        w2, ez, g, h = p[5 + 6 * s], p[6 + 6 * s], p[7 + 6 * s], p[8 + 6 * s]
+        c_own, c_nb = p[9 + 6 * s], p[10 + 6 * s]
+        z = y[n + s]
+        for j in range(n):
+            cj = np.cos(gam * t + 2 * np.pi * j / n)
+            out[dof + j] -= (4 * g * z * y[j] * y[j] + (2 / 3) * h * z * z * y[j]
+                             + z * (c_nb * sum_c + (c_own - c_nb) * cj))
+        out[n + s] = y[dof + n + s]
+        out[dof + n + s] = -(ez * y[dof + n + s] + w2 * z + (4 / 3) * g * sum_x3
+                             + (2 / 3) * h * z * sum_x2 + c_nb * sum_c * sum_x
+                             + (c_own - c_nb) * cx)
 
 
 @njit(cache=True)
@@ -194,26 +223,33 @@ class EnsembleResult:
         return self.status == SUCCESS
 
 
-def _param_rows(params, m: int) -> tuple[np.ndarray, int]:
-    if isinstance(params, TrimerParams):
-        return np.tile(params.as_array(), (m, 1)), params.n
+def _param_rows(params, m: int) -> tuple[np.ndarray, int, int]:
+    """(rows, ring size n, degrees of freedom n + singlets) of one parameter set or one
+    per trajectory (TrimerParams, or reduced.extended.ExtendedParams: anything with
+    ``as_array``, ``n`` and ``dof``)."""
+    if hasattr(params, "as_array"):
+        params = [params] * m
     rows = [p.as_array() for p in params]
-    ns = {p.n for p in params}
-    if len(rows) != m or len(ns) != 1:
-        raise ValueError("give one TrimerParams, or one per trajectory with a common n")
-    return np.array(rows), ns.pop()
+    shapes = {(p.n, getattr(p, "dof", p.n), len(r)) for p, r in zip(params, rows)}
+    if len(rows) != m or len(shapes) != 1:
+        raise ValueError("give one parameter set, or one per trajectory of a common shape")
+    n, dof, _ = shapes.pop()
+    return np.array(rows), n, dof
 
 
 def integrate_ensemble(y0, params, t_span, t_eval, rtol: float = 1e-6, atol: float = 1e-9,
                        max_steps: int = 50_000_000) -> EnsembleResult:
-    """Integrate eq:trimereomwithalpha for every row of ``y0`` (shape (m, 2N)).
+    """Integrate eq:trimereomwithalpha (or the extended model) for every row of ``y0``.
 
     Parameters
     ----------
     y0
-        Initial states, (m, 2N) (or (2N,) for one).
+        Initial states, (m, 2N) (or (2N,) for one); (m, 2(N + singlets)) for the
+        extended model, positions before velocities.
     params
-        One :class:`TrimerParams` for all, or a sequence with one per trajectory.
+        One :class:`~reduced.model.TrimerParams` (or
+        :class:`~reduced.extended.ExtendedParams`) for all, or a sequence with one per
+        trajectory.
     t_span
         (t0, t1), t1 > t0.
     t_eval
@@ -222,16 +258,16 @@ def integrate_ensemble(y0, params, t_span, t_eval, rtol: float = 1e-6, atol: flo
         Tolerances of scipy's RK45 error control.
     """
     y0 = np.atleast_2d(np.asarray(y0, float))
-    rows, n = _param_rows(params, y0.shape[0])
-    if y0.shape[1] != 2 * n:
-        raise ValueError(f"states must have 2N = {2 * n} components, got {y0.shape[1]}")
+    rows, n, dof = _param_rows(params, y0.shape[0])
+    if y0.shape[1] != 2 * dof:
+        raise ValueError(f"states must have 2N = {2 * dof} components, got {y0.shape[1]}")
     t0, t1 = map(float, t_span)
     if not t1 > t0:
         raise ValueError("t_span must increase")
     t_eval = np.ascontiguousarray(t_eval, float)
     if np.any(np.diff(t_eval) < 0) or t_eval[0] < t0 or t_eval[-1] > t1:
         raise ValueError("t_eval must increase and lie inside t_span")
-    out = np.full((y0.shape[0], 2 * n, t_eval.size), np.nan)
+    out = np.full((y0.shape[0], 2 * dof, t_eval.size), np.nan)
     status = np.zeros(y0.shape[0], np.int64)
     steps = np.zeros(y0.shape[0], np.int64)
     _ensemble(y0, rows, n, t0, t1, t_eval, float(rtol), float(atol), int(max_steps), out,

@@ -59,6 +59,30 @@ class ExtendedParams:
     singlets: tuple = field(default_factory=tuple)
     delta_prime: float = 0.1
 
+    @property
+    def n(self) -> int:
+        """Number of resonators (3)."""
+        return self.trimer.n
+
+    @property
+    def dof(self) -> int:
+        """Resonators plus singlets."""
+        return self.trimer.n + len(self.singlets)
+
+    def as_array(self) -> np.ndarray:
+        """The row :func:`reduced.ensemble.integrate_ensemble` takes: the trimer's
+        (ε, δ, k, γ, α), then Ω², ε_z, g, h, δ′C_own, δ′C_nb per singlet."""
+        rows = [[s.omega_ratio ** 2, s.epsilon, s.forcing, s.tuning,
+                 self.delta_prime * s.pump_own, self.delta_prime * s.pump_neighbour]
+                for s in self.singlets]
+        return np.concatenate([self.trimer.as_array(), np.ravel(rows)])
+
+    def centroid_readout(self, y) -> np.ndarray:
+        """The centroid displacements x_j + Σ_s w_s z_s of states ``y`` (positions first)."""
+        n = self.trimer.n
+        w = np.array([s.centroid_weight for s in self.singlets])
+        return y[:n] + np.tensordot(w, y[n:self.dof], axes=(0, 0))
+
     def scaled(self, factor: float) -> "ExtendedParams":
         """The same plate pumped ``factor`` times harder: δ and δ′ scaled together."""
         return ExtendedParams(self.trimer.with_(delta=self.trimer.delta * factor), self.singlets,
@@ -121,11 +145,9 @@ def orbit_problem(params: ExtendedParams) -> OrbitProblem:
 
 def centroid_amplitude(orbit, params: ExtendedParams, samples: int = 2048) -> float:
     """Mean over the resonators of the maximum of x_j + Σ w_z z over the period."""
-    n = params.trimer.n
     p = orbit.problem
     y = orbit.sample(p.t0 + np.linspace(0.0, p.period, samples, endpoint=False))
-    w = y[:n] + sum(s.centroid_weight * y[n + i] for i, s in enumerate(params.singlets))
-    return float(np.mean(periodic_maxima(np.atleast_2d(w))))
+    return float(np.mean(periodic_maxima(np.atleast_2d(params.centroid_readout(y)))))
 
 
 def chiral_steady_state(params: ExtendedParams, start=None):

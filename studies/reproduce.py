@@ -176,20 +176,24 @@ def _parallel(jobs: dict, stages: dict) -> dict:
 
 # --- 3. the fit ----------------------------------------------------------------------
 def fit_stage(s: Settings, runs: dict, root, progress) -> dict:
-    """``chiral-plates fit`` of the δ′ = 0.1 run (windowed and global) and its picture."""
+    """``chiral-plates fit --model extended`` of the δ′ = 0.1 run (windowed, global and
+    the extended model's global fit) and its picture."""
     prefix = runs[s.fitted_key]["prefix"]
-    st = _stage(root, "fit", {"run": prefix})
+    st = _stage(root, "fit", {"run": prefix, "model": "extended"})
     done = st.load()
     if done is not None:
         return done
+    from fem.modal import run_internal_resonance
     from fitting import fit_traces, load_traces
     from fitting.plot import plot_fit
     from runfiles.fitfile import save_fit
 
-    progress("fit (windowed and global)")
+    progress("fit (windowed, global and extended)")
     traces = load_traces(prefix)
-    result = fit_traces(traces)
-    out = result.to_dict()
+    extended = run_internal_resonance(prefix)
+    result = fit_traces(traces, internal_resonance=extended["internal_resonance"],
+                        delta_prime=extended["delta_prime"])
+    out = {**result.to_dict(), "model": "extended", "extended": extended}
     st.folder.mkdir(parents=True, exist_ok=True)
     save_fit(st.folder / "fit.json", out)
     plot_fit(result, traces, st.folder / "fit.png")
@@ -222,7 +226,7 @@ def modal_steady_nm(mesh: str, delta_prime: float, modes: int) -> dict:
 def predict_stage(s: Settings, fit: dict, root, progress) -> dict:
     """Every predictor of the δ′ = 0.2 chiral amplitude (nm)."""
     st = _stage(root, "predict", {"fit": fit["path"], "mesh": s.mesh, "modes": s.modes,
-                                  "delta_prime_to": s.delta_prime_to, "schema": 3})
+                                  "delta_prime_to": s.delta_prime_to, "schema": 4})
     done = st.load()
     if done is not None:
         return done
@@ -236,14 +240,15 @@ def predict_stage(s: Settings, fit: dict, root, progress) -> dict:
 
 
 def extended_rule(fit: dict, s: Settings) -> float:
-    """The extended discrete model's prediction (``predict`` on a ``fit --model extended``):
-    the global fit plus the plate's A1 singlets near 3ω1, a priori from the mesh."""
-    from fem.modal import run_singlets
+    """The extended discrete model's prediction (``predict`` on the ``fit --model
+    extended``): its global fit plus the plate's A1 singlets near 3ω1, a priori from the
+    mesh."""
     from fitting.predict import fit_parameters, predict_extended
 
-    entries = run_singlets(fit["source"]["config"], s.modes if s.model == "modal" else 34)
-    return float(predict_extended(fit["R_star_nm"], fit_parameters(fit), entries,
-                                  s.delta_prime_from,
+    ext = fit["extended"]
+    return float(predict_extended(fit["R_star_nm"], fit_parameters(fit, "extended"),
+                                  ext["internal_resonance"],
+                                  ext["delta_prime"],
                                   s.delta_prime_to / s.delta_prime_from)["R_star_nm"])
 
 

@@ -119,25 +119,29 @@ def amplitude(rows, ax_of, plot) -> dict:
 def _predictions(rows, d0: float, extended: bool):
     """eq:newFEMfp (and the extended model) from the fit of the case run at δ′ = d0 (its
     own run files), at every δ′ of the table."""
-    from fem.modal import run_singlets
+    from fem.modal import run_internal_resonance
     from fitting import fit_traces, load_traces, predict_steady_amplitude
     from fitting.predict import fit_parameters, predict_extended
 
     row = next(r for r in rows if float(r["delta_prime"]) == d0 and r.get("end_state") == "chiral")
-    traces = load_traces(Path(row["folder"]) / "run")
-    fit = fit_traces(traces)
-    params = fit_parameters(fit.to_dict())
-    entries = run_singlets(traces.config, int(row.get("modes") or 34)) if extended else None
+    prefix = Path(row["folder"]) / "run"
+    traces = load_traces(prefix)
+    found = run_internal_resonance(prefix) if extended else None
+    entries = found["internal_resonance"] if found else []
+    fit = fit_traces(traces, internal_resonance=entries, delta_prime=d0).to_dict()
+    params = fit_parameters(fit)
+    ext_params = fit_parameters(fit, "extended")
     grid = np.unique(_num(rows, "delta_prime"))
     rule, ext = [], []
     for d in grid:
         try:
-            rule.append(predict_steady_amplitude(fit.R_star_nm, params, {"delta": d / d0})["R_star_nm"])
+            rule.append(predict_steady_amplitude(fit["R_star_nm"], params, {"delta": d / d0})["R_star_nm"])
         except ValueError:          # below the threshold: no steady state
             rule.append(np.nan)
         if extended:
             try:
-                ext.append(predict_extended(fit.R_star_nm, params, entries, d0, d / d0)["R_star_nm"])
+                ext.append(predict_extended(fit["R_star_nm"], ext_params, entries, d0,
+                                            d / d0)["R_star_nm"])
             except (ValueError, RuntimeError):    # below threshold, or no orbit near there
                 ext.append(np.nan)
     return grid, np.array(rule), (np.array(ext) if extended else None)

@@ -66,11 +66,16 @@ def run_fit(args) -> int:
         if not a < b:
             raise UsageError(f"--{name}-window T0 T1 needs T0 < T1 (got {a} {b})")
     t0 = time.perf_counter()
-    result = fit_traces(traces, windows, global_fit=not args.no_global)
+    extended = _apriori_singlets(traces) if args.model == "extended" else None
+    if extended and args.no_global:
+        raise UsageError("--model extended is a global fit: drop --no-global")
+    result = fit_traces(traces, windows, global_fit=not args.no_global,
+                        **({"internal_resonance": extended["internal_resonance"],
+                            "delta_prime": extended["delta_prime"]} if extended else {}))
     out = result.to_dict()
     out["model"] = args.model
-    if args.model == "extended":
-        out["extended"] = _apriori_singlets(out)
+    if extended:
+        out["extended"] = extended
     out["wall_s"] = time.perf_counter() - t0
     files = []
     if args.plot:
@@ -85,7 +90,7 @@ def run_fit(args) -> int:
                                           for k, v in result.windows_us.to_dict().items()),
              f"windowed (paper): alpha {out['alpha']:.6g}  delta {out['delta']:.6g}  "
              f"epsilon {out['epsilon']:.6g}"]
-    for key in ("global", "global_reduced"):
+    for key in ("global", "global_reduced", "global_extended"):
         if key in out:
             g = out[key]
             lines.append(f"{key:16s}: " + "  ".join(
@@ -96,21 +101,15 @@ def run_fit(args) -> int:
     return 0
 
 
-def _apriori_singlets(fit: dict) -> dict:
+def _apriori_singlets(traces) -> dict:
     """The run's A1 singlets near 3ω1 from its mesh and prestress (modal-parameters)."""
-    from fem.modal import run_singlets
-    from runfiles import read_run
-    from runfiles.fitfile import source_config
+    from fem.modal import run_internal_resonance
 
-    cfg = source_config(fit)
-    if not cfg or "mesh" not in cfg or "delta_prime" not in cfg:
+    found = run_internal_resonance(traces.source) if traces.config else None
+    if found is None:
         raise UsageError("--model extended needs a run file whose configuration names its mesh "
                          "and δ′ (a CSV carries neither)")
-    # a modal run has only its lowest N modes: only the singlets among them are physics
-    model = read_run(fit["source"]["path"]).meta.get("model") or {}
-    n_modes = model.get("n_modes", 34) if model.get("kind") == "modal" else 34
-    return {"internal_resonance": run_singlets(cfg, n_modes), "delta_prime": cfg["delta_prime"],
-            "modes_searched": n_modes}
+    return found
 
 
 def _ratios(args, fit) -> dict:
@@ -156,7 +155,7 @@ def run_predict(args) -> int:
             raise UsageError("the extended model predicts a change of δ′ only")
         from fitting.predict import predict_extended
         ext = fit["extended"]
-        out.update(predict_extended(fit["R_star_nm"], params, ext["internal_resonance"],
+        out.update(predict_extended(fit["R_star_nm"], fit_parameters(fit, "extended"), ext["internal_resonance"],
                                     ext["delta_prime"], ratios["delta"]), model="extended")
     emit(out, args.json, f"predicted steady amplitude R* = {out['R_star_nm']:.6g} nm "
                          f"({out['model']} model; the paper's rule: "

@@ -74,3 +74,23 @@ def test_without_singlets_the_prediction_is_the_papers_rule_exactly():
             "centroid_weight": 0.2, "pump_own_per_delta_prime": 0.0,
             "pump_neighbour_per_delta_prime": 0.0}
     assert predict_extended(2.54, params, [free], 0.1, 2.0)["R_star_nm"] == pytest.approx(rule, rel=1e-9)
+
+
+def test_the_compiled_kernel_integrates_the_extended_model():
+    """reduced.ensemble (numba, the fit's integrator) against ExtendedModel.force through
+    solve_ivp: two independent codings of the same equations."""
+    from reduced.ensemble import integrate_ensemble
+
+    ext = ExtendedParams(TRIMER, (MODE30, Singlet(3.17, 0.0105, 1.1e-3, 0.24, 0.03, -0.03,
+                                                  0.008)), 0.1)
+    y0 = np.array([0.3, -0.1, -0.15, 0.01, -0.02, 0.0, 0.2, -0.2, 0.03, 0.0])
+    t = np.linspace(0, 300, 601)
+    a = integrate_ensemble(y0[None], ext, (0, 300), t, rtol=1e-10, atol=1e-13).y[0]
+    b = solve_ivp(first_order_rhs(ExtendedModel(ext)), (0, 300), y0, t_eval=t, rtol=1e-11,
+                  atol=1e-14, method="DOP853").y
+    assert np.abs(a - b).max() < 1e-7 * np.abs(b).max()
+    # with no singlet the kernel is the trimer's, to the last bit
+    plain = integrate_ensemble(np.delete(y0, [3, 4, 8, 9])[None], TRIMER, (0, 300), t).y
+    same = integrate_ensemble(np.delete(y0, [3, 4, 8, 9])[None], ExtendedParams(TRIMER), (0, 300),
+                              t).y
+    assert np.array_equal(plain, same)
