@@ -7,6 +7,9 @@ identically (peaks of the samples, linear interpolation), so sampling and
 peak-picking biases cancel. Free: α, δ, ε and a scale s of the initial state (the
 amplified component of a start-up transient is not exactly the measured state).
 
+``fit_extended`` does the same with the extended model (reduced/extended.py): the
+trimer's α, δ, ε with the plate's A1 singlets a priori, read at the centroids.
+
 ``fit_reduced`` does the same with the single reduced equation (eq:reducedeom) against
 the filtered amplitude trace: the paper's model, reported beside it; it misses by a
 few per cent because the reduced equation is not the three-oscillator dynamics.

@@ -66,9 +66,9 @@ def run_fit(args) -> int:
         if not a < b:
             raise UsageError(f"--{name}-window T0 T1 needs T0 < T1 (got {a} {b})")
     t0 = time.perf_counter()
-    extended = _apriori_singlets(traces) if args.model == "extended" else None
-    if extended and args.no_global:
+    if args.model == "extended" and args.no_global:
         raise UsageError("--model extended is a global fit: drop --no-global")
+    extended = _apriori_singlets(traces) if args.model == "extended" else None
     result = fit_traces(traces, windows, global_fit=not args.no_global,
                         **({"internal_resonance": extended["internal_resonance"],
                             "delta_prime": extended["delta_prime"]} if extended else {}))

@@ -146,6 +146,9 @@ CASES = {
     "fit ω1 1e6": (["fit", "ms.csv", "--omega0-rad-per-us", "52", "--omega1-rad-per-us", "1e6"],
                    "not a trimer's spectrum"),
     "fit window backwards": (["fit", "ms.csv", "--growth-window", "5", "4"], "T0 < T1"),
+    "fit extended without global": (["fit", "ms.csv", "--model", "extended", "--no-global"],
+                                    "drop --no-global"),
+    "fit extended on a CSV": (["fit", "ms.csv", "--model", "extended"], "a CSV carries neither"),
     "figures unknown": (["figures", "nosuch"], "unknown figure"),
     # 4. trace CSV headers read by name
     "CSV foreign columns": (["fit", "foo.csv", "--omega0-rad-per-us", "52", "--omega1-rad-per-us",
