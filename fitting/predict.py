@@ -74,20 +74,22 @@ def predict_extended(r_star_nm: float, params: dict, internal_resonance: list, d
     keep the averaged theory whose scaling the plate follows (docs/modal.md: on a plate
     without a singlet the rule is exact to 0.07 %, the trimer's own orbit 0.29 % low).
     ``R_star_nm_orbit``: the extended model's own chiral orbit, R*₀ times its ratio — what
-    a simulation of the model itself gives.
+    a simulation of the model itself gives. ``R_star_nm_averaged``: the chiral fixed
+    point of its slow flow with the 1:3 terms (reduced/extended_averaging.py), which is
+    the paper's rule exactly without singlets — an independent path to ``R_star_nm``.
     """
     from reduced.extended import ExtendedParams, Singlet, predict_ratio
+    from reduced.extended_averaging import predict_ratio_averaged
 
     rule = predict_steady_amplitude(r_star_nm, params, {"delta": ratio})
     singlets = tuple(Singlet.from_apriori(e, r_star_nm) for e in internal_resonance)
     trimer = trimer_of(params)
-    with_z = predict_ratio(ExtendedParams(trimer, singlets, delta_prime), ratio)
+    model = ExtendedParams(trimer, singlets, delta_prime)
+    with_z = predict_ratio(model, ratio)
+    averaged = r_star_nm * predict_ratio_averaged(model, ratio)["ratio"]
+    factor = with_z["ratio"] / predict_ratio(ExtendedParams(trimer, (), delta_prime), ratio)["ratio"]
     if not singlets:
-        return {"R_star_nm": rule["R_star_nm"], "r_star_ratio": rule["r_star_ratio"],
-                "R_star_nm_orbit": r_star_nm * with_z["ratio"], "singlet_factor": 1.0,
-                "stable": with_z["stable"], "singlets": 0}
-    without = predict_ratio(ExtendedParams(trimer, (), delta_prime), ratio)
-    factor = with_z["ratio"] / without["ratio"]
+        factor = 1.0             # the rule itself, not the orbit solver's round-off of it
     return {"R_star_nm": rule["R_star_nm"] * factor, "r_star_ratio": rule["r_star_ratio"] * factor,
-            "R_star_nm_orbit": r_star_nm * with_z["ratio"], "singlet_factor": factor,
-            "stable": with_z["stable"], "singlets": len(singlets)}
+            "R_star_nm_orbit": r_star_nm * with_z["ratio"], "R_star_nm_averaged": averaged,
+            "singlet_factor": factor, "stable": with_z["stable"], "singlets": len(singlets)}
