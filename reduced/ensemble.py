@@ -5,10 +5,12 @@ initial-step rule, error norm, step-size controller and quartic dense output), s
 trajectory follows ``solve_ivp(method="RK45")`` with the same tolerances step for step,
 and the results agree with it to round-off amplified by the dynamics. Every
 trajectory carries its own parameters (ε, δ, k, γ, α), so a whole parameter sweep is a
-single call. The same kernel integrates the extended model of reduced/extended.py (the
-trimer plus its A1 singlets; with none it is the trimer's arithmetic exactly), which the
-extended global fit (fitting/global_fit.py) integrates once per evaluation. The paper integrates each trajectory with solve_ivp (rtol 1e-6,
+single call. The paper integrates each trajectory with solve_ivp (rtol 1e-6,
 atol 1e-9; app:methods); this does the same work some hundreds of times faster.
+
+The same kernel integrates the extended model of reduced/extended.py (the trimer plus
+its A1 singlets; with none it is the trimer's arithmetic exactly), which the extended
+global fit (fitting/global_fit.py) integrates once per evaluation.
 """
 from __future__ import annotations
 
