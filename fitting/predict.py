@@ -87,9 +87,9 @@ def predict_extended(r_star_nm: float, params: dict, internal_resonance: list, d
     model = ExtendedParams(trimer, singlets, delta_prime)
     with_z = predict_ratio(model, ratio)
     averaged = r_star_nm * predict_ratio_averaged(model, ratio)["ratio"]
-    factor = with_z["ratio"] / predict_ratio(ExtendedParams(trimer, (), delta_prime), ratio)["ratio"]
-    if not singlets:
-        factor = 1.0             # the rule itself, not the orbit solver's round-off of it
+    # without singlets the rule itself (the orbit ratio over itself, bar round-off)
+    factor = (with_z["ratio"] / predict_ratio(ExtendedParams(trimer, (), delta_prime), ratio)["ratio"]
+              if singlets else 1.0)
     return {"R_star_nm": rule["R_star_nm"] * factor, "r_star_ratio": rule["r_star_ratio"] * factor,
             "R_star_nm_orbit": r_star_nm * with_z["ratio"], "R_star_nm_averaged": averaged,
             "singlet_factor": factor, "stable": with_z["stable"], "singlets": len(singlets)}

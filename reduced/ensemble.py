@@ -59,23 +59,25 @@ def _rhs(t, y, p, n, out):
                                      y[(j + n - 1) % n], eps, dlt, k, gam, alp)
     if m == 0:
         return
-    sum_c, sum_x, sum_x2, sum_x3 = 0.0, 0.0, 0.0, 0.0
+    sum_c, sum_x, sum_x2, sum_x3, cx = 0.0, 0.0, 0.0, 0.0, 0.0    # cx = Σ_j c_j x_j
     for j in range(n):
-        sum_c += np.cos(gam * t + 2 * np.pi * j / n)
+        cj = np.cos(gam * t + 2 * np.pi * j / n)
+        sum_c += cj
         sum_x += y[j]
         sum_x2 += y[j] * y[j]
         sum_x3 += y[j] * y[j] * y[j]
-    cx = 0.0     # Σ_j c_j x_j
+        cx += cj * y[j]
     for j in range(n):
-        cx += np.cos(gam * t + 2 * np.pi * j / n) * y[j]
+        cj = np.cos(gam * t + 2 * np.pi * j / n)
+        for s in range(m):
+            g, h, c_own, c_nb = p[7 + 6 * s], p[8 + 6 * s], p[9 + 6 * s], p[10 + 6 * s]
+            z = y[n + s]
+            out[dof + j] -= (4 * g * z * y[j] * y[j] + (2 / 3) * h * z * z * y[j]
+                             + z * (c_nb * sum_c + (c_own - c_nb) * cj))
     for s in range(m):
         w2, ez, g, h = p[5 + 6 * s], p[6 + 6 * s], p[7 + 6 * s], p[8 + 6 * s]
         c_own, c_nb = p[9 + 6 * s], p[10 + 6 * s]
         z = y[n + s]
-        for j in range(n):
-            cj = np.cos(gam * t + 2 * np.pi * j / n)
-            out[dof + j] -= (4 * g * z * y[j] * y[j] + (2 / 3) * h * z * z * y[j]
-                             + z * (c_nb * sum_c + (c_own - c_nb) * cj))
         out[n + s] = y[dof + n + s]
         out[dof + n + s] = -(ez * y[dof + n + s] + w2 * z + (4 / 3) * g * sum_x3
                              + (2 / 3) * h * z * sum_x2 + c_nb * sum_c * sum_x

@@ -77,6 +77,10 @@ class ExtendedParams:
                 for s in self.singlets]
         return np.concatenate([self.trimer.as_array(), np.ravel(rows)])
 
+    def pump_matrices(self) -> list[np.ndarray]:
+        """δ′C of every singlet: the pump's coupling at this δ′ (own on the diagonal)."""
+        return [s.pump_matrix(self.trimer.n) * self.delta_prime for s in self.singlets]
+
     def centroid_readout(self, y) -> np.ndarray:
         """The centroid displacements x_j + Σ_s w_s z_s of states ``y`` (positions first)."""
         n = self.trimer.n
@@ -96,7 +100,7 @@ class ExtendedModel:
         p, n, m = params.trimer, params.trimer.n, len(params.singlets)
         self.params, self.n = params, n + m
         self._trimer = TrimerModel(p)
-        self._c = [s.pump_matrix(n) * params.delta_prime for s in params.singlets]
+        self._c = params.pump_matrices()
         self.mass = np.eye(n + m)
         self.damping = np.diag([p.epsilon] * n + [s.epsilon for s in params.singlets])
         self.mass_damping, self.inertia_correction = None, None

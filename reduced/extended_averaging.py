@@ -26,12 +26,6 @@ from .averaging import complex_averaged_rhs, fixed_point_amplitude, fixed_point_
 from .extended import ExtendedParams
 
 
-def _singlet_terms(params: ExtendedParams):
-    p = params.trimer
-    for s in params.singlets:
-        yield s, params.delta_prime * s.pump_matrix(p.n)
-
-
 def averaged_rhs(t, y, params: ExtendedParams) -> np.ndarray:
     """d/dτ of y = (A_0 … A_{N−1}, B_0 … B_{m−1}) (complex) by the module equations."""
     p = params.trimer
@@ -40,7 +34,7 @@ def averaged_rhs(t, y, params: ExtendedParams) -> np.ndarray:
     da = complex_averaged_rhs(t, a, p)
     db = np.empty(len(b), complex)
     phase = np.exp(1j * (p.delta_gamma * t + p.betas))
-    for k, (s, c) in enumerate(_singlet_terms(params)):
+    for k, (s, c) in enumerate(zip(params.singlets, params.pump_matrices())):
         da = da + 0.5j / w * (4 * s.forcing * b[k] * np.conj(a) ** 2
                               + (4 / 3) * s.tuning * abs(b[k]) ** 2 * a
                               + 0.5 * b[k] * (c.T @ np.conj(phase)))

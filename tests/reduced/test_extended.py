@@ -8,12 +8,10 @@ from scipy.integrate import solve_ivp
 from dynamics.protocol import first_order_rhs
 from reduced.extended import (ExtendedModel, ExtendedParams, Singlet, chiral_steady_state,
                               predict_ratio)
-from reduced.model import TrimerModel, TrimerParams
+from reduced.model import TrimerModel
 from reduced.steady import steady_state
+from singlethelpers import MODE30, TRIMER
 
-TRIMER = TrimerParams.from_omega(1.0492, epsilon=0.0105, delta=0.0915, alpha=0.0587)
-# the paper plate's mode 30 on the scale of R* = 2.54 nm (modal-parameters, paper)
-MODE30 = Singlet(3.0515, 0.0105, 2.71e-4 * 2.54 ** 2, 0.0329 * 2.54 ** 2, 0.22, 0.0260, -0.0138)
 
 
 def test_the_tangent_is_the_exact_derivative():

@@ -9,11 +9,7 @@ from reduced.averaging import complex_averaged_rhs, fixed_point_amplitude
 from reduced.extended import ExtendedParams, Singlet, chiral_steady_state
 from reduced.extended_averaging import (averaged_rhs, centroid_amplitude, chiral_fixed_point,
                                         predict_ratio_averaged, stability)
-from reduced.model import TrimerParams
-
-TRIMER = TrimerParams.from_omega(1.0492, epsilon=0.0105, delta=0.0915, alpha=0.0587)
-MODE30 = Singlet(3.0515, 0.0105, 2.71e-4 * 2.54 ** 2, 0.0329 * 2.54 ** 2, 0.22, 0.0260, -0.0138)
-MODE33 = Singlet(3.1704, 0.0105, 1.67e-4 * 2.54 ** 2, 0.0365 * 2.54 ** 2, 0.028, -0.0315, 0.0082)
+from singlethelpers import MODE30, MODE33, TRIMER
 
 
 def test_zero_coupling_is_the_trimers_averaged_theory():
