@@ -28,10 +28,12 @@ class Factorized:
     """``solve(b)`` with a matrix factorised once.
 
     Raises :class:`FactorizationError` for a matrix with non-finite entries or one the
-    solver cannot factorise (PARDISO is run as symmetric positive definite).
+    solver cannot factorise. PARDISO is run as symmetric positive definite (the plate's
+    step and in-plane matrices), or with ``symmetric=False`` as a general real matrix
+    (LU with pivoting: the harmonic-balance Jacobian, which damping makes unsymmetric).
     """
 
-    def __init__(self, matrix, backend: str = "auto"):
+    def __init__(self, matrix, backend: str = "auto", symmetric: bool = True):
         matrix = sparse.csr_matrix(matrix)
         if not np.all(np.isfinite(matrix.data)):
             raise FactorizationError("the matrix has non-finite entries")
@@ -42,8 +44,8 @@ class Factorized:
                 import pypardiso
 
                 self._solver = pypardiso.PyPardisoSolver()
-                self._solver.set_matrix_type(2)   # real symmetric positive definite
-                self._matrix = sparse.triu(matrix, format="csr")
+                self._solver.set_matrix_type(2 if symmetric else 11)
+                self._matrix = sparse.triu(matrix, format="csr") if symmetric else matrix.copy()
                 self._matrix.sort_indices()
                 try:
                     self._solver.factorize(self._matrix)

@@ -182,24 +182,51 @@ class VonKarmanPlate:
         return (self.k_lin0 + sum(c[j] * self.delta_k[j] for j in range(self.n_regions))).tocsr()
 
     # --- stretching --------------------------------------------------------------
+    def _weights(self, a: np.ndarray) -> np.ndarray:
+        """The point weights shaped to multiply ``a`` (one column per state where batched)."""
+        return self.dx if a.ndim == 1 else self.dx[:, None]
+
     def condensed_strain(self, enl):
         """E = e + ε(u(e)): a membrane strain field ``enl`` (ε_xx, ε_yy, γ_xy at the points)
-        plus the strain of the in-plane displacement that equilibrates it (one solve)."""
-        u = self.solve_inplane(-self.inplane.load(self.dx, *self.membrane_resultants(*enl)))
+        plus the strain of the in-plane displacement that equilibrates it (one solve).
+        Arrays of shape (points, k) are k fields at once (one solve with k right-hand sides)."""
+        dx = self._weights(enl[0])
+        u = self.solve_inplane(-self.inplane.load(dx, *self.membrane_resultants(*enl)))
         eu = self.inplane.strains(u)
         return tuple(eu[i] + enl[i] for i in range(3))
 
     def stretching(self, y: np.ndarray):
-        """(∇w, stretching strains E, resultants hC:E) at the points, u_w condensed."""
+        """(∇w, stretching strains E, resultants hC:E) at the points, u_w condensed;
+        ``y`` one state, or states as the columns of an (n, k) array."""
         wx, wy = self.gx @ y, self.gy @ y
         e = self.condensed_strain((0.5 * wx * wx, 0.5 * wy * wy, wx * wy))
         return wx, wy, e, self.membrane_resultants(*e)
 
-    def stretching_force(self, y: np.ndarray) -> np.ndarray:
-        """∂U_nl/∂y: the force of the condensed membrane stretching."""
-        wx, wy, _, (n11, n22, n12) = self.stretching(y)
-        dx = self.dx
+    def _gradient_force(self, wx, wy, n11, n22, n12) -> np.ndarray:
+        """∫ N ∇w · ∇δy for resultants N and slopes ∇w at the points."""
+        dx = self._weights(wx)
         return self.gxT @ (dx * (n11 * wx + n12 * wy)) + self.gyT @ (dx * (n12 * wx + n22 * wy))
+
+    def stretching_force(self, y: np.ndarray) -> np.ndarray:
+        """∂U_nl/∂y: the force of the condensed membrane stretching (one state, or the
+        columns of an (n, k) array)."""
+        wx, wy, _, n = self.stretching(y)
+        return self._gradient_force(wx, wy, *n)
+
+    def stretching_derivative(self, y: np.ndarray, v: np.ndarray, state=None) -> np.ndarray:
+        """The exact condensed tangent of the stretching applied to v: d f_nl(y)[v].
+
+        N(y) ∇v (geometric part) plus dN ∇w, where dN = hC:dE is the resultant of the
+        strain change ∇w⊙∇v with its in-plane equilibrium (one in-plane solve per column);
+        the same operator as ``tangent(exact=True)`` without forming the condensed matrix.
+        ``y`` and ``v`` one state each, or (n, k) arrays of matching columns; ``state`` is
+        ``stretching(y)`` where the caller has it already (many v about one y).
+        """
+        wx, wy, _, n = self.stretching(y) if state is None else state
+        vx, vy = self.gx @ v, self.gy @ v
+        de = self.condensed_strain((wx * vx, wy * vy, wx * vy + wy * vx))
+        dn = self.membrane_resultants(*de)
+        return self._gradient_force(vx, vy, *n) + self._gradient_force(wx, wy, *dn)
 
     # --- the problem interface ------------------------------------------------
     def force(self, y: np.ndarray, t: float) -> np.ndarray:

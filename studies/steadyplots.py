@@ -136,3 +136,56 @@ def plot_tongue(path, result: dict, model: str) -> Path:
     ax.set_title(f"{model} model: parametric-instability tongue", fontsize=10)
     fig.tight_layout()
     return save(fig, path)
+
+
+FEM_COLUMNS = ("parameter", "amplitude_nm", "modal_amplitude_nm", "fundamental_nm",
+               "modal_fundamental_nm", "relative_difference", "curve_distance", "stable",
+               "modal_stable", "max_multiplier_abs", "modal_max_multiplier_abs",
+               "third_harmonic_nm", "iterations", "residual", "wall_s")
+
+
+def write_fem_curve_csv(path, result: dict) -> Path:
+    """One row per full-plate branch point (``continuation --model fem``): δ′, the full
+    plate's and the modal model's amplitude (nm), their stability, the 3ω content."""
+    def write(tmp):
+        with open(tmp, "w", newline="") as fh:
+            out = csv.writer(fh)
+            out.writerow(FEM_COLUMNS)
+            for r in result["rows"]:
+                out.writerow([r[k] for k in FEM_COLUMNS])
+    atomic_write(Path(path), write)
+    return Path(path)
+
+
+def plot_fem_continuation(path, result: dict, mesh: str) -> Path:
+    """The modal branch's fundamental (line: stable solid, unstable dashed) and the full
+    plate's points on it (filled: stable, open: unstable), with each point's distance
+    from the modal curve below."""
+    plt = pyplot()
+    fig, (ax, bx) = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True,
+                                 gridspec_kw={"height_ratios": [3, 1]})
+    fund = dict(zip(range(len(result["modal_rows"])), result["modal_curve"]))
+    modal = [{**r, "fundamental": fund[i][1]} for i, r in enumerate(result["modal_rows"])]
+    for stable, rows in _segments(modal):
+        ax.plot([r["parameter"] for r in rows], [r["fundamental"] for r in rows],
+                color="tab:red", ls="-" if stable else "--", lw=1.2)
+    ax.plot([], [], color="tab:red", label="modal model (34 modes): stable")
+    ax.plot([], [], color="tab:red", ls="--", label="modal model: unstable")
+    rows = result["rows"]
+    for stable in (True, False):
+        sel = [r for r in rows if r["stable"] == stable]
+        ax.plot([r["parameter"] for r in sel], [r["fundamental_nm"] for r in sel], "ko",
+                mfc="k" if stable else "none", ms=5,
+                label=f"full plate, harmonic balance: {'stable' if stable else 'unstable'}")
+    for f in result["folds"]:
+        ax.axvline(f, color="tab:red", lw=0.5, ls=":")
+    ax.set_ylabel("chiral state: ω amplitude at the centroids (nm)")
+    ax.legend(fontsize=8)
+    ax.set_title(f"`{mesh}`: the full plate's chiral branch (harmonics "
+                 f"{', '.join(map(str, result['harmonics']))})", fontsize=10)
+    bx.semilogy([r["parameter"] for r in rows], [100 * max(r["curve_distance"], 1e-6) for r in rows],
+                "ko", ms=4)
+    bx.set_xlabel("δ′")
+    bx.set_ylabel("distance from the\nmodal curve (%)")
+    fig.tight_layout()
+    return save(fig, path)

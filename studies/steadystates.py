@@ -340,3 +340,217 @@ def paper_rule(model, delta_primes, r0_nm: float, delta_prime0: float) -> np.nda
         return fixed_point_amplitude(TrimerParams.from_omega(
             par["omega"], epsilon=par["epsilon"], delta=per * d, alpha=par["alpha"]))
     return np.array([r0_nm * r_star(d) / r_star(delta_prime0) for d in delta_primes])
+
+
+# --- the full plate: harmonic balance started from the modal orbit ---------------------------
+def modal_orbit(model, branch: str = "chiral"):
+    """The modal model's steady orbit on ``branch`` (chiral: from the a-priori averaged fixed
+    point; non-chiral: from the end of a modal transient from mode 1)."""
+    from dynamics.periodic import solve_orbit
+
+    if branch == "chiral":
+        family = modal_family(model, "delta-prime", branch)
+    else:
+        start, t0, end = transient_start(model)
+        if end["state"] != "non-chiral":
+            raise ValueError(f"the modal transient from mode 1 ended {end['state']}: no "
+                             "non-chiral state found to start from at these parameters")
+        family = modal_family(model, "delta-prime", branch, start, t0)
+    return solve_orbit(family.problem_at(family.p0), family.start)
+
+
+def lifted_start(problem, orbit) -> np.ndarray:
+    """The harmonic-balance unknowns of a modal orbit lifted to the mesh (y = Φq), fitted
+    on 8 samples per kept harmonic over the orbit's period."""
+    model = orbit.problem.model
+    n = 8 * max(problem.basis.harmonics) + 8
+    t = orbit.problem.t0 + np.arange(n) * (orbit.problem.period / n)
+    return problem.from_samples(t, model.phi @ orbit.sample(t)[: model.n])
+
+
+def _singlet_coordinates(model, coefficients, harmonic_index: int, plate) -> np.ndarray:
+    """|modal coordinate| (nm·µm, modes of unit ∫φ² dA) of one harmonic on each mode of
+    ``model``'s basis: φᵀ M w / √(ρh)."""
+    c = coefficients[:, 2 * harmonic_index: 2 * harmonic_index + 2]
+    q = model.phi.T @ (plate.mass @ c) / np.sqrt(plate.material.areal_density)
+    return np.hypot(q[:, 0], q[:, 1]) * 1e3
+
+
+def fem_orbit_readout(orbit, model=None, modal=None) -> dict:
+    """The full plate's orbit read as the modal ``steady`` reads its own (true maxima over
+    the period, phase steps), plus the transients' read-out of the same motion (refined
+    peaks of 0.01 µs samples), the amplitude of each kept harmonic at the centroids and,
+    given the modal ``model`` and its ``modal`` orbit, the 3ω content beside the modal one."""
+    from dynamics.readouts import periodic_maxima, phase_steps, steady_amplitudes
+    from fem.units import NM_PER_UM
+
+    p = orbit.problem
+    plate, period = p.plate, p.basis.period
+    t = np.linspace(0.0, period, 4096, endpoint=False)
+    w = (plate.probe @ orbit.sample(t)) * NM_PER_UM
+    tr = np.arange(0.0, 30 * period, 0.01)
+    wr = (plate.probe @ orbit.sample(tr)) * NM_PER_UM
+    out = {"amplitude_nm": periodic_maxima(w),
+           "amplitude_nm_transient_readout": steady_amplitudes(tr, wr, fraction=1.0),
+           "phase_steps_rad": phase_steps(t, w, p.basis.omega, 1.0),
+           "harmonics": list(p.basis.harmonics),
+           "harmonics_nm": {str(h): v for h, v in orbit.centroid_harmonics_nm().items()}}
+    if model is not None and modal is not None and 3 in p.basis.harmonics:
+        tm = modal.problem.t0 + t
+        wm = (model.probe @ modal.sample(tm)[: model.n]) * NM_PER_UM
+        ym = model.phi @ modal.sample(tm)[: model.n]
+        third = p.basis.harmonics.index(3)
+        e = p.basis.values(tm)[:, 2 * third: 2 * third + 2]
+        cm, *_ = np.linalg.lstsq(e, wm.T, rcond=None)
+        # the same fit on the mesh field: the modal orbit's 3ω on each mode
+        cf, *_ = np.linalg.lstsq(e, ym.T, rcond=None)
+        fem_q = _singlet_coordinates(model, orbit.coefficients, third, plate)
+        modal_c = np.zeros_like(orbit.coefficients)
+        modal_c[:, 2 * third: 2 * third + 2] = cf.T
+        modal_q = _singlet_coordinates(model, modal_c, third, plate)
+        w_ratio = np.sqrt(np.diag(model.k0)) / (3 * p.basis.omega)     # Φ: eigenmodes of K0
+        top = np.argsort(-fem_q)[:3]
+        out["third_harmonic"] = {
+            "fem_nm": out["harmonics_nm"]["3"], "modal_nm": np.hypot(*cm).tolist(),
+            "modes": [{"mode": int(k), "omega_over_3omega": float(w_ratio[k]),
+                       "fem_nm_um": float(fem_q[k]), "modal_nm_um": float(modal_q[k])}
+                      for k in top]}
+    return out
+
+
+def fem_steady(mesh: str, delta_prime: float, branch: str = "chiral", harmonics=None,
+               q_factor: float | None = None, gamma_rad_per_us: float | None = None,
+               modes: int | None = None, progress=None) -> dict:
+    """The full plate's steady state by harmonic balance (docs/steady_fem.md), as the
+    ``steady --model fem`` JSON: started from the modal orbit (``modes`` modes, 34 by
+    default) lifted to the mesh; Floquet multipliers of the plate linearised about it on
+    the modal basis; the modal answer beside it."""
+    from fem.harmonic_balance import (HARMONICS, HarmonicBalance, floquet_multipliers,
+                                      solve_harmonic_balance)
+    from fem.steady import orbit_readout
+
+    t_wall = time.perf_counter()
+    model = modal_model(mesh, delta_prime, modes, q_factor, gamma_rad_per_us)
+    modal = modal_orbit(model, branch)
+    modal_read = orbit_readout(modal, model)
+    problem = HarmonicBalance(model.sim.plate, HARMONICS if harmonics is None else harmonics)
+    t_solve = time.perf_counter()
+    orbit = solve_harmonic_balance(problem, lifted_start(problem, modal), progress=progress)
+    solve_s = time.perf_counter() - t_solve
+    mu = floquet_multipliers(orbit, model.phi)
+    out = fem_orbit_readout(orbit, model, modal)
+    out.update(floquet_multipliers_abs=[float(a) for a in np.abs(mu[:6])],
+               stable=bool(np.abs(mu).max() < 1), floquet_basis_modes=model.n,
+               period_us=problem.basis.period, iterations=orbit.iterations,
+               krylov_iterations=orbit.krylov_iterations,
+               preconditioners=orbit.preconditioners, residual=orbit.residual,
+               unknowns=problem.size, samples_per_half_period=problem.basis.samples,
+               modal_amplitude_nm=modal_read["amplitude_nm"],
+               modal_stable=modal.stable, solve_s=solve_s,
+               wall_s=time.perf_counter() - t_wall)
+    out["_orbit"] = orbit
+    return out
+
+
+def write_orbit_run(prefix, orbit, readout: dict, periods: int = 10) -> list[str]:
+    """The orbit as a run set at ``prefix``: ``periods`` periods of centroid traces at
+    0.01 µs from t = 0, and the orbit's state at t = 0 as the end state (with ÿ), so that
+    ``simulate --initial-run PREFIX`` continues it (same pump phase, time 0)."""
+    from fem.units import NM_PER_UM
+    from runfiles import EndState, RunPaths, RunRecord, write_run
+
+    p = orbit.problem
+    plate = p.plate
+    t = np.arange(0.0, periods * p.basis.period, 0.01)
+    w = (plate.probe @ orbit.sample(t)) * NM_PER_UM
+    y, v, a = orbit.state(0.0)
+    key = plate.ops.trimesh.key
+    meta = {"source": "steady --model fem (harmonic balance)",
+            "results": {k: readout[k] for k in ("amplitude_nm", "phase_steps_rad", "harmonics",
+                                                "harmonics_nm", "stable", "residual")},
+            "gamma_rad_per_us": plate.modulation.gamma_rad_per_us,
+            "delta_prime": plate.modulation.delta_prime}
+    paths = RunPaths.from_prefix(prefix)
+    write_run(paths, RunRecord(t, w, meta, EndState(0.0, y, v, a, plate.modulation.phase(0.0),
+                                                    key)))
+    return [str(f) for f in paths.outputs()]
+
+
+def _modal_fundamental_nm(orbit, samples: int = 256) -> float:
+    """|a_1 + i b_1| of centroid 0 of a modal orbit: its ω Fourier amplitude (nm)."""
+    from fem.units import NM_PER_UM
+
+    p, model = orbit.problem, orbit.problem.model
+    t = p.t0 + np.arange(samples) * (p.period / samples)
+    w = (model.probe[0] @ orbit.sample(t)[: model.n]) * NM_PER_UM
+    return float(2 * np.abs(np.mean(w * np.exp(-2j * np.pi * np.arange(samples) / samples))))
+
+
+def curve_distance(point, curve) -> float:
+    """Distance of (δ′, A) from the polyline ``curve`` (rows of (δ′, A)) in the plane of
+    relative changes (δ′ and A each divided by the point's own): at a fold, where A at a
+    fixed δ′ is ill-conditioned, this still measures how far two branches lie apart."""
+    p = np.asarray(point, float)
+    c = np.asarray(curve, float) / p
+    a, b = c[:-1], c[1:]
+    d = b - a
+    s = np.clip(np.einsum("ij,ij->i", 1.0 - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300),
+                0.0, 1.0)
+    return float(np.min(np.linalg.norm(a + s[:, None] * d - 1.0, axis=1)))
+
+
+def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None = None,
+                     points: int = 11, harmonics=None, modes: int | None = None,
+                     progress=None) -> dict:
+    """The full plate's chiral branch in δ′ by harmonic balance, predicted by the modal
+    model's pseudo-arclength continuation (which turns the folds): ``points`` modal branch
+    points, evenly spaced along the branch, are each lifted to the mesh and corrected by
+    Newton–Krylov at their δ′; each gets its Floquet multipliers (on the modal basis) and
+    the modal point beside it. Branches are compared by their fundamental (the ω Fourier
+    amplitude at the centroids): at equal δ′, and as the distance of each full-plate point
+    from the modal curve (:func:`curve_distance`), which stays meaningful at the folds."""
+    from fem.harmonic_balance import (HARMONICS, HarmonicBalance, floquet_multipliers,
+                                      solve_harmonic_balance)
+    from fem.steady import orbit_readout
+
+    t_wall = time.perf_counter()
+    p0 = p_from if start is None else start
+    model = modal_model(mesh, p0, modes)
+    family = modal_family(model, "delta-prime", "chiral")
+    curve = continuation_between(family, p_from, p_to)
+
+    def orbit_at(i):
+        return PeriodicOrbit(family.problem_at(curve["rows"][i]["parameter"]),
+                             curve["states"][i], np.array([]), 0, 0.0, 0)
+    modal_curve = [(r["parameter"], _modal_fundamental_nm(orbit_at(i)))
+                   for i, r in enumerate(curve["rows"])]
+    n = len(curve["rows"])
+    picks = sorted(set(np.round(np.linspace(0, n - 1, min(points, n))).astype(int)))
+    rows = []
+    for i in picks:
+        p = curve["rows"][i]["parameter"]
+        modal = orbit_at(i)
+        problem = HarmonicBalance(model.sim.plate, HARMONICS if harmonics is None else harmonics,
+                                  delta_prime=p)
+        t0 = time.perf_counter()
+        orbit = solve_harmonic_balance(problem, lifted_start(problem, modal))
+        mu = floquet_multipliers(orbit, model.phi)
+        read = fem_orbit_readout(orbit)
+        fundamental = read["harmonics_nm"]["1"][0]
+        rows.append({"parameter": p, "amplitude_nm": read["amplitude_nm"][0],
+                     "modal_amplitude_nm": orbit_readout(modal, modal.problem.model)["amplitude_nm"][0],
+                     "fundamental_nm": fundamental, "modal_fundamental_nm": modal_curve[i][1],
+                     "relative_difference": fundamental / modal_curve[i][1] - 1,
+                     "curve_distance": curve_distance((p, fundamental), modal_curve),
+                     "stable": bool(np.abs(mu).max() < 1),
+                     "modal_stable": curve["rows"][i]["stable"],
+                     "max_multiplier_abs": float(np.abs(mu).max()),
+                     "modal_max_multiplier_abs": curve["rows"][i]["max_multiplier_abs"],
+                     "third_harmonic_nm": read["harmonics_nm"].get("3", [None])[0],
+                     "iterations": orbit.iterations, "residual": orbit.residual,
+                     "wall_s": time.perf_counter() - t0})
+        if progress:
+            progress(rows[-1])
+    return {"rows": rows, "modal_rows": curve["rows"], "modal_curve": modal_curve,
+            "folds": curve["folds"], "harmonics": list(problem.basis.harmonics),
+            "wall_s": time.perf_counter() - t_wall}

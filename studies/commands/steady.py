@@ -11,9 +11,22 @@ from .trimer import add_trimer_params, trimer_params
 BRANCHES = ("chiral", "non-chiral")
 
 
+def _odd_harmonic(text: str) -> int:
+    h = number(int, lo=1, hi=41)(text)
+    if h % 2 == 0:
+        import argparse
+        raise argparse.ArgumentTypeError(f"harmonics of the response are odd, got {text}")
+    return h
+
+
 def _model_flags(p, with_delta_prime: bool = True) -> None:
-    p.add_argument("--model", choices=["trimer", "modal"], required=True)
-    p.add_argument("--mesh", default="paper", help="modal: coarse, paper, fine, or a mesh file")
+    p.add_argument("--model", choices=["trimer", "modal", "fem"], required=True,
+                   help="trimer: the discrete model; modal: the modal plate model; fem: the "
+                        "full plate by harmonic balance")
+    p.add_argument("--mesh", default="paper",
+                   help="modal, fem: coarse, paper, fine, or a mesh file")
+    p.add_argument("--harmonics", type=_odd_harmonic, nargs="+", default=None,
+                   help="fem: odd harmonics of Γ/2 kept (default 1 3 5 7 9)")
     p.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
                    help="modal: number of modes (default 34)")
     p.add_argument("--q-factor", type=POSITIVE, default=None, help="modal: Q at ω1 (default 100)")
@@ -34,6 +47,10 @@ def register(sub) -> None:
                                    "trimer; modal: --mesh, --delta-prime.")
     _model_flags(s)
     s.add_argument("--branch", choices=BRANCHES, default="chiral")
+    s.add_argument("-o", "--output", default=None,
+                   help="fem: STATE prefix: one period of centroid traces and the orbit's "
+                        "state at t = 0 as a run set (STATE.npz/.csv/.json), which "
+                        "simulate --initial-run continues")
     s.set_defaults(func=run_steady)
 
     c = sub.add_parser("continuation", help="follow a steady-state branch in a parameter",
@@ -50,6 +67,8 @@ def register(sub) -> None:
     c.add_argument("--delta-prime", type=number(lo=0, hi=1, hi_open=True), default=0.1,
                    help="modal: δ′ when it is not the parameter (default 0.1)")
     c.add_argument("--branch", choices=BRANCHES + ("both",), default="chiral")
+    c.add_argument("--points", type=number(int, lo=2, hi=200), default=11,
+                   help="fem: full-plate points along the modal branch (default 11)")
     c.add_argument("--transients", nargs="*", default=[],
                    help="runs (RUN prefixes) whose end states are marked on the plot")
     c.add_argument("-o", "--output", required=True, help="CURVE prefix: CURVE.csv, CURVE.png")
@@ -116,6 +135,10 @@ def run_steady(args) -> int:
     """One steady state."""
     from studies.steadystates import steady
 
+    if args.model == "fem":
+        return _run_fem_steady(args)
+    if args.harmonics is not None or args.output is not None:
+        raise UsageError("--harmonics and --output belong to --model fem")
     t0 = time.perf_counter()
     out = steady(_family(args, None, args.branch, 0.0))
     out.update(model=args.model, branch=args.branch, wall_s=time.perf_counter() - t0)
@@ -128,6 +151,38 @@ def run_steady(args) -> int:
                          f"{'stable' if out['stable'] else 'unstable'} (max |ρ| = "
                          f"{out['floquet_multipliers_abs'][0]:.6f}), {out['iterations']} Newton "
                          f"iterations, {out['wall_s']:.2f} s")
+    return 0
+
+
+def _run_fem_steady(args) -> int:
+    """The full plate's steady state by harmonic balance (docs/steady_fem.md)."""
+    import sys
+
+    from studies.steadystates import fem_steady, write_orbit_run
+
+    if args.delta_prime is None:
+        raise UsageError("--delta-prime is required for --model fem")
+    if args.output is not None:
+        from runfiles import RunPaths
+        RunPaths.from_prefix(args.output).check_writable()
+
+    def progress(it, residual, krylov):
+        if not args.json:
+            print(f"  Newton {it}: relative residual {residual:.2e} ({krylov} GMRES "
+                  "iterations)", file=sys.stderr, flush=True)
+    out = fem_steady(args.mesh, args.delta_prime, args.branch, args.harmonics, args.q_factor,
+                     args.gamma_rad_per_us, args.modes, progress)
+    orbit = out.pop("_orbit")
+    if args.output is not None:
+        out["files"] = write_orbit_run(args.output, orbit, out)
+    out.update(model="fem", branch=args.branch, mesh=args.mesh, delta_prime=args.delta_prime)
+    emit(out, args.json, f"{args.branch} steady state of the full plate: amplitude "
+                         f"{[round(a, 6) for a in out['amplitude_nm']]} nm (modal "
+                         f"{[round(a, 6) for a in out['modal_amplitude_nm']]}), "
+                         f"{'stable' if out['stable'] else 'unstable'} (max |ρ| = "
+                         f"{out['floquet_multipliers_abs'][0]:.6f}), harmonics "
+                         f"{out['harmonics']}, {out['iterations']} Newton iterations, "
+                         f"residual {out['residual']:.1e}, {out['wall_s']:.1f} s")
     return 0
 
 
@@ -166,6 +221,10 @@ def run_continuation(args) -> int:
     if not min(args.p_from, args.p_to) <= start <= max(args.p_from, args.p_to) or \
             args.p_from == args.p_to:
         raise UsageError("--from and --to must differ and --start lie between them")
+    if args.model == "fem":
+        return _run_fem_continuation(args, paths, start)
+    if args.harmonics is not None:
+        raise UsageError("--harmonics belongs to --model fem")
     t0 = time.perf_counter()
     branches = BRANCHES if args.branch == "both" else (args.branch,)
     if len(branches) > 1 and (os.cpu_count() or 1) > 1:
@@ -186,6 +245,41 @@ def run_continuation(args) -> int:
         f"{b}: {len(c['rows'])} points, folds at {[round(f, 5) for f in c['folds']]}"
         + (f", meets the zero state at {c['zero_state_at']:.6g}" if c["zero_state_at"] else "")
         for b, c in curves.items()) + f"\nwrote {paths[0]}, {paths[1]}")
+    return 0
+
+
+def _run_fem_continuation(args, paths, start) -> int:
+    """The full plate's chiral branch in δ′: modal continuation, harmonic-balance points."""
+    import sys
+
+    from studies.steadyplots import plot_fem_continuation, write_fem_curve_csv
+    from studies.steadystates import fem_continuation
+
+    if args.parameter != "delta-prime" or args.branch != "chiral":
+        raise UsageError("--model fem follows the chiral branch in delta-prime only")
+    if not 0 < min(args.p_from, args.p_to) and max(args.p_from, args.p_to) < 1:
+        raise UsageError("--from and --to must lie in (0, 1) for delta-prime")
+
+    def progress(row):
+        if not args.json:
+            print(f"  δ′ = {row['parameter']:.5f}: fundamental {row['fundamental_nm']:.6f} nm "
+                  f"(modal {row['modal_fundamental_nm']:.6f}), "
+                  f"{'stable' if row['stable'] else 'unstable'}, {row['wall_s']:.0f} s",
+                  file=sys.stderr, flush=True)
+    result = fem_continuation(args.mesh, args.p_from, args.p_to, start, args.points,
+                              args.harmonics, args.modes, progress)
+    write_fem_curve_csv(paths[0], result)
+    plot_fem_continuation(paths[1], result, args.mesh)
+    rows = result["rows"]
+    worst = max(r["curve_distance"] for r in rows)
+    differ = [r["parameter"] for r in rows if r["stable"] != r["modal_stable"]]
+    out = {"files": [str(p) for p in paths], "wall_s": result["wall_s"], "model": "fem",
+           "mesh": args.mesh, "harmonics": result["harmonics"], "points": len(rows),
+           "folds": result["folds"], "max_curve_distance": worst,
+           "stability_differs_at": differ, "rows": rows}
+    emit(out, args.json, f"{len(rows)} full-plate points, within {100 * worst:.3f} % of the "
+                         f"modal curve; stability differs at δ′ = {differ or 'none'}"
+                         f"\nwrote {paths[0]}, {paths[1]}")
     return 0
 
 

@@ -27,6 +27,37 @@ def test_steady_modal_contract():
     assert 2.4 < out["amplitude_nm"][0] < 2.7 and out["stable"]
 
 
+def test_steady_fem_contract_and_its_run_set(tmp_path):
+    """The full plate by harmonic balance: the modal keys plus harmonics and residual, and
+    a run set whose end state is the orbit at t = 0 (a transient continues it)."""
+    from runfiles import read_run
+
+    out = last_json(run_cli("steady", "--model", "fem", "--mesh", "coarse", "--delta-prime", "0.1",
+                            "--harmonics", "1", "3", "-o", tmp_path / "s", "--json"))
+    assert STEADY_KEYS | {"amplitude_nm", "period_us", "harmonics", "residual", "harmonics_nm",
+                          "amplitude_nm_transient_readout", "third_harmonic",
+                          "modal_amplitude_nm"} <= set(out)
+    assert out["harmonics"] == [1, 3] and out["residual"] < 1e-7 and out["stable"]
+    assert np.allclose(out["amplitude_nm"], out["modal_amplitude_nm"], rtol=2e-3)
+    assert out["third_harmonic"]["modes"][0]["mode"] == 30          # the 1:3 singlet
+    run = read_run(tmp_path / "s")
+    assert run.end is not None and run.end.t_us == 0.0 and run.end.a is not None
+    assert np.isclose(run.w_nm.max(), max(out["amplitude_nm"]), rtol=1e-3)
+
+
+def test_continuation_fem_puts_full_plate_points_on_the_modal_branch(tmp_path):
+    out = last_json(run_cli("continuation", "--model", "fem", "--mesh", "coarse", "--parameter",
+                            "delta-prime", "--from", "0.09", "--to", "0.11", "--points", "2",
+                            "--harmonics", "1", "3", "-o", tmp_path / "b", "--json"))
+    assert out["points"] == 2 and out["max_curve_distance"] < 1e-3
+    assert out["stability_differs_at"] == []
+    with open(tmp_path / "b.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    p = [float(r["parameter"]) for r in rows]          # the branch's ends: 0.09 and just past 0.11
+    assert p[0] == pytest.approx(0.09) and 0.11 <= p[1] < 0.112
+    assert (tmp_path / "b.png").read_bytes()[:4] == b"\x89PNG"
+
+
 def test_continuation_writes_the_curve_and_its_plot(tmp_path):
     out = last_json(run_cli("continuation", "--model", "trimer", "--parameter", "delta-prime",
                             "--from", "0.02", "--to", "0.2", "--start", "0.1", "-o",
@@ -63,6 +94,12 @@ def test_tongue_writes_its_table_and_figure(tmp_path):
     (["continuation", "--model", "trimer", "--parameter", "delta-prime", "--from", "0.1", "--to",
       "0.2", "--start", "0.5", "-o", "c"], "lie between"),
     (["tongue", "--model", "trimer", "--detuning", "1.2", "1.1", "5", "-o", "t"], "LO < HI"),
+    (["steady", "--model", "fem", "--mesh", "coarse"], "--delta-prime is required"),
+    (["steady", "--model", "fem", "--delta-prime", "0.1", "--harmonics", "1", "2"], "odd"),
+    (["steady", "--model", "modal", "--delta-prime", "0.1", "--harmonics", "1", "3"],
+     "belong to --model fem"),
+    (["continuation", "--model", "fem", "--parameter", "detuning", "--from", "0.99", "--to",
+      "1.01", "-o", "c"], "delta-prime only"),
     (["tongue", "--model", "trimer", "--delta-prime", "0", "0.2", "2.5", "-o", "t"], "whole N"),
 ])
 def test_bad_steady_input(args, needle, tmp_path):

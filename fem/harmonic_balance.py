@@ -1,0 +1,349 @@
+"""Periodic steady states of the full von Kármán plate by harmonic balance (AFT).
+
+The pumped plate M ÿ + C ẏ + K_lin(t) y + f_nl(y) = 0 (:mod:`fem.vonkarman`) has the
+pump period 2π/Γ, and f_nl is odd, so its parametric response at ω = Γ/2 holds the odd
+harmonics of ω only (y(t + T/2) = −y(t), T = 2π/ω):
+
+    y(t) = Σ_{h ∈ H} a_h cos(hωt) + b_h sin(hωt),   H = (1, 3, 5, 7, 9) by default.
+
+The third harmonic carries the 1:3 internal resonance with the A1 singlet mode 30
+(0.970·3ω1, docs/modal.md). Galerkin on the same functions gives the residual
+R_i = (2/T) ∫ φ_i(t) r(t) dt. Its linear part is exact and sparse,
+J_lin = Σ_m S_m ⊗ A_m (A_m ∈ {M, C, K0, K_c, K_s}, S_m small matrices of trigonometric
+integrals); the stretching goes through the time domain (alternating frequency–time):
+y at the samples of half a period (the other half is −y), f_nl there, projected back.
+The in-plane field is condensed exactly at every sample, so it holds every even
+harmonic, not a truncated set.
+
+Newton–Krylov (:mod:`dynamics.newton_krylov`): the exact Jacobian acts through the
+condensed tangent at the samples (:meth:`VonKarmanPlate.stretching_derivative`); GMRES
+is preconditioned by J_lin plus the geometric stiffness of the sampled stretching
+resultants between neighbouring harmonics, factorised by PARDISO (LU). It leaves out the
+condensed material part of the stretching tangent, which matters only in directions
+near resonance, so GMRES needs tens of iterations, not the ~800 that unpreconditioned
+shooting would (docs/steady_fem.md).
+
+Time t = 0 is the pump's phase origin (:class:`fem.vonkarman.Modulation`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import sparse
+from scipy.sparse.linalg import LinearOperator
+
+from dynamics.linsolve import Factorized
+from dynamics.newton_krylov import newton_krylov
+
+from .units import NM_PER_UM
+from .vonkarman import VonKarmanPlate
+
+HARMONICS = (1, 3, 5, 7, 9)
+"""Odd harmonics of ω = Γ/2 kept by default. On `paper` at δ′ = 0.2 the chiral amplitude
+(the true maximum at the centroids) is 3.559074 / 3.563607 / 3.559733 / 3.559698 nm with
+harmonics up to 5 / 7 / 9 / 11: a top harmonic of 7 is an outlier (its 7th harmonic comes
+out 0.0040 nm against 0.0005 nm with 9 or 11 kept), 9 → 11 moves it 1e-5
+(docs/steady_fem.md)."""
+
+
+@dataclass(frozen=True)
+class HarmonicBasis:
+    """cos(hωt), sin(hωt) for h in ``harmonics`` (odd), and the AFT sampling.
+
+    ``samples`` times over the half-period T/2 (the odd harmonics make the other half
+    −y): a cubic of harmonics up to h_max holds harmonics up to 3h_max, which alias onto
+    the kept ones unless the full period has more than 4h_max samples; the default
+    2h_max + 2 half-period samples leave a margin.
+    """
+
+    omega: float
+    harmonics: tuple = HARMONICS
+    samples: int = 0
+
+    def __post_init__(self):
+        h = tuple(int(k) for k in self.harmonics)
+        if not h or any(k < 1 or k % 2 == 0 for k in h) or len(set(h)) != len(h):
+            raise ValueError(f"harmonics must be distinct odd positive integers, not {self.harmonics}")
+        object.__setattr__(self, "harmonics", tuple(sorted(h)))
+        need = 2 * max(h) + 1
+        if self.samples == 0:
+            object.__setattr__(self, "samples", 2 * max(h) + 2)
+        elif self.samples < need:
+            raise ValueError(f"{self.samples} half-period samples alias harmonic "
+                             f"{3 * max(h)} onto the kept ones: use at least {need}")
+
+    @property
+    def size(self) -> int:
+        """Number of basis functions (a cosine and a sine per harmonic)."""
+        return 2 * len(self.harmonics)
+
+    @property
+    def period(self) -> float:
+        """T = 2π/ω (µs)."""
+        return 2 * np.pi / self.omega
+
+    def values(self, t, derivative: int = 0) -> np.ndarray:
+        """(len(t), size): the functions (or their ``derivative``-th time derivative) at t."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        cols = []
+        for h in self.harmonics:
+            w = h * self.omega
+            c, s = np.cos(w * t), np.sin(w * t)
+            # d/dt cos = −w sin, d/dt sin = w cos
+            for _ in range(derivative):
+                c, s = -w * s, w * c
+            cols += [c, s]
+        return np.column_stack(cols)
+
+    def sample_times(self) -> np.ndarray:
+        """The AFT samples over the half-period."""
+        return np.arange(self.samples) * (0.5 * self.period / self.samples)
+
+    def projector(self) -> np.ndarray:
+        """W (samples, size) with coefficients = samples @ W for a field of the kept
+        odd harmonics: (2/T)∫φ_i f over a full period, from the half-period samples."""
+        return (2.0 / self.samples) * self.values(self.sample_times())
+
+    def galerkin(self, weight) -> np.ndarray:
+        """S[i, j] = (2/T)∫ φ_i(t) weight(t, j) dt, for ``weight`` t -> (len(t), size),
+        by a uniform rule exact for these trigonometric polynomials."""
+        n = 4 * max(self.harmonics) + 8
+        t = np.arange(n) * (self.period / n)
+        return (2.0 / n) * self.values(t).T @ weight(t)
+
+
+class HarmonicBalance:
+    """The harmonic-balance residual of a plate's periodic response and its Jacobian.
+
+    Parameters
+    ----------
+    plate
+        The von Kármán plate (its modulation gives Γ = 2ω, δ′ and the pump phase).
+    harmonics, samples
+        See :class:`HarmonicBasis`.
+    delta_prime
+        The modulation strength δ′ to balance at (default the plate's own): a continuation
+        in δ′ reuses one plate, whose stretching does not depend on it.
+
+    Unknowns: the coefficient vectors of the basis functions as the columns of an
+    (n, size) array X, flattened column by column (``X.ravel(order="F")``).
+    """
+
+    def __init__(self, plate: VonKarmanPlate, harmonics=HARMONICS, samples: int = 0,
+                 delta_prime: float | None = None):
+        mod = plate.modulation
+        self.delta_prime = d = float(mod.delta_prime if delta_prime is None else delta_prime)
+        if mod.gamma_rad_per_us <= 0:
+            raise ValueError("harmonic balance needs a pumped plate (Γ > 0)")
+        self.plate = plate
+        self.basis = b = HarmonicBasis(0.5 * mod.gamma_rad_per_us, tuple(harmonics), samples)
+        self.n = plate.mass.shape[0]
+        self.size = self.n * b.size
+        self._e = b.values(b.sample_times())            # (samples, size)
+        self._w = b.projector()
+        phase = mod.phase
+
+        def kron(s, a):
+            return sparse.kron(sparse.csr_matrix(_clean(s)), a, format="csr")
+        s_mass = b.galerkin(lambda t: b.values(t, 2))
+        s_damp = b.galerkin(lambda t: b.values(t, 1))
+        s_stiff = b.galerkin(b.values)
+        s_cos = b.galerkin(lambda t: np.cos(phase(t))[:, None] * b.values(t))
+        s_sin = b.galerkin(lambda t: -np.sin(phase(t))[:, None] * b.values(t))
+        self.linear = (kron(s_mass, plate.mass) + kron(s_damp, plate.damping)
+                       + kron(s_stiff, plate.k_lin0)
+                       + d * (kron(s_cos, plate.k_cos) + kron(s_sin, plate.k_sin))).tocsr()
+        self._stiffness_part = kron(s_stiff, plate.k_lin0)
+
+    def linear_stiffness(self, t: float) -> sparse.csr_matrix:
+        """K_lin(t) = K0 + δ′[cos(Γt + φ) K_c − sin(Γt + φ) K_s] at this problem's δ′."""
+        p, g = self.plate, self.plate.modulation.phase(t)
+        return (p.k_lin0 + self.delta_prime * (np.cos(g) * p.k_cos - np.sin(g) * p.k_sin)).tocsr()
+
+    # --- fields in time ----------------------------------------------------------------
+    def coefficients(self, x: np.ndarray) -> np.ndarray:
+        """X (n, size) from the flat unknowns."""
+        return np.asarray(x).reshape(self.n, self.basis.size, order="F")
+
+    def at_samples(self, x: np.ndarray) -> np.ndarray:
+        """y at the AFT samples, (n, samples)."""
+        return self.coefficients(x) @ self._e.T
+
+    def project(self, f: np.ndarray) -> np.ndarray:
+        """Flat Galerkin coefficients of a field sampled at the AFT samples."""
+        return (f @ self._w).ravel(order="F")
+
+    def from_samples(self, t: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Flat unknowns of the kept harmonics fitted (least squares) to states y
+        (n, len(t)) at times t: the start from a modal orbit or a transient."""
+        e = self.basis.values(t)
+        coef, *_ = np.linalg.lstsq(e, np.asarray(y).T, rcond=None)
+        return coef.T.ravel(order="F")
+
+    # --- residual and Jacobian -----------------------------------------------------------
+    def residual(self, x: np.ndarray) -> np.ndarray:
+        """R(x): the Galerkin residual of the equations of motion."""
+        r = self.linear @ x
+        if self.plate.nonlinear:
+            r = r + self.project(self.plate.stretching_force(self.at_samples(x)))
+        return r
+
+    def scale(self, x: np.ndarray) -> float:
+        """‖(S_K ⊗ K0) x‖: the elastic force the residual is measured against."""
+        return float(np.linalg.norm(self._stiffness_part @ x))
+
+    def jacobian(self, x: np.ndarray) -> LinearOperator:
+        """∂R/∂x at x as an operator (exact: the condensed stretching tangent at the samples)."""
+        plate = self.plate
+        y = self.at_samples(x)
+        state = plate.stretching(y) if plate.nonlinear else None   # once, not per product
+
+        def matvec(v):
+            out = self.linear @ v
+            if plate.nonlinear:
+                out = out + self.project(plate.stretching_derivative(y, self.at_samples(v), state))
+            return out
+        return LinearOperator((self.size, self.size), matvec=matvec, dtype=float)
+
+    def preconditioner_matrix(self, x: np.ndarray, reach: int | None = 2) -> sparse.csr_matrix:
+        """J_lin plus the harmonic blocks of the geometric stiffness of the sampled
+        stretching resultants N(t): block (i, j) is K_geo of N̄_ij = (2/T)∫φ_iφ_j N dt.
+
+        Only harmonics at most ``reach`` apart are coupled (None: all). The stretching
+        resultants live at the even harmonics, the 0th and 2nd by far the largest, so
+        ``reach = 2`` keeps the pump's and the stretching's strong couplings (the 1:3 one
+        included) and makes the matrix block tridiagonal in the harmonics, which factorises
+        with far less fill than the fully coupled one (docs/steady_fem.md).
+        """
+        p = self.plate
+        if not (p.nonlinear and np.any(x)):
+            return self.linear
+        _, _, _, (n11, n22, n12) = p.stretching(self.at_samples(x))
+        e, k = self._e, self.basis.size
+        h = np.repeat(self.basis.harmonics, 2)
+        g = sparse.vstack([p.gx, p.gy]).tocsr()
+        w = (2.0 / self.basis.samples) * p.dx[:, None]
+        blocks = [[None] * k for _ in range(k)]
+        for i in range(k):
+            for j in range(i, k):
+                if reach is not None and abs(h[i] - h[j]) > reach:
+                    continue
+                c = e[:, i] * e[:, j]                              # (samples,)
+                a11, a22, a12 = ((n @ c) * w[:, 0] for n in (n11, n22, n12))
+                d = sparse.bmat([[sparse.diags(a11), sparse.diags(a12)],
+                                 [sparse.diags(a12), sparse.diags(a22)]], format="csr")
+                blocks[i][j] = (g.T @ d @ g).tocsr()
+                if j != i:
+                    blocks[j][i] = blocks[i][j]
+        for i in range(k):          # bmat needs a matrix in every block row and column
+            blocks[i][i] = blocks[i][i] if blocks[i][i] is not None else sparse.csr_matrix((self.n, self.n))
+        return (self.linear + sparse.bmat(blocks, format="csr")).tocsr()
+
+    def preconditioner(self, x: np.ndarray):
+        """A solve with the factorised :meth:`preconditioner_matrix` at x."""
+        return Factorized(self.preconditioner_matrix(x), symmetric=False).solve
+
+    def norm(self, v: np.ndarray) -> float:
+        """The kinetic (mass-weighted) norm of flat unknowns."""
+        x = self.coefficients(v)
+        return float(np.sqrt(np.sum(x * (self.plate.mass @ x))))
+
+
+@dataclass(frozen=True)
+class HarmonicOrbit:
+    """A plate's periodic steady state from :func:`solve_harmonic_balance`."""
+
+    problem: HarmonicBalance
+    x: np.ndarray
+    residual: float
+    iterations: int
+    krylov_iterations: list
+    preconditioners: int
+    converged: bool
+    wall_s: float
+
+    @property
+    def coefficients(self) -> np.ndarray:
+        """(n, size): the coefficient vector of each basis function."""
+        return self.problem.coefficients(self.x)
+
+    def sample(self, t) -> np.ndarray:
+        """y(t) in free coordinates, (n, len(t))."""
+        return self.coefficients @ self.problem.basis.values(t).T
+
+    def state(self, t: float = 0.0):
+        """(y, ẏ, ÿ) at time t: the start of a transient that continues the orbit."""
+        c, b = self.coefficients, self.problem.basis
+        return tuple((c @ b.values(t, k).T)[:, 0] for k in range(3))
+
+    def centroid_harmonics_nm(self) -> dict:
+        """Amplitude |a_h + i b_h| of each kept harmonic at each region centroid (nm)."""
+        c = (self.problem.plate.probe @ self.coefficients) * NM_PER_UM
+        return {int(h): np.hypot(c[:, 2 * i], c[:, 2 * i + 1]).tolist()
+                for i, h in enumerate(self.problem.basis.harmonics)}
+
+
+def solve_harmonic_balance(problem: HarmonicBalance, x0: np.ndarray, tol: float = 1e-7,
+                           max_iterations: int = 20, progress=None) -> HarmonicOrbit:
+    """Newton–Krylov on the harmonic-balance residual from the flat start ``x0``.
+
+    Raises RuntimeError when Newton does not converge.
+    """
+    res = newton_krylov(problem.residual, problem.jacobian, problem.preconditioner, x0,
+                        scale=max(problem.scale(x0), 1e-300), tol=tol, norm=problem.norm,
+                        max_iterations=max_iterations, progress=progress)
+    if not res.converged:
+        raise RuntimeError(f"harmonic balance did not converge in {res.iterations} Newton "
+                           f"iterations (relative residual {res.residual:.1e})")
+    return HarmonicOrbit(problem, res.x, res.residual, res.iterations, res.krylov_iterations,
+                         res.preconditioners, res.converged, res.wall_s)
+
+
+def floquet_multipliers(orbit: HarmonicOrbit, phi: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
+    """Floquet multipliers over the period T of the plate linearised about ``orbit``,
+    projected on the span of ``phi`` (M-orthonormal, free coordinates), by decreasing
+    modulus.
+
+    The tangent K(t) = K_lin(t) + ∂f_nl(y(t)) is exact (condensed) at the samples; quadratic
+    in the odd-harmonic orbit, it has the period T/2 and harmonics of 2ω up to h_max, so
+    2h_max + 2 samples of Φᵀ K Φ over T/2 give it exactly at every t. The monodromy of
+    q̈ + Φᵀ C Φ q̇ + Φᵀ K(t) Φ q = 0 over T/2 (DOP853) squared is that of T.
+    """
+    from scipy.integrate import solve_ivp
+
+    p, plate = orbit.problem, orbit.problem.plate
+    half = 0.5 * p.basis.period
+    ns = 2 * max(max(p.basis.harmonics), 1) + 2
+    ts = np.arange(ns) * (half / ns)
+    y = orbit.sample(ts)
+    m = phi.shape[1]
+    kq = np.array([phi.T @ (p.linear_stiffness(t) @ phi + (plate.stretching_derivative(
+        np.repeat(y[:, k:k + 1], m, axis=1), phi) if plate.nonlinear else 0.0))
+        for k, t in enumerate(ts)])
+    kq = 0.5 * (kq + kq.transpose(0, 2, 1))        # symmetric up to round-off
+    spec = np.fft.rfft(kq, axis=0) / ns
+    weights = np.full(len(spec), 2.0)
+    weights[0] = 1.0
+    if ns % 2 == 0:
+        weights[-1] = 1.0
+    harm = np.arange(len(spec))
+    c = phi.T @ (plate.damping @ phi)
+
+    def rhs(t, z):
+        k = np.real(np.tensordot(weights * np.exp(1j * harm * (2 * np.pi / half) * t), spec, 1))
+        q = z.reshape(2 * m, 2 * m)
+        return np.vstack([q[m:], -k @ q[:m] - c @ q[m:]]).ravel()
+    sol = solve_ivp(rhs, (0.0, half), np.eye(2 * m).ravel(), method="DOP853", rtol=rtol,
+                    atol=1e-3 * rtol)
+    if not sol.success:
+        raise RuntimeError(f"the variational flow failed: {sol.message}")
+    mu = np.linalg.eigvals(sol.y[:, -1].reshape(2 * m, 2 * m)) ** 2
+    return mu[np.argsort(-np.abs(mu))]
+
+
+def _clean(s: np.ndarray) -> np.ndarray:
+    """Round-off of the trigonometric integrals set to exact zeros (keeps J_lin sparse)."""
+    s = np.array(s, dtype=float)
+    s[np.abs(s) < 1e-12 * max(1.0, np.abs(s).max())] = 0.0
+    return s

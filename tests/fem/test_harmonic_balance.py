@@ -1,0 +1,141 @@
+"""Harmonic balance of the full plate (coarse): the residual against the plate's own
+time-domain force, the exact Jacobian, and the steady state against the modal orbit."""
+import numpy as np
+import pytest
+
+from fem.harmonic_balance import (
+    HarmonicBalance,
+    HarmonicBasis,
+    floquet_multipliers,
+    solve_harmonic_balance,
+)
+from studies.steadystates import lifted_start, modal_model, modal_orbit
+
+
+@pytest.fixture(scope="module")
+def model():
+    return modal_model("coarse", 0.1)
+
+
+@pytest.fixture(scope="module")
+def start(model):
+    return modal_orbit(model, "chiral")
+
+
+def _random_orbit(model, problem, seed=0, size_um=3e-3):
+    """Random coefficients on the lowest 12 modes, scaled so that the largest centroid
+    coefficient is ``size_um``: a smooth field of the plate's size."""
+    rng = np.random.default_rng(seed)
+    c = model.phi[:, :12] @ rng.standard_normal((12, problem.basis.size))
+    c *= size_um / np.abs(problem.plate.probe @ c).max()
+    return c.ravel(order="F")
+
+
+def test_basis_refuses_even_harmonics_and_aliasing_samples():
+    with pytest.raises(ValueError, match="odd"):
+        HarmonicBasis(1.0, (1, 2))
+    with pytest.raises(ValueError, match="alias"):
+        HarmonicBasis(1.0, (1, 3), samples=6)
+    assert HarmonicBasis(1.0, (3, 1)).harmonics == (1, 3)
+
+
+def test_the_residual_is_the_galerkin_projection_of_the_plates_own_force(model):
+    """R(x) against (2/T)∫φ_i [Mÿ + Cẏ + f(y, t)] dt on a fine time grid, with f the plate's
+    force (bending, modulated prestress, condensed stretching) of each sampled state: the
+    AFT projection with its few half-period samples is exact for the kept harmonics."""
+    plate = model.sim.plate
+    hb = HarmonicBalance(plate, (1, 3, 5))
+    x = _random_orbit(model, hb)
+    b = hb.basis
+    n = 64
+    t = np.arange(n) * (b.period / n)
+    c = hb.coefficients(x)
+    y, v, a = (c @ b.values(t, k).T for k in range(3))
+    r = np.column_stack([plate.mass @ a[:, k] + plate.damping @ v[:, k] + plate.force(y[:, k], t[k])
+                         for k in range(n)])
+    expected = ((2.0 / n) * r @ b.values(t)).ravel(order="F")
+    got = hb.residual(x)
+    assert np.linalg.norm(got - expected) < 1e-9 * np.linalg.norm(expected)
+    # the stretching matters at this size (the test is not linear algebra only)
+    lin = hb.linear @ x
+    assert np.linalg.norm(got - lin) > 1e-3 * np.linalg.norm(expected)
+
+
+def test_the_jacobian_is_exact(model):
+    """The condensed tangent through the samples against central differences of R."""
+    hb = HarmonicBalance(model.sim.plate, (1, 3))
+    x = _random_orbit(model, hb, 1)
+    v = _random_orbit(model, hb, 2)
+    h = 1e-4
+    fd = (hb.residual(x + h * v) - hb.residual(x - h * v)) / (2 * h)
+    jv = hb.jacobian(x) @ v
+    assert np.linalg.norm(jv - fd) < 1e-7 * np.linalg.norm(fd)
+    # and the stretching derivative of the plate on two states at once
+    plate = model.sim.plate
+    y2, v2 = hb.at_samples(x)[:, :2], hb.at_samples(v)[:, :2]
+    fd2 = (plate.stretching_force(y2 + h * v2) - plate.stretching_force(y2 - h * v2)) / (2 * h)
+    assert np.allclose(plate.stretching_derivative(y2, v2), fd2, rtol=0,
+                       atol=1e-7 * np.abs(fd2).max())
+
+
+@pytest.fixture(scope="module")
+def orbits(model, start):
+    out = {}
+    for h in ((1, 3), (1, 3, 5)):
+        hb = HarmonicBalance(model.sim.plate, h)
+        out[h] = solve_harmonic_balance(hb, lifted_start(hb, start))
+    return out
+
+
+def _peak_nm(orbit):
+    from dynamics.readouts import periodic_maxima
+
+    t = np.linspace(0, orbit.problem.basis.period, 4096, endpoint=False)
+    return np.array(periodic_maxima(orbit.problem.plate.probe @ orbit.sample(t) * 1e3))
+
+
+def test_the_full_plate_orbit_lies_on_the_modal_one_and_converges_in_harmonics(model, start,
+                                                                               orbits):
+    """coarse, δ′ = 0.1: the full plate's chiral orbit is the 34-mode modal orbit to the
+    modal truncation (measured 4.3e-4 with 1, 3, 5), Newton converges in a few steps, and
+    the 5th harmonic moves the amplitude by 5.5e-4 (the 7th moves it 3e-5 more:
+    docs/steady_fem.md)."""
+    from fem.steady import orbit_readout
+
+    modal = orbit_readout(start, model)["amplitude_nm"]
+    amp = {h: _peak_nm(o) for h, o in orbits.items()}
+    for o in orbits.values():
+        assert o.converged and o.iterations <= 5 and o.residual < 1e-7
+    a5 = amp[(1, 3, 5)]
+    assert np.allclose(a5, modal, rtol=1e-3)
+    h1 = orbits[(1, 3, 5)].centroid_harmonics_nm()[1]
+    assert np.ptp(h1) < 1e-9 * h1[0]                          # chiral: equal regions
+    assert 3e-4 < amp[(1, 3)][0] / a5[0] - 1 < 1e-3
+    # the third harmonic at the centroids: the 1:3 resonance's share
+    h3 = orbits[(1, 3, 5)].centroid_harmonics_nm()[3]
+    assert 0.005 < h3[0] / a5[0] < 0.01
+
+
+def test_the_orbit_is_an_orbit_of_the_plates_equations(orbits):
+    """Between the AFT samples, the kept harmonics of M ÿ + C ẏ + f(y, t) vanish: the
+    residual projected on a fine grid is the converged residual Newton reported (< 1e-7 of
+    the elastic force): the AFT samples miss nothing the kept harmonics see."""
+    o = orbits[(1, 3, 5)]
+    hb, b = o.problem, o.problem.basis
+    plate = hb.plate
+    n = 96
+    t = np.arange(n) * (b.period / n)
+    c = o.coefficients
+    y, v, a = (c @ b.values(t, k).T for k in range(3))
+    r = np.column_stack([plate.mass @ a[:, k] + plate.damping @ v[:, k] + plate.force(y[:, k], t[k])
+                         for k in range(n)])
+    proj = ((2.0 / n) * r @ b.values(t)).ravel(order="F")
+    assert np.linalg.norm(proj) < 2 * max(o.residual, 1e-12) * hb.scale(o.x)
+
+
+def test_floquet_on_the_full_orbit_agrees_with_the_modal_orbit(model, start, orbits):
+    """Stable, and the leading multipliers of the plate linearised about its own orbit
+    (on the 34-mode basis) are the modal orbit's to the modal truncation."""
+    mu = floquet_multipliers(orbits[(1, 3, 5)], model.phi)
+    assert np.abs(mu).max() < 1
+    assert np.allclose(np.abs(mu[:4]), np.abs(start.multipliers[:4]), atol=2e-3)
