@@ -64,6 +64,21 @@ class Factorized:
             raise FactorizationError(f"SuperLU cannot factorise the matrix ({exc})") from None
         self.backend = "superlu"
 
+    def release(self) -> None:
+        """Free PARDISO's factorisation now (MKL keeps it outside Python's memory, so
+        dropping the object alone would leak it: a harmonic-balance continuation builds a
+        3 GB factorisation per point). Called on garbage collection too."""
+        solver = getattr(self, "_solver", None)
+        if solver is not None:
+            try:
+                solver.free_memory(everything=True)
+            except Exception:  # noqa: BLE001 — at interpreter exit MKL may be gone already
+                pass
+            self._solver = None
+
+    def __del__(self):
+        self.release()
+
     def solve(self, b: np.ndarray) -> np.ndarray:
         """x with A x = b (one or several right-hand sides)."""
         if self.backend == "pardiso":

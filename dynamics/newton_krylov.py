@@ -6,7 +6,7 @@ cheap approximate Jacobian to factorise (``preconditioner(x)`` returns a solve):
 harmonic balance of the full plate (:mod:`fem.harmonic_balance`). GMRES (scipy) solves
 each Newton correction to a relative tolerance that tightens as the residual falls
 (Eisenstat–Walker, choice 2), so the first iterations are cheap and the last ones
-quadratic. The preconditioner is rebuilt only when GMRES needs more than
+quadratic; a step that raises the residual is halved (up to four times). The preconditioner is rebuilt only when GMRES needs more than
 ``refresh_after`` iterations (a chord in the preconditioner, exact Newton in the
 Jacobian).
 """
@@ -77,8 +77,15 @@ def newton_krylov(residual, jacobian, preconditioner, x0: np.ndarray, scale: flo
         dx, info = gmres(jac, -r, rtol=eta, restart=restart, maxiter=max(1, max_krylov // restart),
                          M=m, callback=count, callback_type="pr_norm")
         krylov.append(count.n)
-        x = x + dx
-        r = residual(x)
+        # backtrack while the step raises the residual (far from the root, at a fold)
+        lam, r_old = 1.0, np.linalg.norm(r)
+        while True:
+            trial = x + lam * dx
+            r_trial = residual(trial)
+            if np.linalg.norm(r_trial) < r_old or lam < 1 / 16:
+                break
+            lam *= 0.5
+        dx, x, r = lam * dx, trial, r_trial
         history.append(float(np.linalg.norm(r) / scale))
         if progress:
             progress(it, history[-1], count.n)

@@ -151,9 +151,10 @@ class HarmonicBalance:
         s_stiff = b.galerkin(b.values)
         s_cos = b.galerkin(lambda t: np.cos(phase(t))[:, None] * b.values(t))
         s_sin = b.galerkin(lambda t: -np.sin(phase(t))[:, None] * b.values(t))
+        # ∂R/∂δ′ = pump x: what a continuation in δ′ borders the Jacobian with
+        self.pump = (kron(s_cos, plate.k_cos) + kron(s_sin, plate.k_sin)).tocsr()
         self.linear = (kron(s_mass, plate.mass) + kron(s_damp, plate.damping)
-                       + kron(s_stiff, plate.k_lin0)
-                       + d * (kron(s_cos, plate.k_cos) + kron(s_sin, plate.k_sin))).tocsr()
+                       + kron(s_stiff, plate.k_lin0) + d * self.pump).tocsr()
         self._stiffness_part = kron(s_stiff, plate.k_lin0)
 
     def linear_stiffness(self, t: float) -> sparse.csr_matrix:
@@ -182,9 +183,15 @@ class HarmonicBalance:
         return coef.T.ravel(order="F")
 
     # --- residual and Jacobian -----------------------------------------------------------
-    def residual(self, x: np.ndarray) -> np.ndarray:
-        """R(x): the Galerkin residual of the equations of motion."""
-        r = self.linear @ x
+    def _linear_at(self, delta_prime):
+        """J_lin at δ′ (this problem's own by default)."""
+        if delta_prime is None or delta_prime == self.delta_prime:
+            return self.linear
+        return self.linear + (delta_prime - self.delta_prime) * self.pump
+
+    def residual(self, x: np.ndarray, delta_prime: float | None = None) -> np.ndarray:
+        """R(x): the Galerkin residual of the equations of motion (at another δ′ if given)."""
+        r = self._linear_at(delta_prime) @ x
         if self.plate.nonlinear:
             r = r + self.project(self.plate.stretching_force(self.at_samples(x)))
         return r
@@ -193,14 +200,15 @@ class HarmonicBalance:
         """‖(S_K ⊗ K0) x‖: the elastic force the residual is measured against."""
         return float(np.linalg.norm(self._stiffness_part @ x))
 
-    def jacobian(self, x: np.ndarray) -> LinearOperator:
-        """∂R/∂x at x as an operator (exact: the condensed stretching tangent at the samples)."""
-        plate = self.plate
+    def jacobian(self, x: np.ndarray, delta_prime: float | None = None) -> LinearOperator:
+        """∂R/∂x at x as an operator (exact: the condensed stretching tangent at the samples;
+        at another δ′ if given)."""
+        plate, linear = self.plate, self._linear_at(delta_prime)
         y = self.at_samples(x)
         state = plate.stretching(y) if plate.nonlinear else None   # once, not per product
 
         def matvec(v):
-            out = self.linear @ v
+            out = linear @ v
             if plate.nonlinear:
                 out = out + self.project(plate.stretching_derivative(y, self.at_samples(v), state))
             return out
@@ -297,6 +305,57 @@ def solve_harmonic_balance(problem: HarmonicBalance, x0: np.ndarray, tol: float 
         raise RuntimeError(f"harmonic balance did not converge in {res.iterations} Newton "
                            f"iterations (relative residual {res.residual:.1e})")
     return HarmonicOrbit(problem, res.x, res.residual, res.iterations, res.krylov_iterations,
+                         res.preconditioners, res.converged, res.wall_s)
+
+
+def solve_on_branch(problem: HarmonicBalance, x0: np.ndarray, tangent, tol: float = 1e-7,
+                    max_iterations: int = 12) -> HarmonicOrbit:
+    """Pseudo-arclength corrector: the point of the δ′ branch on the hyperplane through
+    (x0, δ′0 = ``problem.delta_prime``) normal to the branch tangent.
+
+    ``tangent`` = (t_a, t_p): the branch's direction in (relative size, δ′), the size of a
+    state x being its component along x0, (x·x0)/(x0·x0). Unlike a corrector at fixed δ′
+    this one stays well posed at a fold, where the branch turns back in δ′. Unknowns
+    (x, δ′), Newton–Krylov on R(x, δ′) = 0 and t_a((x·x0)/(x0·x0) − 1) + t_p(δ′ − δ′0) = 0;
+    the preconditioner is :meth:`HarmonicBalance.preconditioner` at x0 and δ′0, bordered
+    by ∂R/∂δ′ and the constraint (block elimination). Returns the orbit of a new problem at
+    the δ′ found.
+    """
+    p0, n = problem.delta_prime, problem.size
+    sc = max(problem.scale(x0), 1e-300)       # the constraint row weighs like a force
+    ta, tp = (sc * float(v) for v in tangent)
+    c = ta * x0 / (x0 @ x0)
+
+    def residual(z):
+        return np.append(problem.residual(z[:n], z[n]), c @ z[:n] - ta + tp * (z[n] - p0))
+
+    def jacobian(z):
+        jac, border = problem.jacobian(z[:n], z[n]), problem.pump @ z[:n]
+
+        def matvec(v):
+            return np.append(jac @ v[:n] + v[n] * border, c @ v[:n] + tp * v[n])
+        return LinearOperator((n + 1, n + 1), matvec=matvec, dtype=float)
+
+    def preconditioner(z):
+        solve = problem.preconditioner(z[:n])
+        w = solve(problem.pump @ z[:n])
+        schur = tp - c @ w
+
+        def apply(r):
+            y = solve(r[:n])
+            s = (r[n] - c @ y) / schur
+            return np.append(y - w * s, s)
+        return apply
+
+    z0 = np.append(x0, p0)
+    res = newton_krylov(residual, jacobian, preconditioner, z0, scale=sc, tol=tol,
+                        norm=lambda z: problem.norm(z[:n]), max_iterations=max_iterations)
+    if not res.converged:
+        raise RuntimeError(f"the branch corrector did not converge in {res.iterations} Newton "
+                           f"iterations (relative residual {res.residual:.1e})")
+    at = HarmonicBalance(problem.plate, problem.basis.harmonics, problem.basis.samples,
+                         delta_prime=float(res.x[n]))
+    return HarmonicOrbit(at, res.x[:n], res.residual, res.iterations, res.krylov_iterations,
                          res.preconditioners, res.converged, res.wall_s)
 
 

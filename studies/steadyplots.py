@@ -138,8 +138,8 @@ def plot_tongue(path, result: dict, model: str) -> Path:
     return save(fig, path)
 
 
-FEM_COLUMNS = ("parameter", "amplitude_nm", "modal_amplitude_nm", "fundamental_nm",
-               "modal_fundamental_nm", "relative_difference", "curve_distance", "stable",
+FEM_COLUMNS = ("parameter", "modal_parameter", "amplitude_nm", "modal_amplitude_nm",
+               "fundamental_nm", "modal_fundamental_nm", "curve_distance", "stable",
                "modal_stable", "max_multiplier_abs", "modal_max_multiplier_abs",
                "third_harmonic_nm", "iterations", "residual", "wall_s")
 

@@ -505,12 +505,13 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
     """The full plate's chiral branch in δ′ by harmonic balance, predicted by the modal
     model's pseudo-arclength continuation (which turns the folds): ``points`` modal branch
     points, evenly spaced along the branch, are each lifted to the mesh and corrected by
-    Newton–Krylov at their δ′; each gets its Floquet multipliers (on the modal basis) and
-    the modal point beside it. Branches are compared by their fundamental (the ω Fourier
-    amplitude at the centroids): at equal δ′, and as the distance of each full-plate point
-    from the modal curve (:func:`curve_distance`), which stays meaningful at the folds."""
+    Newton–Krylov on the hyperplane normal to the modal branch there
+    (:func:`fem.harmonic_balance.solve_on_branch`, well posed at the folds); each gets its
+    Floquet multipliers (on the modal basis) and the modal point beside it. Branches are
+    compared by their fundamental (the ω Fourier amplitude at the centroids), as the
+    distance of each full-plate point from the modal curve (:func:`curve_distance`)."""
     from fem.harmonic_balance import (HARMONICS, HarmonicBalance, floquet_multipliers,
-                                      solve_harmonic_balance)
+                                      solve_on_branch)
     from fem.steady import orbit_readout
 
     t_wall = time.perf_counter()
@@ -528,19 +529,31 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
     picks = sorted(set(np.round(np.linspace(0, n - 1, min(points, n))).astype(int)))
     rows = []
     for i in picks:
-        p = curve["rows"][i]["parameter"]
+        p_m = curve["rows"][i]["parameter"]
         modal = orbit_at(i)
         problem = HarmonicBalance(model.sim.plate, HARMONICS if harmonics is None else harmonics,
-                                  delta_prime=p)
+                                  delta_prime=p_m)
+        lo, hi = max(i - 1, 0), min(i + 1, n - 1)          # the modal branch's direction here
+        (pa, aa), (pb, ab), a_i = modal_curve[lo], modal_curve[hi], modal_curve[i][1]
+        t = np.array([(ab - aa) / a_i, (pb - pa) / p_m])
         t0 = time.perf_counter()
-        orbit = solve_harmonic_balance(problem, lifted_start(problem, modal))
+        try:
+            orbit = solve_on_branch(problem, lifted_start(problem, modal),
+                                    (t[0] / np.linalg.norm(t), t[1] / np.linalg.norm(t) / p_m))
+        except RuntimeError as exc:      # a point that fails is reported, the others still run
+            rows.append({"modal_parameter": p_m, "failed": str(exc),
+                         "wall_s": time.perf_counter() - t0})
+            if progress:
+                progress(rows[-1])
+            continue
+        p = orbit.problem.delta_prime
         mu = floquet_multipliers(orbit, model.phi)
         read = fem_orbit_readout(orbit)
         fundamental = read["harmonics_nm"]["1"][0]
-        rows.append({"parameter": p, "amplitude_nm": read["amplitude_nm"][0],
+        rows.append({"parameter": p, "modal_parameter": p_m,
+                     "amplitude_nm": read["amplitude_nm"][0],
                      "modal_amplitude_nm": orbit_readout(modal, modal.problem.model)["amplitude_nm"][0],
-                     "fundamental_nm": fundamental, "modal_fundamental_nm": modal_curve[i][1],
-                     "relative_difference": fundamental / modal_curve[i][1] - 1,
+                     "fundamental_nm": fundamental, "modal_fundamental_nm": a_i,
                      "curve_distance": curve_distance((p, fundamental), modal_curve),
                      "stable": bool(np.abs(mu).max() < 1),
                      "modal_stable": curve["rows"][i]["stable"],
@@ -551,6 +564,8 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
                      "wall_s": time.perf_counter() - t0})
         if progress:
             progress(rows[-1])
-    return {"rows": rows, "modal_rows": curve["rows"], "modal_curve": modal_curve,
+    return {"rows": [r for r in rows if "failed" not in r],
+            "failed": [r for r in rows if "failed" in r],
+            "modal_rows": curve["rows"], "modal_curve": modal_curve,
             "folds": curve["folds"], "harmonics": list(problem.basis.harmonics),
             "wall_s": time.perf_counter() - t_wall}

@@ -261,7 +261,10 @@ def _run_fem_continuation(args, paths, start) -> int:
         raise UsageError("--from and --to must lie in (0, 1) for delta-prime")
 
     def progress(row):
-        if not args.json:
+        if not args.json and "failed" in row:
+            print(f"  δ′ ≈ {row['modal_parameter']:.5f}: {row['failed']}", file=sys.stderr,
+                  flush=True)
+        elif not args.json:
             print(f"  δ′ = {row['parameter']:.5f}: fundamental {row['fundamental_nm']:.6f} nm "
                   f"(modal {row['modal_fundamental_nm']:.6f}), "
                   f"{'stable' if row['stable'] else 'unstable'}, {row['wall_s']:.0f} s",
@@ -271,11 +274,13 @@ def _run_fem_continuation(args, paths, start) -> int:
     write_fem_curve_csv(paths[0], result)
     plot_fem_continuation(paths[1], result, args.mesh)
     rows = result["rows"]
+    if not rows:
+        raise RuntimeError("no full-plate point converged: " + result["failed"][0]["failed"])
     worst = max(r["curve_distance"] for r in rows)
     differ = [r["parameter"] for r in rows if r["stable"] != r["modal_stable"]]
     out = {"files": [str(p) for p in paths], "wall_s": result["wall_s"], "model": "fem",
            "mesh": args.mesh, "harmonics": result["harmonics"], "points": len(rows),
-           "folds": result["folds"], "max_curve_distance": worst,
+           "folds": result["folds"], "max_curve_distance": worst, "failed": result["failed"],
            "stability_differs_at": differ, "rows": rows}
     emit(out, args.json, f"{len(rows)} full-plate points, within {100 * worst:.3f} % of the "
                          f"modal curve; stability differs at δ′ = {differ or 'none'}"

@@ -94,6 +94,7 @@ def _peak_nm(orbit):
     return np.array(periodic_maxima(orbit.problem.plate.probe @ orbit.sample(t) * 1e3))
 
 
+@pytest.mark.slow
 def test_the_full_plate_orbit_lies_on_the_modal_one_and_converges_in_harmonics(model, start,
                                                                                orbits):
     """coarse, δ′ = 0.1: the full plate's chiral orbit is the 34-mode modal orbit to the
