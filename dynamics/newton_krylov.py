@@ -6,9 +6,9 @@ cheap approximate Jacobian to factorise (``preconditioner(x)`` returns a solve):
 harmonic balance of the full plate (:mod:`fem.harmonic_balance`). GMRES (scipy) solves
 each Newton correction to a relative tolerance that tightens as the residual falls
 (Eisenstat–Walker, choice 2), so the first iterations are cheap and the last ones
-quadratic; a step that raises the residual is halved (up to four times). The preconditioner is rebuilt only when GMRES needs more than
-``refresh_after`` iterations (a chord in the preconditioner, exact Newton in the
-Jacobian).
+quadratic; a step that raises the residual is halved (up to four times). The
+preconditioner is rebuilt only when GMRES needs more than ``refresh_after`` iterations
+(a chord in the preconditioner, exact Newton in the Jacobian).
 """
 from __future__ import annotations
 
@@ -66,11 +66,9 @@ def newton_krylov(residual, jacobian, preconditioner, x0: np.ndarray, scale: flo
     r = residual(x)
     history = [float(np.linalg.norm(r) / scale)]
     solve_p, built = preconditioner(x), 1
-    krylov, eta, converged = [], 1e-3, history[-1] <= tol
-    for it in range(1, max_iterations + 1):
-        if converged:
-            it -= 1
-            break
+    krylov, eta, converged, it = [], 1e-3, history[-1] <= tol, 0
+    while not converged and it < max_iterations:
+        it += 1
         jac = jacobian(x)
         count = _Counter()
         m = LinearOperator(jac.shape, matvec=solve_p, dtype=float)

@@ -155,7 +155,7 @@ class HarmonicBalance:
         self.pump = (kron(s_cos, plate.k_cos) + kron(s_sin, plate.k_sin)).tocsr()
         self.linear = (kron(s_mass, plate.mass) + kron(s_damp, plate.damping)
                        + kron(s_stiff, plate.k_lin0) + d * self.pump).tocsr()
-        self._stiffness_part = kron(s_stiff, plate.k_lin0)
+        self._s_stiff = _clean(s_stiff)
 
     def linear_stiffness(self, t: float) -> sparse.csr_matrix:
         """K_lin(t) = K0 + δ′[cos(Γt + φ) K_c − sin(Γt + φ) K_s] at this problem's δ′."""
@@ -198,7 +198,7 @@ class HarmonicBalance:
 
     def scale(self, x: np.ndarray) -> float:
         """‖(S_K ⊗ K0) x‖: the elastic force the residual is measured against."""
-        return float(np.linalg.norm(self._stiffness_part @ x))
+        return float(np.linalg.norm(self.plate.k_lin0 @ self.coefficients(x) @ self._s_stiff.T))
 
     def jacobian(self, x: np.ndarray, delta_prime: float | None = None) -> LinearOperator:
         """∂R/∂x at x as an operator (exact: the condensed stretching tangent at the samples;

@@ -396,18 +396,15 @@ def fem_orbit_readout(orbit, model=None, modal=None) -> dict:
            "harmonics": list(p.basis.harmonics),
            "harmonics_nm": {str(h): v for h, v in orbit.centroid_harmonics_nm().items()}}
     if model is not None and modal is not None and 3 in p.basis.harmonics:
-        tm = modal.problem.t0 + t
-        wm = (model.probe @ modal.sample(tm)[: model.n]) * NM_PER_UM
-        ym = model.phi @ modal.sample(tm)[: model.n]
+        q = modal.sample(modal.problem.t0 + t)[: model.n]          # one flow of the modal orbit
         third = p.basis.harmonics.index(3)
-        e = p.basis.values(tm)[:, 2 * third: 2 * third + 2]
-        cm, *_ = np.linalg.lstsq(e, wm.T, rcond=None)
-        # the same fit on the mesh field: the modal orbit's 3ω on each mode
-        cf, *_ = np.linalg.lstsq(e, ym.T, rcond=None)
+        e = p.basis.values(modal.problem.t0 + t)[:, 2 * third: 2 * third + 2]
+        cm, *_ = np.linalg.lstsq(e, ((model.probe @ q) * NM_PER_UM).T, rcond=None)
+        # the modal orbit's 3ω on each mode: its own coordinates (Φ is M-orthonormal), on
+        # modes of unit ∫φ² dA like the full plate's below
+        cq, *_ = np.linalg.lstsq(e, q.T, rcond=None)
+        modal_q = np.hypot(*cq) / np.sqrt(plate.material.areal_density) * 1e3
         fem_q = _singlet_coordinates(model, orbit.coefficients, third, plate)
-        modal_c = np.zeros_like(orbit.coefficients)
-        modal_c[:, 2 * third: 2 * third + 2] = cf.T
-        modal_q = _singlet_coordinates(model, modal_c, third, plate)
         w_ratio = np.sqrt(np.diag(model.k0)) / (3 * p.basis.omega)     # Φ: eigenmodes of K0
         top = np.argsort(-fem_q)[:3]
         out["third_harmonic"] = {
