@@ -254,8 +254,11 @@ class HarmonicBalance:
 
     def norm(self, v: np.ndarray) -> float:
         """The kinetic (mass-weighted) norm of flat unknowns."""
-        x = self.coefficients(v)
-        return float(np.sqrt(np.sum(x * (self.plate.mass @ x))))
+        return float(np.sqrt(v @ self.mass_times(v)))
+
+    def mass_times(self, v: np.ndarray) -> np.ndarray:
+        """(I ⊗ M) v, flat: u @ mass_times(v) is the kinetic inner product of u and v."""
+        return (self.plate.mass @ self.coefficients(v)).ravel(order="F")
 
 
 @dataclass(frozen=True)
@@ -313,21 +316,25 @@ def solve_on_branch(problem: HarmonicBalance, x0: np.ndarray, tangent, tol: floa
     """Pseudo-arclength corrector: the point of the δ′ branch on the hyperplane through
     (x0, δ′0 = ``problem.delta_prime``) normal to the branch tangent.
 
-    ``tangent`` = (t_a, t_p): the branch's direction in (relative size, δ′), the size of a
-    state x being its component along x0, (x·x0)/(x0·x0). Unlike a corrector at fixed δ′
-    this one stays well posed at a fold, where the branch turns back in δ′. Unknowns
-    (x, δ′), Newton–Krylov on R(x, δ′) = 0 and t_a((x·x0)/(x0·x0) − 1) + t_p(δ′ − δ′0) = 0;
-    the preconditioner is :meth:`HarmonicBalance.preconditioner` at x0 and δ′0, bordered
-    by ∂R/∂δ′ and the constraint (block elimination). Returns the orbit of a new problem at
-    the δ′ found.
+    ``tangent`` = (t_x, t_p), the branch's direction in relative coordinates
+    (x/‖x0‖, δ′/δ′0), ‖·‖ the kinetic norm (:meth:`HarmonicBalance.norm`): t_x either a
+    flat state (the direction in x, e.g. the secant between two branch points, in x's
+    units) or a scalar, meaning t_x·x0 (along x0: a change of the state's size). The
+    hyperplane is ⟨t_x, x − x0⟩/‖x0‖² + t_p(δ′ − δ′0)/δ′0 = 0. Unlike a corrector at fixed
+    δ′ this one stays well posed at a fold, where the branch turns back in δ′. Unknowns
+    (x, δ′), Newton–Krylov on R(x, δ′) = 0 and the hyperplane; the preconditioner is
+    :meth:`HarmonicBalance.preconditioner` at x0 and δ′0, bordered by ∂R/∂δ′ and the
+    constraint (block elimination). Returns the orbit of a new problem at the δ′ found.
     """
     p0, n = problem.delta_prime, problem.size
     sc = max(problem.scale(x0), 1e-300)       # the constraint row weighs like a force
-    ta, tp = (sc * float(v) for v in tangent)
-    c = ta * x0 / (x0 @ x0)
+    tx, tp = tangent
+    direction = float(tx) * x0 if np.ndim(tx) == 0 else np.asarray(tx, float)
+    c = sc * problem.mass_times(direction) / problem.norm(x0) ** 2
+    tp = sc * float(tp) / p0
 
     def residual(z):
-        return np.append(problem.residual(z[:n], z[n]), c @ z[:n] - ta + tp * (z[n] - p0))
+        return np.append(problem.residual(z[:n], z[n]), c @ (z[:n] - x0) + tp * (z[n] - p0))
 
     def jacobian(z):
         jac, border = problem.jacobian(z[:n], z[n]), problem.pump @ z[:n]

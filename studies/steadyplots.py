@@ -141,12 +141,13 @@ def plot_tongue(path, result: dict, model: str) -> Path:
 FEM_COLUMNS = ("parameter", "modal_parameter", "amplitude_nm", "modal_amplitude_nm",
                "fundamental_nm", "modal_fundamental_nm", "curve_distance", "stable",
                "modal_stable", "max_multiplier_abs", "modal_max_multiplier_abs",
-               "third_harmonic_nm", "iterations", "residual", "wall_s")
+               "third_harmonic_nm", "iterations", "residual", "rejected_steps", "wall_s")
 
 
 def write_fem_curve_csv(path, result: dict) -> Path:
-    """One row per full-plate branch point (``continuation --model fem``): δ′, the full
-    plate's and the modal model's amplitude (nm), their stability, the 3ω content."""
+    """One row per full-plate branch point (``continuation --model fem``): δ′, its amplitude
+    (nm) and stability beside those of the nearest point of the modal branch (``modal_*``),
+    its distance from the modal curve, the 3ω content, the corrector's work."""
     def write(tmp):
         with open(tmp, "w", newline="") as fh:
             out = csv.writer(fh)
@@ -159,8 +160,8 @@ def write_fem_curve_csv(path, result: dict) -> Path:
 
 def plot_fem_continuation(path, result: dict, mesh: str) -> Path:
     """The modal branch's fundamental (line: stable solid, unstable dashed) and the full
-    plate's points on it (filled: stable, open: unstable), with each point's distance
-    from the modal curve below."""
+    plate's own branch (points filled: stable, open: unstable), the folds of each (dotted),
+    with each full-plate point's distance from the modal curve below."""
     plt = pyplot()
     fig, (ax, bx) = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True,
                                  gridspec_kw={"height_ratios": [3, 1]})
@@ -169,9 +170,10 @@ def plot_fem_continuation(path, result: dict, mesh: str) -> Path:
     for stable, rows in _segments(modal):
         ax.plot([r["parameter"] for r in rows], [r["fundamental"] for r in rows],
                 color="tab:red", ls="-" if stable else "--", lw=1.2)
-    ax.plot([], [], color="tab:red", label="modal model (34 modes): stable")
+    ax.plot([], [], color="tab:red", label=f"modal model ({result['modal_modes']} modes): stable")
     ax.plot([], [], color="tab:red", ls="--", label="modal model: unstable")
     rows = result["rows"]
+    ax.plot([r["parameter"] for r in rows], [r["fundamental_nm"] for r in rows], "k-", lw=0.6)
     for stable in (True, False):
         sel = [r for r in rows if r["stable"] == stable]
         ax.plot([r["parameter"] for r in sel], [r["fundamental_nm"] for r in sel], "ko",
@@ -179,6 +181,8 @@ def plot_fem_continuation(path, result: dict, mesh: str) -> Path:
                 label=f"full plate, harmonic balance: {'stable' if stable else 'unstable'}")
     for f in result["folds"]:
         ax.axvline(f, color="tab:red", lw=0.5, ls=":")
+    for f in result["fem_folds"]:
+        ax.axvline(f, color="k", lw=0.5, ls=":")
     ax.set_ylabel("chiral state: ω amplitude at the centroids (nm)")
     ax.legend(fontsize=8)
     ax.set_title(f"`{mesh}`: the full plate's chiral branch (harmonics "

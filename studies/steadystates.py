@@ -483,86 +483,154 @@ def _modal_fundamental_nm(orbit, samples: int = 256) -> float:
     return float(2 * np.abs(np.mean(w * np.exp(-2j * np.pi * np.arange(samples) / samples))))
 
 
-def curve_distance(point, curve) -> float:
-    """Distance of (δ′, A) from the polyline ``curve`` (rows of (δ′, A)) in the plane of
-    relative changes (δ′ and A each divided by the point's own): at a fold, where A at a
-    fixed δ′ is ill-conditioned, this still measures how far two branches lie apart."""
+def _nearest_on_curve(point, curve) -> tuple[float, int]:
+    """(distance, index of the nearest vertex of the nearest segment) of (δ′, A) from the
+    polyline ``curve``, in the plane of relative changes (see :func:`curve_distance`)."""
     p = np.asarray(point, float)
     c = np.asarray(curve, float) / p
     a, b = c[:-1], c[1:]
     d = b - a
     s = np.clip(np.einsum("ij,ij->i", 1.0 - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300),
                 0.0, 1.0)
-    return float(np.min(np.linalg.norm(a + s[:, None] * d - 1.0, axis=1)))
+    dist = np.linalg.norm(a + s[:, None] * d - 1.0, axis=1)
+    k = int(np.argmin(dist))
+    return float(dist[k]), k + int(s[k] > 0.5)
 
 
-def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None = None,
-                     points: int = 11, harmonics=None, modes: int | None = None,
-                     progress=None) -> dict:
-    """The full plate's chiral branch in δ′ by harmonic balance, predicted by the modal
-    model's pseudo-arclength continuation (which turns the folds): ``points`` modal branch
-    points, evenly spaced along the branch, are each lifted to the mesh and corrected by
-    Newton–Krylov on the hyperplane normal to the modal branch there
-    (:func:`fem.harmonic_balance.solve_on_branch`, well posed at the folds); each gets its
-    Floquet multipliers (on the modal basis) and the modal point beside it. Branches are
-    compared by their fundamental (the ω Fourier amplitude at the centroids), as the
-    distance of each full-plate point from the modal curve (:func:`curve_distance`)."""
-    from fem.harmonic_balance import (HARMONICS, HarmonicBalance, floquet_multipliers,
-                                      solve_on_branch)
-    from fem.steady import orbit_readout
+def curve_distance(point, curve) -> float:
+    """Distance of (δ′, A) from the polyline ``curve`` (rows of (δ′, A)) in the plane of
+    relative changes (δ′ and A each divided by the point's own): at a fold, where A at a
+    fixed δ′ is ill-conditioned, this still measures how far two branches lie apart."""
+    return _nearest_on_curve(point, curve)[0]
 
-    t_wall = time.perf_counter()
-    p0 = p_from if start is None else start
-    model = modal_model(mesh, p0, modes)
+
+def _arclength(points) -> np.ndarray:
+    """Arclength along consecutive (δ′, A) points in the plane of relative changes."""
+    c = np.asarray(points, float)
+    return np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(c, axis=0) / c[1:], axis=1))]
+
+
+def _folds(points) -> list[float]:
+    """δ′ of the folds of a branch given as consecutive (δ′, A) points: where δ′ turns
+    back, the vertex of the parabola δ′(s) through the three points around the turn
+    (s: the relative-plane arclength)."""
+    p, s = np.array([q[0] for q in points]), _arclength(points)
+    out = []
+    for k in range(1, len(p) - 1):
+        if (p[k] - p[k - 1]) * (p[k + 1] - p[k]) < 0:
+            c = np.polyfit(s[k - 1:k + 2] - s[k], p[k - 1:k + 2], 2)
+            out.append(float(np.polyval(c, np.clip(-c[1] / (2 * c[0]), s[k - 1] - s[k],
+                                                    s[k + 1] - s[k]))))
+    return out
+
+
+def _modal_reference(mesh, p_from, p_to, start, modes):
+    """The modal chiral branch from ``p_from`` to ``p_to``: (model, curve, orbit_at,
+    fundamentals), orbit_at(i) the modal orbit of row i, fundamentals its (δ′, nm) curve."""
+    model = modal_model(mesh, p_from if start is None else start, modes)
     family = modal_family(model, "delta-prime", "chiral")
     curve = continuation_between(family, p_from, p_to)
 
     def orbit_at(i):
         return PeriodicOrbit(family.problem_at(curve["rows"][i]["parameter"]),
                              curve["states"][i], np.array([]), 0, 0.0, 0)
-    modal_curve = [(r["parameter"], _modal_fundamental_nm(orbit_at(i)))
-                   for i, r in enumerate(curve["rows"])]
-    n = len(curve["rows"])
-    picks = sorted(set(np.round(np.linspace(0, n - 1, min(points, n))).astype(int)))
-    rows = []
-    for i in picks:
-        p_m = curve["rows"][i]["parameter"]
-        modal = orbit_at(i)
-        problem = HarmonicBalance(model.sim.plate, HARMONICS if harmonics is None else harmonics,
-                                  delta_prime=p_m)
-        lo, hi = max(i - 1, 0), min(i + 1, n - 1)          # the modal branch's direction here
-        (pa, aa), (pb, ab), a_i = modal_curve[lo], modal_curve[hi], modal_curve[i][1]
-        t = np.array([(ab - aa) / a_i, (pb - pa) / p_m])
-        t0 = time.perf_counter()
-        try:
-            orbit = solve_on_branch(problem, lifted_start(problem, modal),
-                                    (t[0] / np.linalg.norm(t), t[1] / np.linalg.norm(t) / p_m))
-        except RuntimeError as exc:      # a point that fails is reported, the others still run
-            rows.append({"modal_parameter": p_m, "failed": str(exc),
-                         "wall_s": time.perf_counter() - t0})
-            if progress:
-                progress(rows[-1])
-            continue
-        p = orbit.problem.delta_prime
-        mu = floquet_multipliers(orbit, model.phi)
-        read = fem_orbit_readout(orbit)
-        fundamental = read["harmonics_nm"]["1"][0]
-        rows.append({"parameter": p, "modal_parameter": p_m,
-                     "amplitude_nm": read["amplitude_nm"][0],
-                     "modal_amplitude_nm": orbit_readout(modal, modal.problem.model)["amplitude_nm"][0],
-                     "fundamental_nm": fundamental, "modal_fundamental_nm": a_i,
-                     "curve_distance": curve_distance((p, fundamental), modal_curve),
-                     "stable": bool(np.abs(mu).max() < 1),
-                     "modal_stable": curve["rows"][i]["stable"],
-                     "max_multiplier_abs": float(np.abs(mu).max()),
-                     "modal_max_multiplier_abs": curve["rows"][i]["max_multiplier_abs"],
-                     "third_harmonic_nm": read["harmonics_nm"].get("3", [None])[0],
-                     "iterations": orbit.iterations, "residual": orbit.residual,
-                     "wall_s": time.perf_counter() - t0})
+    return model, curve, orbit_at, [(r["parameter"], _modal_fundamental_nm(orbit_at(i)))
+                                    for i, r in enumerate(curve["rows"])]
+
+
+def _corrected_modal_point(model, harmonics, orbit_at, modal_curve, i):
+    """Modal point i lifted to the mesh and corrected normal to the modal branch there."""
+    from fem.harmonic_balance import HarmonicBalance, solve_on_branch
+
+    n, (p_m, a_i) = len(modal_curve), modal_curve[i]
+    (pa, aa), (pb, ab) = modal_curve[max(i - 1, 0)], modal_curve[min(i + 1, n - 1)]
+    t = np.array([(ab - aa) / a_i, (pb - pa) / p_m])
+    t /= np.linalg.norm(t)
+    problem = HarmonicBalance(model.sim.plate, harmonics, delta_prime=p_m)
+    try:
+        return solve_on_branch(problem, lifted_start(problem, orbit_at(i)), (t[0], t[1]))
+    except RuntimeError as exc:
+        raise RuntimeError(f"the full plate's branch could not start at the modal point "
+                           f"δ′ = {p_m:.5f}: {exc}") from exc
+
+
+def _branch_row(orbit, model, modal_rows, modal_curve, wall_s, rejected=()) -> dict:
+    """A full-plate branch point beside the nearest point of the modal branch."""
+    from fem.harmonic_balance import floquet_multipliers
+
+    p = orbit.problem.delta_prime
+    mu = floquet_multipliers(orbit, model.phi)
+    read = fem_orbit_readout(orbit)
+    a = read["harmonics_nm"]["1"][0]
+    dist, k = _nearest_on_curve((p, a), modal_curve)
+    return {"parameter": p, "modal_parameter": modal_rows[k]["parameter"],
+            "amplitude_nm": read["amplitude_nm"][0],
+            "modal_amplitude_nm": modal_rows[k]["amplitude"][0],
+            "fundamental_nm": a, "modal_fundamental_nm": modal_curve[k][1],
+            "curve_distance": dist, "stable": bool(np.abs(mu).max() < 1),
+            "modal_stable": modal_rows[k]["stable"],
+            "max_multiplier_abs": float(np.abs(mu).max()),
+            "modal_max_multiplier_abs": modal_rows[k]["max_multiplier_abs"],
+            "third_harmonic_nm": read["harmonics_nm"].get("3", [None])[0],
+            "iterations": orbit.iterations, "residual": orbit.residual,
+            "rejected_steps": len(rejected), "wall_s": wall_s}
+
+
+def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None = None,
+                     points: int = 11, harmonics=None, modes: int | None = None,
+                     progress=None) -> dict:
+    """The full plate's chiral branch in δ′ by harmonic balance, continued on its own
+    (:func:`fem.harmonic_continuation.continue_harmonic_balance`), beside the modal
+    model's branch (pseudo-arclength continuation, ``modes`` modes).
+
+    The modal branch gives the start and the step. Its first point and its point one step
+    on are lifted to the mesh and corrected on the hyperplane normal to the modal branch
+    (:func:`fem.harmonic_balance.solve_on_branch`); from there the full plate follows its
+    own branch, with steps of at most the modal branch's length over ``points`` − 1 in the
+    plane of relative (fundamental, δ′), shorter where the branch turns (the 1:3 loop).
+    Each full-plate point gets its Floquet multipliers (on the modal basis), its distance
+    from the modal curve (:func:`curve_distance`; branches compared by their fundamental,
+    the ω amplitude at centroid 0) and the modal point nearest it. The folds of both
+    branches are reported; so is a step the continuation could not take (``failed``).
+    """
+    from fem.harmonic_balance import HARMONICS
+    from fem.harmonic_continuation import continue_harmonic_balance
+
+    t_wall = time.perf_counter()
+    model, curve, orbit_at, modal_curve = _modal_reference(mesh, p_from, p_to, start, modes)
+    arc = _arclength(modal_curve)
+    step = arc[-1] / max(points - 1, 1)
+    kept = HARMONICS if harmonics is None else harmonics
+    rows, failed = [], []
+
+    def record(orbit, t0, rejected=()):
+        rows.append(_branch_row(orbit, model, curve["rows"], modal_curve,
+                                time.perf_counter() - t0, rejected))
         if progress:
             progress(rows[-1])
-    return {"rows": [r for r in rows if "failed" not in r],
-            "failed": [r for r in rows if "failed" in r],
-            "modal_rows": curve["rows"], "modal_curve": modal_curve,
-            "folds": curve["folds"], "harmonics": list(problem.basis.harmonics),
+
+    ends = []
+    for i in (0, min(int(np.searchsorted(arc, step - 1e-12)), len(arc) - 1)):
+        t0 = time.perf_counter()
+        ends.append(_corrected_modal_point(model, kept, orbit_at, modal_curve, i))
+        record(ends[-1], t0)
+    bounds = (min(p_from, p_to) * (1 - 1e-9), max(p_from, p_to) * (1 + 1e-9))
+    if bounds[0] <= ends[-1].problem.delta_prime <= bounds[1]:
+        steps = continue_harmonic_balance(*ends, step, bounds, max_points=4 * points)
+        while True:
+            t0 = time.perf_counter()
+            try:
+                st = next(steps)
+            except StopIteration as stop:
+                if stop.value:
+                    failed.append({"after_parameter": rows[-1]["parameter"],
+                                   "failed": stop.value[-1], "wall_s": time.perf_counter() - t0})
+                    if progress:
+                        progress(failed[-1])
+                break
+            record(st.orbit, t0, st.rejected)
+    return {"rows": rows, "failed": failed, "modal_rows": curve["rows"],
+            "modal_curve": modal_curve, "folds": curve["folds"],
+            "fem_folds": _folds([(r["parameter"], r["fundamental_nm"]) for r in rows]),
+            "harmonics": list(kept), "modal_modes": model.n, "step": step,
             "wall_s": time.perf_counter() - t_wall}

@@ -249,7 +249,7 @@ def run_continuation(args) -> int:
 
 
 def _run_fem_continuation(args, paths, start) -> int:
-    """The full plate's chiral branch in δ′: modal continuation, harmonic-balance points."""
+    """The full plate's chiral branch in δ′ by harmonic balance, beside the modal one."""
     import sys
 
     from studies.steadyplots import plot_fem_continuation, write_fem_curve_csv
@@ -257,30 +257,35 @@ def _run_fem_continuation(args, paths, start) -> int:
 
     if args.parameter != "delta-prime" or args.branch != "chiral":
         raise UsageError("--model fem follows the chiral branch in delta-prime only")
-    if not 0 < min(args.p_from, args.p_to) and max(args.p_from, args.p_to) < 1:
+    if not (0 < min(args.p_from, args.p_to) and max(args.p_from, args.p_to) < 1):
         raise UsageError("--from and --to must lie in (0, 1) for delta-prime")
 
+    done = []
+
     def progress(row):
+        if "failed" not in row:         # the CSV so far: a stopped run keeps its points
+            done.append(row)
+            write_fem_curve_csv(paths[0], {"rows": done})
         if not args.json and "failed" in row:
-            print(f"  δ′ ≈ {row['modal_parameter']:.5f}: {row['failed']}", file=sys.stderr,
-                  flush=True)
+            print(f"  stopped after δ′ = {row['after_parameter']:.5f}: {row['failed']}",
+                  file=sys.stderr, flush=True)
         elif not args.json:
-            print(f"  δ′ = {row['parameter']:.5f}: fundamental {row['fundamental_nm']:.6f} nm "
-                  f"(modal {row['modal_fundamental_nm']:.6f}), "
+            print(f"  δ′ = {row['parameter']:.5f}: fundamental {row['fundamental_nm']:.6f} nm, "
+                  f"{100 * row['curve_distance']:.3f} % from the modal curve, "
                   f"{'stable' if row['stable'] else 'unstable'}, {row['wall_s']:.0f} s",
                   file=sys.stderr, flush=True)
     result = fem_continuation(args.mesh, args.p_from, args.p_to, start, args.points,
                               args.harmonics, args.modes, progress)
     write_fem_curve_csv(paths[0], result)
     plot_fem_continuation(paths[1], result, args.mesh)
-    rows = result["rows"]
-    if not rows:
-        raise RuntimeError("no full-plate point converged: " + result["failed"][0]["failed"])
+    rows = result["rows"]           # never empty: fem_continuation raises when it cannot start
     worst = max(r["curve_distance"] for r in rows)
     differ = [r["parameter"] for r in rows if r["stable"] != r["modal_stable"]]
     out = {"files": [str(p) for p in paths], "wall_s": result["wall_s"], "model": "fem",
            "mesh": args.mesh, "harmonics": result["harmonics"], "points": len(rows),
-           "folds": result["folds"], "max_curve_distance": worst, "failed": result["failed"],
+           "modal_modes": result["modal_modes"], "folds": result["folds"],
+           "fem_folds": result["fem_folds"], "max_curve_distance": worst,
+           "failed": result["failed"],
            "stability_differs_at": differ, "rows": rows}
     emit(out, args.json, f"{len(rows)} full-plate points, within {100 * worst:.3f} % of the "
                          f"modal curve; stability differs at δ′ = {differ or 'none'}"

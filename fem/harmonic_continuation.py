@@ -1,0 +1,109 @@
+"""Pseudo-arclength continuation of the full plate's harmonic balance in δ′.
+
+The full plate follows its own branch: a secant predictor from its last two points, the
+corrector :func:`fem.harmonic_balance.solve_on_branch` on the hyperplane normal to that
+secant, which stays well posed where the branch turns back in δ′ (the folds of the 1:3
+loop, docs/steady_fem.md). Steps and turns are measured in the relative coordinates
+(x/‖x‖, δ′/δ′), ‖·‖ the kinetic norm, in the whole state and not in a projection such as
+the centroid fundamental: on the 1:3 loop the branch turns sharply in the (fundamental,
+δ′) plane while its state changes smoothly (the mode-30 share grows), and a hyperplane
+drawn in that plane nearly contains the branch there. A step is accepted when its
+corrector converges and the secant turns by less than ``max_turn_rad``; otherwise it is
+shortened (to a quarter when the corrector stalls; towards half the largest turn when it
+turned too far). After an accepted step it grows towards a turn of half the largest (at
+most doubling).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fem.harmonic_balance import HarmonicBalance, HarmonicOrbit, solve_on_branch
+
+
+@dataclass(frozen=True)
+class BranchStep:
+    """One accepted point of :func:`continue_harmonic_balance`: its orbit, its distance
+    from the last point (relative coordinates) and the steps rejected before it (each a
+    one-line reason)."""
+
+    orbit: HarmonicOrbit
+    step: float
+    rejected: list = field(default_factory=list)
+
+
+def _secant(a: HarmonicOrbit, b: HarmonicOrbit) -> tuple[np.ndarray, float, float]:
+    """(Δx, Δδ′, length) from a to b, the length in b's relative coordinates."""
+    dx, dp = b.x - a.x, b.problem.delta_prime - a.problem.delta_prime
+    return dx, dp, float(np.hypot(b.problem.norm(dx) / b.problem.norm(b.x),
+                                  dp / b.problem.delta_prime))
+
+
+def continue_harmonic_balance(prev: HarmonicOrbit, last: HarmonicOrbit, step: float,
+                              bounds: tuple, max_points: int, max_turn_rad: float = 0.3,
+                              min_step: float | None = None, max_iterations: int = 6,
+                              tol: float = 1e-9):
+    """Yield :class:`BranchStep`\\ s along the δ′ branch through the orbits ``prev`` and
+    ``last``, in the direction from ``prev`` to ``last``.
+
+    Parameters
+    ----------
+    step
+        The largest step, in relative coordinates (x/‖x‖, δ′/δ′).
+    bounds
+        (δ′_min, δ′_max): the last point yielded is the first one outside.
+    max_points
+        At most this many points are yielded.
+    max_turn_rad
+        A step whose secant turns by more than this against the last one is shortened.
+    min_step
+        Give up when the step falls below this (default step/1000: on the 1:3 loop the
+        branch turns within ~1e-3 of relative change).
+    max_iterations
+        Newton iterations of a corrector before its step is shortened: from a good
+        predictor it converges in 2–3, and a step that stalls costs more than a short one.
+    tol
+        The correctors' relative residual. Tighter than a single solve's: near a fold the
+        state's error is the residual over a small singular value, and the secants of short
+        steps (whose turns decide the step) must not be made of that error.
+
+    When no step down to ``min_step`` is accepted the generator stops without raising;
+    its return value (``StopIteration.value``) is then the list of the rejected steps'
+    reasons, and an empty list when it stopped at ``bounds`` or ``max_points``.
+    """
+    min_step = 1e-3 * step if min_step is None else min_step
+    h = step
+    for _ in range(max_points):
+        dx, dp, ds = _secant(prev, last)
+        p_last, rejected = last.problem.delta_prime, []
+        while h >= min_step:
+            x_pred, p_pred = last.x + (h / ds) * dx, p_last + (h / ds) * dp
+            problem = HarmonicBalance(last.problem.plate, last.problem.basis.harmonics,
+                                      last.problem.basis.samples, delta_prime=p_pred)
+            try:
+                orbit = solve_on_branch(problem, x_pred, (dx / ds, dp / p_last / ds),
+                                        tol=tol, max_iterations=max_iterations)
+            except RuntimeError as exc:
+                rejected.append(f"step {h:.4g}: {exc}")
+                h /= 4              # a stalled corrector costs more than a short step
+                continue
+            mx, mp, ms = _secant(last, orbit)
+            scale = last.problem.norm(last.x) ** 2
+            cos = (mx @ last.problem.mass_times(dx) / scale + mp * dp / p_last ** 2) / (
+                ms * ds + 1e-300)
+            turn = float(np.arccos(np.clip(cos, -1.0, 1.0)))
+            if turn > max_turn_rad:        # the turn grows with the step: aim at half the limit
+                rejected.append(f"step {h:.4g}: the secant turned by {turn:.2f} rad")
+                h *= float(np.clip(0.5 * max_turn_rad / turn, 0.1, 0.5))
+                continue
+            break
+        else:
+            return rejected
+        yield BranchStep(orbit, ms, rejected)
+        prev, last = last, orbit
+        if not bounds[0] <= orbit.problem.delta_prime <= bounds[1]:
+            return []
+        if not rejected:       # aim at half the largest turn, at most doubling the step
+            h = min(step, h * float(np.clip(0.5 * max_turn_rad / max(turn, 1e-12), 1.0, 2.0)))
+    return []
