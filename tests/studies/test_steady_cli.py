@@ -103,6 +103,8 @@ def test_tongue_writes_its_table_and_figure(tmp_path):
      "belong to --model fem"),
     (["continuation", "--model", "fem", "--parameter", "detuning", "--from", "0.99", "--to",
       "1.01", "-o", "c"], "delta-prime only"),
+    (["continuation", "--model", "fem", "--parameter", "delta-prime", "--from", "0.1", "--to",
+      "1.5", "-o", "c"], "must lie in (0, 1)"),
     (["tongue", "--model", "trimer", "--delta-prime", "0", "0.2", "2.5", "-o", "t"], "whole N"),
 ])
 def test_bad_steady_input(args, needle, tmp_path):
