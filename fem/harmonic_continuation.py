@@ -58,15 +58,14 @@ def continue_harmonic_balance(prev: HarmonicOrbit, last: HarmonicOrbit, step: fl
     max_turn_rad
         A step whose secant turns by more than this against the last one is shortened.
     min_step
-        Give up when the step falls below this (default step/1000: on the 1:3 loop the
-        branch turns within ~1e-3 of relative change).
+        Give up when the step falls below this (default step/1000).
     max_iterations
         Newton iterations of a corrector before its step is shortened: from a good
         predictor it converges in 2–3, and a step that stalls costs more than a short one.
     tol
-        The correctors' relative residual. Tighter than a single solve's: near a fold the
-        state's error is the residual over a small singular value, and the secants of short
-        steps (whose turns decide the step) must not be made of that error.
+        The correctors' relative residual; tighter than a single solve's, so that the
+        secants of short steps, whose turns decide the step, are not made of the
+        correctors' error.
 
     When no step down to ``min_step`` is accepted the generator stops without raising;
     its return value (``StopIteration.value``) is then the list of the rejected steps'
