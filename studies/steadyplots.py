@@ -139,7 +139,8 @@ def plot_tongue(path, result: dict, model: str) -> Path:
 
 
 FEM_COLUMNS = ("parameter", "modal_parameter", "amplitude_nm", "modal_amplitude_nm",
-               "fundamental_nm", "modal_fundamental_nm", "curve_distance", "stable",
+               "fundamental_nm", "modal_fundamental_nm", "centroid_fundamental_spread",
+               "curve_distance", "stable",
                "modal_stable", "max_multiplier_abs", "modal_max_multiplier_abs",
                "third_harmonic_nm", "iterations", "residual", "rejected_steps", "wall_s")
 

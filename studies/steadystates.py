@@ -561,9 +561,13 @@ def _branch_row(orbit, model, modal_rows, modal_curve, wall_s, rejected=()) -> d
     p = orbit.problem.delta_prime
     mu = floquet_multipliers(orbit, model.phi)
     read = fem_orbit_readout(orbit)
-    a = read["harmonics_nm"]["1"][0]
+    f = np.array(read["harmonics_nm"]["1"])
+    a = float(f[0])
     dist, k = _nearest_on_curve((p, a), modal_curve)
     return {"parameter": p, "modal_parameter": modal_rows[k]["parameter"],
+            # a chiral state has one fundamental at all three centroids: a branch that
+            # has left the chiral one (at a branch point) shows here
+            "centroid_fundamental_spread": float(np.ptp(f) / np.mean(f)),
             "amplitude_nm": read["amplitude_nm"][0],
             "modal_amplitude_nm": modal_rows[k]["amplitude"][0],
             "fundamental_nm": a, "modal_fundamental_nm": modal_curve[k][1],
