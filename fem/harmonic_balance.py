@@ -27,6 +27,7 @@ Time t = 0 is the pump's phase origin (:class:`fem.vonkarman.Modulation`).
 """
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 
 import numpy as np
@@ -156,6 +157,13 @@ class HarmonicBalance:
         self.linear = (kron(s_mass, plate.mass) + kron(s_damp, plate.damping)
                        + kron(s_stiff, plate.k_lin0) + d * self.pump).tocsr()
         self._s_stiff = _clean(s_stiff)
+
+    def at(self, delta_prime: float) -> HarmonicBalance:
+        """The same balance at another δ′, nothing reassembled: a shallow copy whose J_lin
+        differs by (δ′ − δ′0)·pump (what a continuation in δ′ needs at every step)."""
+        other = copy.copy(self)
+        other.delta_prime, other.linear = float(delta_prime), self._linear_at(delta_prime)
+        return other
 
     def linear_stiffness(self, t: float) -> sparse.csr_matrix:
         """K_lin(t) = K0 + δ′[cos(Γt + φ) K_c − sin(Γt + φ) K_s] at this problem's δ′."""
@@ -288,9 +296,17 @@ class HarmonicOrbit:
         c, b = self.coefficients, self.problem.basis
         return tuple((c @ b.values(t, k).T)[:, 0] for k in range(3))
 
+    def centroid_traces_nm(self, t) -> np.ndarray:
+        """w at the region centroids (nm), (3, len(t)): probed before it is sampled, so no
+        mesh field over time is built."""
+        return self._centroid_coefficients_nm() @ self.problem.basis.values(t).T
+
+    def _centroid_coefficients_nm(self) -> np.ndarray:
+        return (self.problem.plate.probe @ self.coefficients) * NM_PER_UM
+
     def centroid_harmonics_nm(self) -> dict:
         """Amplitude |a_h + i b_h| of each kept harmonic at each region centroid (nm)."""
-        c = (self.problem.plate.probe @ self.coefficients) * NM_PER_UM
+        c = self._centroid_coefficients_nm()
         return {int(h): np.hypot(c[:, 2 * i], c[:, 2 * i + 1]).tolist()
                 for i, h in enumerate(self.problem.basis.harmonics)}
 
@@ -360,9 +376,7 @@ def solve_on_branch(problem: HarmonicBalance, x0: np.ndarray, tangent, tol: floa
     if not res.converged:
         raise RuntimeError(f"the branch corrector did not converge in {res.iterations} Newton "
                            f"iterations (relative residual {res.residual:.1e})")
-    at = HarmonicBalance(problem.plate, problem.basis.harmonics, problem.basis.samples,
-                         delta_prime=float(res.x[n]))
-    return HarmonicOrbit(at, res.x[:n], res.residual, res.iterations, res.krylov_iterations,
+    return HarmonicOrbit(problem.at(float(res.x[n])), res.x[:n], res.residual, res.iterations, res.krylov_iterations,
                          res.preconditioners, res.converged, res.wall_s)
 
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fem.harmonic_balance import HarmonicBalance, HarmonicOrbit, solve_on_branch
+from fem.harmonic_balance import HarmonicOrbit, solve_on_branch
 
 
 @dataclass(frozen=True)
@@ -31,6 +31,14 @@ class BranchStep:
     orbit: HarmonicOrbit
     step: float
     rejected: list = field(default_factory=list)
+
+
+class BranchStopped(RuntimeError):
+    """No step of the continuation was accepted; ``reasons``: each rejected step's."""
+
+    def __init__(self, reasons: list):
+        super().__init__(reasons[-1] if reasons else "no step accepted")
+        self.reasons = reasons
 
 
 def _secant(a: HarmonicOrbit, b: HarmonicOrbit) -> tuple[np.ndarray, float, float]:
@@ -67,9 +75,10 @@ def continue_harmonic_balance(prev: HarmonicOrbit, last: HarmonicOrbit, step: fl
         secants of short steps, whose turns decide the step, are not made of the
         correctors' error.
 
-    When no step down to ``min_step`` is accepted the generator stops without raising;
-    its return value (``StopIteration.value``) is then the list of the rejected steps'
-    reasons, and an empty list when it stopped at ``bounds`` or ``max_points``.
+    Raises
+    ------
+    BranchStopped
+        When no step down to ``min_step`` is accepted (after the points already yielded).
     """
     min_step = 1e-3 * step if min_step is None else min_step
     h = step
@@ -78,10 +87,8 @@ def continue_harmonic_balance(prev: HarmonicOrbit, last: HarmonicOrbit, step: fl
         p_last, rejected = last.problem.delta_prime, []
         while h >= min_step:
             x_pred, p_pred = last.x + (h / ds) * dx, p_last + (h / ds) * dp
-            problem = HarmonicBalance(last.problem.plate, last.problem.basis.harmonics,
-                                      last.problem.basis.samples, delta_prime=p_pred)
             try:
-                orbit = solve_on_branch(problem, x_pred, (dx / ds, dp / p_last / ds),
+                orbit = solve_on_branch(last.problem.at(p_pred), x_pred, (dx / ds, dp / p_last / ds),
                                         tol=tol, max_iterations=max_iterations)
             except RuntimeError as exc:
                 rejected.append(f"step {h:.4g}: {exc}")
@@ -98,11 +105,10 @@ def continue_harmonic_balance(prev: HarmonicOrbit, last: HarmonicOrbit, step: fl
                 continue
             break
         else:
-            return rejected
+            raise BranchStopped(rejected)
         yield BranchStep(orbit, ms, rejected)
         prev, last = last, orbit
         if not bounds[0] <= orbit.problem.delta_prime <= bounds[1]:
-            return []
+            return
         if not rejected:       # aim at half the largest turn, at most doubling the step
             h = min(step, h * float(np.clip(0.5 * max_turn_rad / max(turn, 1e-12), 1.0, 2.0)))
-    return []

@@ -387,9 +387,9 @@ def fem_orbit_readout(orbit, model=None, modal=None) -> dict:
     p = orbit.problem
     plate, period = p.plate, p.basis.period
     t = np.linspace(0.0, period, 4096, endpoint=False)
-    w = (plate.probe @ orbit.sample(t)) * NM_PER_UM
+    w = orbit.centroid_traces_nm(t)
     tr = np.arange(0.0, 30 * period, 0.01)
-    wr = (plate.probe @ orbit.sample(tr)) * NM_PER_UM
+    wr = orbit.centroid_traces_nm(tr)
     out = {"amplitude_nm": periodic_maxima(w),
            "amplitude_nm_transient_readout": steady_amplitudes(tr, wr, fraction=1.0),
            "phase_steps_rad": phase_steps(t, w, p.basis.omega, 1.0),
@@ -453,13 +453,12 @@ def write_orbit_run(prefix, orbit, readout: dict, periods: int = 10) -> list[str
     """The orbit as a run set at ``prefix``: ``periods`` periods of centroid traces at
     0.01 µs from t = 0, and the orbit's state at t = 0 as the end state (with ÿ), so that
     ``simulate --initial-run PREFIX`` continues it (same pump phase, time 0)."""
-    from fem.units import NM_PER_UM
     from runfiles import EndState, RunPaths, RunRecord, write_run
 
     p = orbit.problem
     plate = p.plate
     t = np.arange(0.0, periods * p.basis.period, 0.01)
-    w = (plate.probe @ orbit.sample(t)) * NM_PER_UM
+    w = orbit.centroid_traces_nm(t)
     y, v, a = orbit.state(0.0)
     key = plate.ops.trimesh.key
     meta = {"source": "steady --model fem (harmonic balance)",
@@ -598,7 +597,7 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
     branches are reported; so is a step the continuation could not take (``failed``).
     """
     from fem.harmonic_balance import HARMONICS
-    from fem.harmonic_continuation import continue_harmonic_balance
+    from fem.harmonic_continuation import BranchStopped, continue_harmonic_balance
 
     t_wall = time.perf_counter()
     model, curve, orbit_at, modal_curve = _modal_reference(mesh, p_from, p_to, start, modes)
@@ -620,19 +619,16 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
         record(ends[-1], t0)
     bounds = (min(p_from, p_to) * (1 - 1e-9), max(p_from, p_to) * (1 + 1e-9))
     if bounds[0] <= ends[-1].problem.delta_prime <= bounds[1]:
-        steps = continue_harmonic_balance(*ends, step, bounds, max_points=4 * points)
-        while True:
-            t0 = time.perf_counter()
-            try:
-                st = next(steps)
-            except StopIteration as stop:
-                if stop.value:
-                    failed.append({"after_parameter": rows[-1]["parameter"],
-                                   "failed": stop.value[-1], "wall_s": time.perf_counter() - t0})
-                    if progress:
-                        progress(failed[-1])
-                break
-            record(st.orbit, t0, st.rejected)
+        t0 = time.perf_counter()
+        try:
+            for st in continue_harmonic_balance(*ends, step, bounds, max_points=4 * points):
+                record(st.orbit, t0, st.rejected)
+                t0 = time.perf_counter()
+        except BranchStopped as stop:
+            failed.append({"after_parameter": rows[-1]["parameter"], "failed": str(stop),
+                           "wall_s": time.perf_counter() - t0})
+            if progress:
+                progress(failed[-1])
     return {"rows": rows, "failed": failed, "modal_rows": curve["rows"],
             "modal_curve": modal_curve, "folds": curve["folds"],
             "fem_folds": _folds([(r["parameter"], r["fundamental_nm"]) for r in rows]),
