@@ -7,8 +7,9 @@ nm, like α of :func:`fem.modal.discrete_parameters`, and z scaled to the same m
 
 * ``omega_ratio`` Ω_z/ω0 and ``over_3omega1`` Ω_z/(3ω1), ``epsilon`` its damping (mass
   damping: the trimer's ε);
-* ``forcing``: the chiral state x_j = r cos(ωτ − 2πj/3) forces the z equation at 3ω by
-  ``forcing`` · r³ cos(3ωτ + ·) (the 3ω Fourier amplitude of −∂U_nl/∂z/ω0² at z = 0, r = 1);
+* ``forcing``: the chiral state x_j = r cos(ωτ − 2πj/3) forces the z equation by
+  ``forcing`` · r³ cos 3ωτ (the 3ω cosine coefficient of ∂U_nl/∂z/ω0² at z = 0, r = 1,
+  signed: it sets how the cubic path to 3ω adds to the pump's);
 * ``tuning``: its stiffness grows with the chiral amplitude, Ω_z,eff² = Ω_z² + ``tuning`` · r²
   (the period mean of ∂²U_nl/∂z²/ω0² at r = 1), so Ω_z,eff/(3ω1) at the δ′ = 0.1 amplitude
   says how close the resonance is;
@@ -66,7 +67,11 @@ def internal_resonance(sim, psi_nm: np.ndarray, omega: float, n_modes: int = 34,
         q = np.column_stack([x, np.zeros(len(tau))])
         fz = np.array([quartic.force(qi)[3] for qi in q]) / (m_x * w0 ** 2)
         kzz = np.array([quartic.jacobian(qi)[3, 3] for qi in q]) / (m_x * w0 ** 2)
-        forcing = 2 * abs(np.fft.rfft(fz)[3]) / len(tau)
+        # signed: the chiral state's cubic force on z is forcing · r³ cos 3ωτ exactly (a
+        # pure cosine by the C3 symmetry), and its sign against the pump path (C) decides
+        # whether the two ways to 3ω add or cancel (an |·| here halved the resonance)
+        f3 = 2 * np.fft.rfft(fz)[3] / len(tau)
+        forcing = float(f3.real)
         omega_z = float(np.sqrt(phi_z @ (p.k_lin0 @ phi_z) / m_x)) / w0
         # the pump's linear coupling: region j's modulated stiffness between φ_z and ψ_k,
         # per unit δ′ (own k = j, neighbour k ≠ j); it moves the chiral state's ω motion

@@ -107,6 +107,21 @@ class ModalModel:
             new.c = new.damping = float(damping_mass) * np.eye(self.n)
         return new
 
+    def restricted(self, modes) -> "ModalModel":
+        """The Galerkin model on a subset of its modes (increasing indices; e.g. the
+        resonators' three and the singlet ``[0, 1, 2, 30]``): which modes carry an effect,
+        measured by dropping the others. Keep whole degenerate pairs for the chiral
+        symmetry (:func:`fem.steady.rotation_in_modes` checks it)."""
+        modes = [int(i) for i in modes]
+        new = copy.copy(self)
+        new.stretch = self.stretch.restricted(modes)   # checks the indices
+        ix = np.ix_(modes, modes)
+        new.n, new.phi, new.probe = len(modes), self.phi[:, modes], self.probe[:, modes]
+        new.k0, new.kc, new.ks, new.c = self.k0[ix], self.kc[ix], self.ks[ix], self.c[ix]
+        new._k3 = np.vstack([new.k0, new.delta_prime * new.kc, -new.delta_prime * new.ks])
+        new.mass, new.damping, new.norm_weights = np.eye(new.n), new.c, np.ones(new.n)
+        return new
+
     def stretching_energy(self, q) -> float:
         """U_nl(q) (fJ)."""
         return self.stretch.energy(q)

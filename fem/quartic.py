@@ -48,6 +48,17 @@ class StretchingQuartic:
         a = s.reshape(len(pairs), -1) @ ns.reshape(len(pairs), -1).T   # one BLAS product
         return 0.5 * (a + a.T)
 
+    def restricted(self, modes) -> "StretchingQuartic":
+        """The same quartic on the sub-basis ``modes`` (increasing column indices): the
+        exact energy of motions that leave every other mode at rest."""
+        modes = [int(i) for i in modes]
+        if sorted(set(modes)) != modes or not (0 <= modes[0] and modes[-1] < self.n):
+            raise ValueError(f"modes must be increasing indices below {self.n}, not {modes}")
+        old = {pair: i for i, pair in enumerate(self.pairs)}
+        keep = [old[(modes[a], modes[b])] for a, b in self.mode_pairs(len(modes))]
+        return StretchingQuartic(None, np.empty((0, len(modes))),
+                                 self.matrix[np.ix_(keep, keep)])
+
     def pair_products(self, q):
         """w_p q_l q_m over the packed pairs p = (l, m) (off-diagonal pairs count twice)."""
         return q[self._left] * q[self._right] * self.weight

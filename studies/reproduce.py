@@ -179,7 +179,9 @@ def fit_stage(s: Settings, runs: dict, root, progress) -> dict:
     """``chiral-plates fit --model extended`` of the δ′ = 0.1 run (windowed, global and
     the extended model's global fit) and its picture."""
     prefix = runs[s.fitted_key]["prefix"]
-    st = _stage(root, "fit", {"run": prefix, "model": "extended"})
+    # schema 2: the singlets' 3ω forcing is signed (fem/internal_resonance.py), which
+    # changes the extended fit; an older fit is recomputed, not read
+    st = _stage(root, "fit", {"run": prefix, "model": "extended", "schema": 2})
     done = st.load()
     if done is not None:
         return done
@@ -226,7 +228,7 @@ def modal_steady_nm(mesh: str, delta_prime: float, modes: int) -> dict:
 def predict_stage(s: Settings, fit: dict, root, progress) -> dict:
     """Every predictor of the δ′ = 0.2 chiral amplitude (nm)."""
     st = _stage(root, "predict", {"fit": fit["path"], "mesh": s.mesh, "modes": s.modes,
-                                  "delta_prime_to": s.delta_prime_to, "schema": 4})
+                                  "delta_prime_to": s.delta_prime_to, "schema": 5})
     done = st.load()
     if done is not None:
         return done

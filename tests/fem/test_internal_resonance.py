@@ -24,7 +24,7 @@ def test_the_resonant_singlets_are_modes_30_and_33_and_the_amplitude_tunes_30_to
     w = np.sqrt(np.diag(model.k0))
     for i, e in entries.items():
         assert e["over_3omega1"] == pytest.approx(w[i] / (3 * model.sim.omega1), rel=1e-6)
-        assert e["tuning"] > 0 and e["forcing"] > 0   # the chiral state stiffens and drives it
+        assert e["tuning"] > 0 and e["forcing"] != 0   # the chiral state stiffens and drives it
         assert abs(e["pump_own_per_delta_prime"]) > abs(e["pump_neighbour_per_delta_prime"]) > 0
     # at 2.5 nm the stiffening brings mode 30 (below 3ω1) closer and pushes 33 (above) away
     tuned = {i: np.sqrt(e["omega_ratio"] ** 2 + e["tuning"] * 2.5 ** 2) / (3 * par["omega"])
@@ -51,3 +51,62 @@ def test_the_tuned_frequency_is_the_orbit_averaged_tangent(setting):
     apriori = np.sqrt(e["omega_ratio"] ** 2 + e["tuning"] * r ** 2) / (3 * par["omega"])
     assert apriori == pytest.approx(tangent, abs=1e-3)
     assert apriori - e["over_3omega1"] > 5e-3      # the tuning is a real effect (~1 %)
+
+
+def _amplitudes(model, delta_primes):
+    """Chiral steady amplitudes (nm) of a modal model along δ′, each from the last."""
+    from fem.steady import steady_state
+    from studies.steadystates import apriori_chiral_start
+
+    amps, guess = [], None
+    for dp in delta_primes:
+        m = model.with_pump(delta_prime=dp)
+        orbit, ro = steady_state(m, "chiral", apriori_chiral_start(m) if guess is None else guess)
+        guess = orbit.z0
+        amps.append(np.mean(ro["amplitude_nm"]))
+    return np.array(amps)
+
+
+def test_the_apriori_extended_model_is_the_galerkin_model_on_its_four_modes(setting):
+    """The singlet's effect on the δ′ = 0.1 → 0.15 amplitude ratio, by the extended discrete
+    model with every parameter a priori against the modal model restricted to modes
+    0, 1, 2 and 30: two independent paths from the same quartic and pump operators.
+
+    The trimer's α is matched to the three-mode Galerkin amplitude at δ′ = 0.1 (exactly:
+    the cubic trimer's amplitude scales as α^(−1/2)), so that mode 30 is tuned by the same
+    amplitude in both. The sign of ``forcing`` against the pump coupling decides whether
+    the two routes to 3ω add: with |forcing| the discrete factor was 0.9945 here."""
+    from reduced.extended import ExtendedParams, Singlet, predict_ratio
+    from reduced.model import TrimerParams
+
+    model, par = setting
+    steps = (0.1, 0.125, 0.15)
+    three = _amplitudes(model.restricted([0, 1, 2]), steps)
+    galerkin = _amplitudes(model.restricted([0, 1, 2, 30]), steps)[-1] / three[-1]
+    r = 2.5                                        # nm: the length unit of the discrete model
+    delta = 0.1 * (par["delta_per_delta_prime"] - par["neighbour_delta_per_delta_prime"])
+    trimer = TrimerParams.from_omega(par["omega"], epsilon=par["epsilon"], delta=delta,
+                                     alpha=par["alpha"] * r ** 2)
+    alone = predict_ratio(ExtendedParams(trimer, (), 0.1), 1.5)
+    trimer = trimer.with_(alpha=trimer.alpha * (alone["amplitude_old"] * r / three[0]) ** 2)
+    singlet = Singlet.from_apriori(next(e for e in par["internal_resonance"] if e["mode"] == 30), r)
+    discrete = (predict_ratio(ExtendedParams(trimer, (singlet,), 0.1), 1.5)["amplitude_new"]
+                / predict_ratio(ExtendedParams(trimer, (), 0.1), 1.5)["amplitude_new"])
+    assert galerkin < 0.99                          # the singlet costs > 1 % at δ′ = 0.15
+    assert discrete == pytest.approx(galerkin, abs=2e-3)
+
+
+def test_a_restricted_modal_model_is_the_model_on_those_modes(setting):
+    """Dropping modes keeps the others' operators and quartic: the force of a state in the
+    kept modes is the full model's force there, restricted."""
+    model, _ = setting
+    keep = [0, 1, 2, 30]
+    sub = model.restricted(keep)
+    rng = np.random.default_rng(3)
+    q = np.zeros(model.n)
+    q[keep] = rng.normal(size=len(keep)) * 1e-3
+    assert sub.force(q[keep], 0.37) == pytest.approx(model.force(q, 0.37)[keep], rel=1e-12)
+    assert sub.tangent(q[keep], 0.37) == pytest.approx(model.tangent(q, 0.37)[np.ix_(keep, keep)],
+                                                      rel=1e-12)
+    with pytest.raises(ValueError, match="increasing"):
+        model.restricted([2, 1])

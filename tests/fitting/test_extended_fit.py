@@ -9,7 +9,7 @@ from fitting.predict import predict_extended
 from fitting.synthetic import synthetic_traces, true_alpha_in_r_star_units
 
 # the paper plate's mode 30 (modal-parameters --json, key internal_resonance, `paper`)
-MODE30 = {"omega_ratio": 3.0515, "epsilon": 0.0105, "forcing": 2.713e-4, "tuning": 0.03293,
+MODE30 = {"omega_ratio": 3.0515, "epsilon": 0.0105, "forcing": -2.713e-4, "tuning": 0.03293,
           "centroid_weight": 0.2205, "pump_own_per_delta_prime": 0.02602,
           "pump_neighbour_per_delta_prime": -0.01377}
 TRUE = dict(epsilon=0.0105, delta=0.0915, omega=1.0492, alpha=1.0, length_nm=10.0,
