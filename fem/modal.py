@@ -287,15 +287,21 @@ def discrete_parameters(sim: Simulation, with_internal_resonance: bool = False,
     return out
 
 
+def plate_of_run(config: dict) -> Simulation:
+    """The plate a run configuration describes (its mesh, Q, prestress model and σ0),
+    pumped at 2ω1 without the transient's frequency corrections: what the a-priori
+    quantities of its modes are computed on."""
+    keep = {k: config[k] for k in ("mesh", "q_factor", "prestress_model", "sigma0_pa")
+            if k in config}
+    return Simulation(SimulationConfig.from_dict({**keep, "frequency_correction": False,
+                                                  "prewarp_modes": 0}))
+
+
 def run_singlets(config: dict, n_modes: int = 34) -> list[dict]:
     """The A1 singlets near 3ω1 (``internal_resonance`` of :func:`discrete_parameters`)
     of the plate a run configuration describes (its mesh, Q, prestress model and σ0),
     searched among its lowest ``n_modes`` modes (a modal run: its own N)."""
-    keep = {k: config[k] for k in ("mesh", "q_factor", "prestress_model", "sigma0_pa")
-            if k in config}
-    sim = Simulation(SimulationConfig.from_dict({**keep, "frequency_correction": False,
-                                                 "prewarp_modes": 0}))
-    return discrete_parameters(sim, with_internal_resonance=True,
+    return discrete_parameters(plate_of_run(config), with_internal_resonance=True,
                                resonance_modes=n_modes)["internal_resonance"]
 
 

@@ -61,22 +61,27 @@ def predict_steady_amplitude(r_star_nm: float, params: dict, ratios: dict) -> di
 
 
 def predict_extended(r_star_nm: float, params: dict, internal_resonance: list, delta_prime: float,
-                     ratio: float) -> dict:
+                     ratio: float, resonance_factor: float | None = None) -> dict:
     """R*₁ in nm by the extended discrete model (reduced/extended.py): the trimer of
     ``params`` (the extended global fit's, or the trimer's) plus the plate's A1 singlets
     near 3ω with their a-priori couplings (``internal_resonance`` of ``chiral-plates
     modal-parameters``, lengths in centroid nm), the pump — δ and the simulation's δ′
     together — scaled by ``ratio``.
 
-    ``R_star_nm``: the singlets as a factor on the paper's rule, the extended orbit's
-    amplitude ratio over the same orbit solver's ratio without singlets. So with no
-    singlets (or zero couplings) it is the paper's rule exactly, and the fitted α, δ, ε
-    keep the averaged theory whose scaling the plate follows (docs/modal.md: on a plate
-    without a singlet the rule is exact to 0.07 %, the trimer's own orbit 0.29 % low).
+    ``R_star_nm``: the paper's rule times the plate's ``resonance_factor`` where it is
+    given (:func:`fem.resonance_factor.resonance_factor`: the resonance's change of the
+    amplitude ratio on the plate's resonators, the modes near 3ω1 and the first higher
+    doublet, all a priori), else times ``singlet_factor``. The fitted α, δ, ε keep the
+    averaged theory whose scaling the plate follows (docs/modal.md: on a plate without a
+    singlet the rule is exact to 0.07 %, the trimer's own orbit 0.29 % low); the factor
+    adds the resonance, which three fitted oscillators cannot carry (docs/modal.md).
+    ``R_star_nm_singlets``: the rule times ``singlet_factor``, the extended orbit's
+    amplitude ratio over the same orbit solver's ratio without singlets: the trimer and
+    its A1 singlets alone. With no singlets (or zero couplings) both are the rule exactly.
     ``R_star_nm_orbit``: the extended model's own chiral orbit, R*₀ times its ratio — what
     a simulation of the model itself gives. ``R_star_nm_averaged``: the chiral fixed
     point of its slow flow with the 1:3 terms (reduced/extended_averaging.py), which is
-    the paper's rule exactly without singlets — an independent path to ``R_star_nm``.
+    the paper's rule exactly without singlets — an independent path to ``R_star_nm_singlets``.
     """
     from reduced.extended import ExtendedParams, Singlet, predict_ratio
     from reduced.extended_averaging import predict_ratio_averaged
@@ -90,6 +95,9 @@ def predict_extended(r_star_nm: float, params: dict, internal_resonance: list, d
     # without singlets the rule itself (the orbit ratio over itself, bar round-off)
     factor = (with_z["ratio"] / predict_ratio(ExtendedParams(trimer, (), delta_prime), ratio)["ratio"]
               if singlets else 1.0)
-    return {"R_star_nm": rule["R_star_nm"] * factor, "r_star_ratio": rule["r_star_ratio"] * factor,
+    used = factor if resonance_factor is None else float(resonance_factor)
+    return {"R_star_nm": rule["R_star_nm"] * used, "r_star_ratio": rule["r_star_ratio"] * used,
+            "R_star_nm_singlets": rule["R_star_nm"] * factor,
             "R_star_nm_orbit": r_star_nm * with_z["ratio"], "R_star_nm_averaged": averaged,
-            "singlet_factor": factor, "stable": with_z["stable"], "singlets": len(singlets)}
+            "singlet_factor": factor, "resonance_factor": used, "stable": with_z["stable"],
+            "singlets": len(singlets)}

@@ -228,7 +228,7 @@ def modal_steady_nm(mesh: str, delta_prime: float, modes: int) -> dict:
 def predict_stage(s: Settings, fit: dict, root, progress) -> dict:
     """Every predictor of the δ′ = 0.2 chiral amplitude (nm)."""
     st = _stage(root, "predict", {"fit": fit["path"], "mesh": s.mesh, "modes": s.modes,
-                                  "delta_prime_to": s.delta_prime_to, "schema": 5})
+                                  "delta_prime_to": s.delta_prime_to, "schema": 6})
     done = st.load()
     if done is not None:
         return done
@@ -242,16 +242,12 @@ def predict_stage(s: Settings, fit: dict, root, progress) -> dict:
 
 
 def extended_rule(fit: dict, s: Settings) -> float:
-    """The extended discrete model's prediction (``predict`` on the ``fit --model
-    extended``): its global fit plus the plate's A1 singlets near 3ω1, a priori from the
-    mesh."""
-    from fitting.predict import fit_parameters, predict_extended
+    """The extended model's prediction (``predict`` on the ``fit --model extended``): the
+    paper's rule on its global fit times the plate's resonance factor, a priori from the
+    mesh (:func:`studies.steadystates.extended_prediction`)."""
+    from .steadystates import extended_prediction
 
-    ext = fit["extended"]
-    return float(predict_extended(fit["R_star_nm"], fit_parameters(fit, "extended"),
-                                  ext["internal_resonance"],
-                                  ext["delta_prime"],
-                                  s.delta_prime_to / s.delta_prime_from)["R_star_nm"])
+    return float(extended_prediction(fit, s.delta_prime_to / s.delta_prime_from)["R_star_nm"])
 
 
 # --- 5. what the uncertainty and the damping question rest on -------------------------

@@ -342,6 +342,28 @@ def paper_rule(model, delta_primes, r0_nm: float, delta_prime0: float) -> np.nda
     return np.array([r0_nm * r_star(d) / r_star(delta_prime0) for d in delta_primes])
 
 
+def extended_prediction(fit: dict, ratio: float) -> dict:
+    """``predict``'s extended model on a ``fit --model extended`` (fitting/predict.py):
+    its global fit, the plate's A1 singlets, and the plate's resonance factor δ′ → ratio·δ′
+    (:func:`fem.resonance_factor.run_resonance_factor` on the fitted run's plate, a priori), under
+    ``resonance``. A fit whose source names no mesh (synthetic traces) has no plate: its
+    factor is the extended model's own (``singlet_factor``)."""
+    from fem.resonance_factor import run_resonance_factor
+    from fitting.predict import fit_parameters, predict_extended
+    from runfiles.fitfile import source_config
+
+    ext = fit["extended"]
+    cfg = source_config(fit) or {}
+    d0 = ext["delta_prime"]
+    found = (run_resonance_factor(cfg, ext.get("modes_searched", 34), apriori_chiral_start,
+                                  d0, d0 * ratio) if "mesh" in cfg else None)
+    out = predict_extended(fit["R_star_nm"], fit_parameters(fit, "extended"),
+                           ext["internal_resonance"], d0, ratio,
+                           resonance_factor=None if found is None else found["factor"])
+    out["resonance"] = found
+    return out
+
+
 # --- the full plate: harmonic balance started from the modal orbit ---------------------------
 def modal_orbit(model, branch: str = "chiral"):
     """The modal model's steady orbit on ``branch`` (chiral: from the a-priori averaged fixed

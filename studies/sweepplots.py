@@ -106,14 +106,20 @@ def amplitude(rows, ax_of, plot) -> dict:
     if d0 is not None:
         grid, rule, ext = _predictions(rows, float(d0), bool(plot.get("extended")))
         ax.plot(grid, rule, "k-.", lw=1.2, label=f"the paper's rule from the δ′ = {d0:g} fit")
-        out["paper_rule_nm"] = dict(zip([f"{g:.4g}" for g in grid], rule.tolist()))
+        out["paper_rule_nm"] = _by_grid(grid, rule)
         if ext is not None:
             ax.plot(grid, ext, "m-", lw=1.2, label=f"extended model from the δ′ = {d0:g} fit")
-            out["extended_nm"] = dict(zip([f"{g:.4g}" for g in grid], ext.tolist()))
+            out["extended_nm"] = _by_grid(grid, ext)
     ax.set_xlabel("δ′")
     ax.set_ylabel("steady amplitude (nm)")
     ax.legend(fontsize=7)
     return out
+
+
+def _by_grid(grid, values) -> dict:
+    """δ′ → value for the JSON summary; null where a predictor has no answer (below the
+    threshold, or past the fold its branch ends at)."""
+    return {f"{g:.4g}": (float(v) if np.isfinite(v) else None) for g, v in zip(grid, values)}
 
 
 def _predictions(rows, d0: float, extended: bool):
@@ -121,7 +127,9 @@ def _predictions(rows, d0: float, extended: bool):
     own run files), at every δ′ of the table."""
     from fem.modal import run_internal_resonance
     from fitting import fit_traces, load_traces, predict_steady_amplitude
-    from fitting.predict import fit_parameters, predict_extended
+    from fitting.predict import fit_parameters
+
+    from .steadystates import extended_prediction
 
     row = next(r for r in rows if float(r["delta_prime"]) == d0 and r.get("end_state") == "chiral")
     prefix = Path(row["folder"]) / "run"
@@ -130,7 +138,6 @@ def _predictions(rows, d0: float, extended: bool):
     entries = found["internal_resonance"] if found else []
     fit = fit_traces(traces, internal_resonance=entries, delta_prime=d0).to_dict()
     params = fit_parameters(fit)
-    ext_params = fit_parameters(fit, "extended")
     grid = np.unique(_num(rows, "delta_prime"))
     rule, ext = [], []
     for d in grid:
@@ -140,8 +147,7 @@ def _predictions(rows, d0: float, extended: bool):
             rule.append(np.nan)
         if extended:
             try:
-                ext.append(predict_extended(fit["R_star_nm"], ext_params, entries, d0,
-                                            d / d0)["R_star_nm"])
+                ext.append(extended_prediction({**fit, "extended": found}, d / d0)["R_star_nm"])
             except (ValueError, RuntimeError):    # below threshold, or no orbit near there
                 ext.append(np.nan)
     return grid, np.array(rule), (np.array(ext) if extended else None)

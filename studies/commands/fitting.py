@@ -153,10 +153,8 @@ def run_predict(args) -> int:
     if fit.get("model") == "extended":
         if set(ratios) != {"delta"}:
             raise UsageError("the extended model predicts a change of δ′ only")
-        from fitting.predict import predict_extended
-        ext = fit["extended"]
-        out.update(predict_extended(fit["R_star_nm"], fit_parameters(fit, "extended"), ext["internal_resonance"],
-                                    ext["delta_prime"], ratios["delta"]), model="extended")
+        from studies.steadystates import extended_prediction
+        out.update(extended_prediction(fit, ratios["delta"]), model="extended")
     emit(out, args.json, f"predicted steady amplitude R* = {out['R_star_nm']:.6g} nm "
                          f"({out['model']} model; the paper's rule: "
                          f"{out['R_star_nm_paper_rule']:.6g} nm; from {fit['R_star_nm']:.6g} nm)")

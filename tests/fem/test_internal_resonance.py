@@ -110,3 +110,18 @@ def test_a_restricted_modal_model_is_the_model_on_those_modes(setting):
                                                       rel=1e-12)
     with pytest.raises(ValueError, match="increasing"):
         model.restricted([2, 1])
+
+
+def test_the_resonant_block_and_a_plate_without_the_resonance(setting):
+    """The modes that carry the resonance on `coarse`, and the factor's no-regression limit:
+    a 12-mode model has no mode near 3ω1, so its factor is 1 exactly (the paper's rule)."""
+    from fem.resonance_factor import resonance_factor, resonant_block
+    from fem.modal import ModalModel
+    from studies.steadystates import apriori_chiral_start
+
+    model, _ = setting
+    assert resonant_block(model) == {"resonators": [0, 1, 2], "resonant": [30, 31, 32, 33],
+                                     "companions": [3, 4]}
+    twelve = ModalModel(model.sim, 12)
+    assert resonant_block(twelve)["resonant"] == []
+    assert resonance_factor(twelve, apriori_chiral_start, 0.1, 0.2)["factor"] == 1.0

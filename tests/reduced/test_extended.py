@@ -74,6 +74,20 @@ def test_without_singlets_the_prediction_is_the_papers_rule_exactly():
     assert predict_extended(2.54, params, [free], 0.1, 2.0)["R_star_nm"] == pytest.approx(rule, rel=1e-9)
 
 
+def test_a_plates_resonance_factor_multiplies_the_rule():
+    """With the plate's factor given, ``R_star_nm`` is the rule times it, and
+    ``R_star_nm_singlets`` stays the trimer-and-singlets answer."""
+    from fitting.predict import predict_extended, predict_steady_amplitude
+
+    params = {"alpha": 0.0587, "delta": 0.0915, "epsilon": 0.0105, "omega": 1.0492}
+    rule = predict_steady_amplitude(2.54, params, {"delta": 2.0})["R_star_nm"]
+    own = predict_extended(2.54, params, [], 0.1, 2.0)
+    given = predict_extended(2.54, params, [], 0.1, 2.0, resonance_factor=0.98)
+    assert given["R_star_nm"] == pytest.approx(0.98 * rule, rel=1e-12)
+    assert given["R_star_nm_singlets"] == own["R_star_nm_singlets"] == own["R_star_nm"] == rule
+    assert given["resonance_factor"] == 0.98 and own["resonance_factor"] == 1.0
+
+
 def test_the_compiled_kernel_integrates_the_extended_model():
     """reduced.ensemble (numba, the fit's integrator) against ExtendedModel.force through
     solve_ivp: two independent codings of the same equations."""

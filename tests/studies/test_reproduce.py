@@ -86,11 +86,11 @@ def test_a_changed_delta_prime_recomputes_only_what_depends_on_it(quick):
     assert report["R_star_nm"]["0.15/ccw"] < first["R_star_nm"]["0.2/ccw"]
 
 
-def test_the_extended_prediction_beats_the_papers_rule(quick, tmp_path):
-    """``fit --model extended`` and ``predict`` on the quick report's δ′ = 0.1 run: closer
-    to the modal model's own δ′ = 0.2 steady state than the paper's rule (docs/modal.md:
-    +0.9 % against +2.0 % on paper, +1.2 % against +2.5 % on coarse)."""
-    out, report, _ = quick
+def test_the_extended_prediction_is_within_0p2_percent(quick, tmp_path):
+    """``fit --model extended`` and ``predict`` on the quick report's δ′ = 0.1 run: within
+    0.2 % of the modal model's own δ′ = 0.2 steady state, where the paper's rule is 2.5 %
+    off (docs/modal.md: +0.01 % on coarse, −0.02 % on paper)."""
+    _, report, _ = quick
     fit = last_json(run_cli("fit", report["files"]["runs"]["0.1/mode1"], "--model", "extended",
                             "-o", tmp_path / "fit.json", "--json"))
     assert fit["model"] == "extended"
@@ -100,4 +100,9 @@ def test_the_extended_prediction_beats_the_papers_rule(quick, tmp_path):
     assert pred["R_star_nm"] == pytest.approx(report["predicted_R_star_nm_0.2"]["extended"],
                                               rel=1e-9)
     truth = report["predicted_R_star_nm_0.2"]["modal"]
-    assert abs(pred["R_star_nm"] / truth - 1) < 0.6 * abs(pred["R_star_nm_paper_rule"] / truth - 1)
+    assert abs(pred["R_star_nm"] / truth - 1) < 2e-3
+    assert abs(pred["R_star_nm_paper_rule"] / truth - 1) > 2e-2
+    assert pred["resonance"]["modes"] == {"resonators": [0, 1, 2], "resonant": [30, 31, 32, 33],
+                                          "companions": [3, 4]}
+    # the trimer and its singlets alone carry the four-mode resonance, stronger than the plate's
+    assert pred["R_star_nm_singlets"] < pred["R_star_nm"]

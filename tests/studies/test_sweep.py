@@ -99,3 +99,17 @@ def test_bad_sweep_input_is_a_one_line_error(tmp_path):
     assert "unknown field(s) bogus" in r.stderr
     assert_one_line_error(run_cli("sweep", bad, "--scheduler", "tcp://127.0.0.1:9", "-o",
                                   tmp_path / "p"), "--scheduler")
+
+
+def test_a_predictor_without_an_answer_is_null_in_the_plot_summary():
+    """Past the fold the extended prediction's branch ends (NaN): the summary says null,
+    so ``sweep-plot --json`` stays valid JSON (it failed with "Out of range float")."""
+    import json
+
+    import numpy as np
+
+    from studies.sweepplots import _by_grid
+
+    summary = _by_grid(np.array([0.1, 0.25]), np.array([2.54, np.nan]))
+    assert summary == {"0.1": 2.54, "0.25": None}
+    assert json.loads(json.dumps(summary, allow_nan=False)) == summary
