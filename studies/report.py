@@ -228,11 +228,11 @@ def markdown(r: dict) -> str:
     for k, v in r[r["predicted_key"]].items():
         lines.append(f"| {k} | {v:.4f} | {_pct(r['prediction_error_rel'][k])} |")
     lines += ["", "paper_rule: eq:newFEMfp on the global fit (`chiral-plates predict`); "
-              "paper_rule_windowed: the same on the paper's windowed fit; extended: the extended "
-              "model's global fit (the trimer plus the plate's A1 singlets near 3ω1 with their "
-              "a-priori couplings) as a factor on the rule (`fit --model extended`, then "
-              "`predict`'s R_star_nm; docs/modal.md); modal: the modal model's own chiral steady "
-              "state (shooting, docs/steady.md).",
+              "paper_rule_windowed: the same on the paper's windowed fit; extended: the rule on the "
+              "extended model's global fit times the plate's resonance factor, a priori from the "
+              "resonators, the modes near 3ω1 and the first higher doublet (`fit --model "
+              "extended`, then `predict`'s R_star_nm; docs/modal.md); modal: the modal model's "
+              "own chiral steady state (shooting, docs/steady.md).",
               "", "## Against the paper", "", *_table(r), "", "## Damping", "", *_damping(r), "",
               "## Uncertainty", "",
               "Each ± above adds in quadrature: the modal truncation measured here (" + ", ".join(
