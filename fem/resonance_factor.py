@@ -45,7 +45,7 @@ def resonant_block(model, window: float = 0.05) -> dict:
       ``paper``). The modulated prestress couples the travelling pair to it more strongly,
       over its distance from ω1, than to any mode outside the window, and it takes back part
       of what the pump sends to mode 30: it raises the factor by 0.5 % on ``paper``
-      (docs/modal.md), while every other mode below the window moves it by ≤ 0.1 %.
+      (docs/modal.md), while every other mode below the window moves it by ≤ 0.14 %.
     """
     groups = degenerate_groups(model)
     w = np.sqrt(np.diag(model.k0)) / (3 * model.sim.omega1)
@@ -58,13 +58,20 @@ def resonant_block(model, window: float = 0.05) -> dict:
 def chiral_amplitudes(model, start_of, delta_primes) -> tuple[list[float], bool]:
     """Mean centroid amplitudes (nm) of ``model``'s chiral steady state along
     ``delta_primes``, each solve started from the last orbit (the first from
-    ``start_of(model)``), and whether the last is stable."""
+    ``start_of(model)``), and whether the last is stable. Raises ValueError where the
+    branch ends on the way (past the fold of the 1:3 resonance loop)."""
     symmetry = rotation_in_modes(model)
     amps, guess, orbit = [], None, None
     for dp in delta_primes:
         m = model.with_pump(delta_prime=float(dp))
-        orbit = solve_orbit(orbit_problem(m, "chiral", symmetry),
-                            start_of(m) if guess is None else guess)
+        try:
+            orbit = solve_orbit(orbit_problem(m, "chiral", symmetry),
+                                start_of(m) if guess is None else guess)
+        except RuntimeError as exc:
+            raise ValueError(
+                f"the chiral branch followed from δ′ = {delta_primes[0]:g} ends before "
+                f"δ′ = {dp:.4g} on the {model.n}-mode resonant block (past the fold of the 1:3 "
+                f"resonance loop, docs/modal.md): no extended prediction there") from exc
         guess = orbit.z0
         amps.append(float(np.mean(orbit_readout(orbit, m)["amplitude_nm"])))
     return amps, bool(orbit.stable)
