@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import hashlib
 import json
 import time
@@ -290,10 +291,18 @@ def discrete_parameters(sim: Simulation, with_internal_resonance: bool = False,
 def plate_of_run(config: dict) -> Simulation:
     """The plate a run configuration describes (its mesh, Q, prestress model and σ0),
     pumped at 2ω1 without the transient's frequency corrections: what the a-priori
-    quantities of its modes are computed on."""
+    quantities of its modes are computed on. Built once per process and configuration
+    (3.6 s on `paper` from the cache): the fit's singlets, and each δ′ of a sweep's
+    resonance factors, ask for the same plate; nothing writes to a Simulation."""
     keep = {k: config[k] for k in ("mesh", "q_factor", "prestress_model", "sigma0_pa")
             if k in config}
-    return Simulation(SimulationConfig.from_dict({**keep, "frequency_correction": False,
+    return _plate(json.dumps(keep, sort_keys=True))
+
+
+@functools.lru_cache(maxsize=2)
+def _plate(keep_json: str) -> Simulation:
+    return Simulation(SimulationConfig.from_dict({**json.loads(keep_json),
+                                                  "frequency_correction": False,
                                                   "prewarp_modes": 0}))
 
 

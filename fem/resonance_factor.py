@@ -16,10 +16,8 @@ import time
 
 import numpy as np
 
-from dynamics.periodic import solve_orbit
-
 from .modal import ModalModel, plate_of_run
-from .steady import orbit_problem, orbit_readout, rotation_in_modes
+from .steady import rotation_in_modes, steady_state
 
 
 def degenerate_groups(model, tol: float = 1e-6) -> list[list[int]]:
@@ -65,15 +63,15 @@ def chiral_amplitudes(model, start_of, delta_primes) -> tuple[list[float], bool]
     for dp in delta_primes:
         m = model.with_pump(delta_prime=float(dp))
         try:
-            orbit = solve_orbit(orbit_problem(m, "chiral", symmetry),
-                                start_of(m) if guess is None else guess)
+            orbit, read = steady_state(m, "chiral", start_of(m) if guess is None else guess,
+                                       symmetry)
         except RuntimeError as exc:
             raise ValueError(
                 f"the chiral branch followed from δ′ = {delta_primes[0]:g} ends before "
                 f"δ′ = {dp:.4g} on the {model.n}-mode resonant block (past the fold of the 1:3 "
                 f"resonance loop, docs/modal.md): no extended prediction there") from exc
         guess = orbit.z0
-        amps.append(float(np.mean(orbit_readout(orbit, m)["amplitude_nm"])))
+        amps.append(float(np.mean(read["amplitude_nm"])))
     return amps, bool(orbit.stable)
 
 
@@ -109,6 +107,7 @@ def resonance_factor(model, start_of, delta_prime_from: float, delta_prime_to: f
 def run_resonance_factor(config: dict, n_modes: int, start_of, delta_prime_from: float,
                          delta_prime_to: float) -> dict:
     """:func:`resonance_factor` of the plate a run configuration describes, on its lowest
-    ``n_modes`` modes (a modal run: its own N)."""
+    ``n_modes`` modes (a modal run: its own N). The plate is built once per process
+    (:func:`fem.modal.plate_of_run`): a sweep asks for one factor per δ′."""
     model = ModalModel(plate_of_run(config), n_modes).with_pump(delta_prime=delta_prime_from)
     return resonance_factor(model, start_of, delta_prime_from, delta_prime_to)

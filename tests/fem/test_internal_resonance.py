@@ -55,16 +55,10 @@ def test_the_tuned_frequency_is_the_orbit_averaged_tangent(setting):
 
 def _amplitudes(model, delta_primes):
     """Chiral steady amplitudes (nm) of a modal model along δ′, each from the last."""
-    from fem.steady import steady_state
+    from fem.resonance_factor import chiral_amplitudes
     from studies.steadystates import apriori_chiral_start
 
-    amps, guess = [], None
-    for dp in delta_primes:
-        m = model.with_pump(delta_prime=dp)
-        orbit, ro = steady_state(m, "chiral", apriori_chiral_start(m) if guess is None else guess)
-        guess = orbit.z0
-        amps.append(np.mean(ro["amplitude_nm"]))
-    return np.array(amps)
+    return np.array(chiral_amplitudes(model, apriori_chiral_start, delta_primes)[0])
 
 
 def test_the_apriori_extended_model_is_the_galerkin_model_on_its_four_modes(setting):
@@ -115,8 +109,8 @@ def test_a_restricted_modal_model_is_the_model_on_those_modes(setting):
 def test_the_resonant_block_and_a_plate_without_the_resonance(setting):
     """The modes that carry the resonance on `coarse`, and the factor's no-regression limit:
     a 12-mode model has no mode near 3ω1, so its factor is 1 exactly (the paper's rule)."""
-    from fem.resonance_factor import resonance_factor, resonant_block
     from fem.modal import ModalModel
+    from fem.resonance_factor import resonance_factor, resonant_block
     from studies.steadystates import apriori_chiral_start
 
     model, _ = setting
