@@ -66,7 +66,9 @@ def continue_harmonic_balance(prev: HarmonicOrbit, last: HarmonicOrbit, step: fl
     max_turn_rad
         A step whose secant turns by more than this against the last one is shortened.
     min_step
-        Give up when the step falls below this (default step/1000).
+        Give up when the step falls below this (default step·1e-5). The folds of the 1:3
+        loop are sharp in these coordinates: the `coarse` run 0.05 → 0.25 stopped at the upper
+        fold with step/1000, its last step of 4.6e-4 still turning by 0.35 rad.
     max_iterations
         Newton iterations of a corrector before its step is shortened: from a good
         predictor it converges in 2–3, and a step that stalls costs more than a short one.
@@ -80,7 +82,7 @@ def continue_harmonic_balance(prev: HarmonicOrbit, last: HarmonicOrbit, step: fl
     BranchStopped
         When no step down to ``min_step`` is accepted (after the points already yielded).
     """
-    min_step = 1e-3 * step if min_step is None else min_step
+    min_step = 1e-5 * step if min_step is None else min_step
     h = step
     for _ in range(max_points):
         dx, dp, ds = _secant(prev, last)

@@ -643,7 +643,7 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
     if bounds[0] <= ends[-1].problem.delta_prime <= bounds[1]:
         t0 = time.perf_counter()
         try:
-            for st in continue_harmonic_balance(*ends, step, bounds, max_points=4 * points):
+            for st in continue_harmonic_balance(*ends, step, bounds, max_points=20 * points):
                 record(st.orbit, t0, st.rejected)
                 t0 = time.perf_counter()
         except BranchStopped as stop:
