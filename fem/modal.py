@@ -42,6 +42,18 @@ by the chiral amplitude): without it the steady amplitude is 0.5 % high at δ′
 2.4 % at 0.2; with 34/40/50 modes it stays within 0.1 % (docs/modal.md)."""
 
 
+def free_mode_basis(sim: Simulation, n_modes: int) -> np.ndarray:
+    """The lowest ``n_modes`` modes of the run's plate, M-orthonormal in free coordinates,
+    without the quartic: a basis for Floquet multipliers
+    (:func:`fem.harmonic_balance.floquet_multipliers`), an eigen study only."""
+    modes = sim.modes
+    if n_modes > modes.modes.shape[1]:
+        p = sim.plate
+        modes = eigen_study(sim.trimesh, n=n_modes, material=p.material,
+                            prestress=sim.modes.prestress, operators=sim.ops)
+    return sim.free_modes(n_modes, modes)
+
+
 def modal_basis(sim: Simulation, n_modes: int, use_cache: bool = True):
     """The lowest ``n_modes`` M-orthonormal modes in free coordinates and their quartic
     matrix A, memoised on disk per mesh, material, prestress and N (A costs one in-plane
@@ -52,11 +64,7 @@ def modal_basis(sim: Simulation, n_modes: int, use_cache: bool = True):
     tag = "modal-" + hashlib.sha256(key.encode()).hexdigest()[:12]
 
     def build():
-        modes = sim.modes
-        if n_modes > modes.modes.shape[1]:
-            modes = eigen_study(sim.trimesh, n=n_modes, material=p.material,
-                                prestress=sim.modes.prestress, operators=sim.ops)
-        phi = sim.free_modes(n_modes, modes)
+        phi = free_mode_basis(sim, n_modes)
         return {}, {"phi": phi, "quartic": StretchingQuartic.build(p, phi)}
     _, dense, _ = cached(sim.trimesh, tag, build, use_cache)
     return dense["phi"], dense["quartic"]

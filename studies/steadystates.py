@@ -575,12 +575,13 @@ def _corrected_modal_point(model, harmonics, orbit_at, modal_curve, i):
                            f"δ′ = {p_m:.5f}: {exc}") from exc
 
 
-def _branch_row(orbit, model, modal_rows, modal_curve, wall_s, rejected=()) -> dict:
-    """A full-plate branch point beside the nearest point of the modal branch."""
+def _branch_row(orbit, model, phi, modal_rows, modal_curve, wall_s, rejected=()) -> dict:
+    """A full-plate branch point beside the nearest point of the modal branch; its Floquet
+    multipliers on the basis ``phi``."""
     from fem.harmonic_balance import floquet_multipliers
 
     p = orbit.problem.delta_prime
-    mu = floquet_multipliers(orbit, model.phi)
+    mu = floquet_multipliers(orbit, phi)
     read = fem_orbit_readout(orbit)
     f = np.array(read["harmonics_nm"]["1"])
     a = float(f[0])
@@ -601,9 +602,16 @@ def _branch_row(orbit, model, modal_rows, modal_curve, wall_s, rejected=()) -> d
             "rejected_steps": len(rejected), "wall_s": wall_s}
 
 
+# The Floquet basis of the full plate's branch points. Near the 1:3 loop's lower fold on
+# `coarse` the 34-mode basis calls the unstable middle stable early (|μ| 0.96907 at
+# δ′ = 0.17300, where 80 modes give 1.01446; docs/steady_fem.md); 80 modes cost 5 s a
+# point there against 2 s.
+FLOQUET_MODES = 80
+
+
 def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None = None,
                      points: int = 11, harmonics=None, modes: int | None = None,
-                     progress=None) -> dict:
+                     progress=None, floquet_modes: int = FLOQUET_MODES) -> dict:
     """The full plate's chiral branch in δ′ by harmonic balance, continued on its own
     (:func:`fem.harmonic_continuation.continue_harmonic_balance`), beside the modal
     model's branch (pseudo-arclength continuation, ``modes`` modes).
@@ -613,23 +621,26 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
     (:func:`fem.harmonic_balance.solve_on_branch`); from there the full plate follows its
     own branch, with steps of at most the modal branch's length over ``points`` − 1 in the
     plane of relative (fundamental, δ′), shorter where the branch turns (the 1:3 loop).
-    Each full-plate point gets its Floquet multipliers (on the modal basis), its distance
+    Each full-plate point gets its Floquet multipliers (on the lowest ``floquet_modes``
+    modes, or the modal basis where that is larger), its distance
     from the modal curve (:func:`curve_distance`; branches compared by their fundamental,
     the ω amplitude at centroid 0) and the modal point nearest it. The folds of both
     branches are reported; so is a step the continuation could not take (``failed``).
     """
     from fem.harmonic_balance import HARMONICS
     from fem.harmonic_continuation import BranchStopped, continue_harmonic_balance
+    from fem.modal import free_mode_basis
 
     t_wall = time.perf_counter()
     model, curve, orbit_at, modal_curve = _modal_reference(mesh, p_from, p_to, start, modes)
+    phi = model.phi if floquet_modes <= model.n else free_mode_basis(model.sim, floquet_modes)
     arc = _arclength(modal_curve)
     step = arc[-1] / max(points - 1, 1)
     kept = HARMONICS if harmonics is None else harmonics
     rows, failed = [], []
 
     def record(orbit, t0, rejected=()):
-        rows.append(_branch_row(orbit, model, curve["rows"], modal_curve,
+        rows.append(_branch_row(orbit, model, phi, curve["rows"], modal_curve,
                                 time.perf_counter() - t0, rejected))
         if progress:
             progress(rows[-1])
@@ -654,5 +665,6 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
     return {"rows": rows, "failed": failed, "modal_rows": curve["rows"],
             "modal_curve": modal_curve, "folds": curve["folds"],
             "fem_folds": _folds([(r["parameter"], r["fundamental_nm"]) for r in rows]),
-            "harmonics": list(kept), "modal_modes": model.n, "step": step,
+            "harmonics": list(kept), "modal_modes": model.n, "floquet_modes": phi.shape[1],
+            "step": step,
             "wall_s": time.perf_counter() - t_wall}

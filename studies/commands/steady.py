@@ -69,6 +69,8 @@ def register(sub) -> None:
     c.add_argument("--branch", choices=BRANCHES + ("both",), default="chiral")
     c.add_argument("--points", type=number(int, lo=2, hi=200), default=11,
                    help="fem: full-plate points along the modal branch (default 11)")
+    c.add_argument("--floquet-modes", type=number(int, lo=2, hi=400), default=None,
+                   help="fem: modes of the Floquet basis of each point (default 80)")
     c.add_argument("--transients", nargs="*", default=[],
                    help="runs (RUN prefixes) whose end states are marked on the plot")
     c.add_argument("-o", "--output", required=True, help="CURVE prefix: CURVE.csv, CURVE.png")
@@ -274,8 +276,9 @@ def _run_fem_continuation(args, paths, start) -> int:
                   f"{100 * row['curve_distance']:.3f} % from the modal curve, "
                   f"{'stable' if row['stable'] else 'unstable'}, {row['wall_s']:.0f} s",
                   file=sys.stderr, flush=True)
+    extra = {} if args.floquet_modes is None else {"floquet_modes": args.floquet_modes}
     result = fem_continuation(args.mesh, args.p_from, args.p_to, start, args.points,
-                              args.harmonics, args.modes, progress)
+                              args.harmonics, args.modes, progress, **extra)
     write_fem_curve_csv(paths[0], result)
     plot_fem_continuation(paths[1], result, args.mesh)
     rows = result["rows"]           # never empty: fem_continuation raises when it cannot start
@@ -283,7 +286,8 @@ def _run_fem_continuation(args, paths, start) -> int:
     differ = [r["parameter"] for r in rows if r["stable"] != r["modal_stable"]]
     out = {"files": [str(p) for p in paths], "wall_s": result["wall_s"], "model": "fem",
            "mesh": args.mesh, "harmonics": result["harmonics"], "points": len(rows),
-           "modal_modes": result["modal_modes"], "folds": result["folds"],
+           "modal_modes": result["modal_modes"], "floquet_modes": result["floquet_modes"],
+           "folds": result["folds"],
            "fem_folds": result["fem_folds"], "max_curve_distance": worst,
            "failed": result["failed"],
            "stability_differs_at": differ, "rows": rows}

@@ -4,7 +4,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from fem.modal import ModalModel, discrete_parameters, simulate_modal
+from fem.modal import ModalModel, discrete_parameters, free_mode_basis, simulate_modal
 from fem.config import SimulationConfig
 from fem.simulation import Simulation
 from fem.transient import simulate
@@ -35,6 +35,21 @@ def test_modal_basis_is_mass_orthonormal_with_the_eigenfrequencies(sim):
     m = ModalModel(sim, 6)
     assert np.allclose(m.phi.T @ (sim.plate.mass @ m.phi), np.eye(6), atol=1e-10)
     assert np.allclose(np.sqrt(np.diag(m.k0)), sim.modes.omega_rad_per_us[:6], rtol=1e-8)
+
+
+def test_the_floquet_basis_beyond_the_run_s_modes_extends_the_modal_basis(sim):
+    """More modes than the run's eigen study holds: a new study, the same leading modes."""
+    n = sim.modes.modes.shape[1] + 4
+    phi, lead = free_mode_basis(sim, n), ModalModel(sim, 6).phi
+    assert phi.shape[1] == n
+    assert np.allclose(phi.T @ (sim.plate.mass @ phi), np.eye(n), atol=1e-10)
+    omega = np.sqrt(np.einsum("ij,ij->j", phi, sim.plate.k_lin0 @ phi))
+    assert np.all(np.diff(omega) >= -1e-9 * omega[-1])
+    assert np.allclose(omega[:6], sim.modes.omega_rad_per_us[:6], rtol=1e-8)
+    # the same modes up to sign, except inside a degenerate pair, which may rotate
+    overlap = np.abs(lead.T @ (sim.plate.mass @ phi[:, :6]))
+    pair_sums = overlap ** 2 @ np.ones(6)
+    assert np.allclose(pair_sums, 1.0, atol=1e-8)
 
 
 @pytest.mark.slow

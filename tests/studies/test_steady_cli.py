@@ -53,7 +53,7 @@ def test_continuation_fem_puts_full_plate_points_on_the_modal_branch(tmp_path):
                             "--harmonics", "1", "3", "-o", tmp_path / "b", "--json"))
     # harmonics 1, 3 only (fast): their truncation leaves the fundamental ~0.2 % off on coarse
     assert out["points"] == 2 and out["max_curve_distance"] < 4e-3 and out["failed"] == []
-    assert out["stability_differs_at"] == []
+    assert out["stability_differs_at"] == [] and out["floquet_modes"] == 80
     assert all(r["centroid_fundamental_spread"] < 1e-6 for r in out["rows"])     # chiral
     with open(tmp_path / "b.csv") as fh:
         rows = list(csv.DictReader(fh))
