@@ -604,8 +604,8 @@ def _branch_row(orbit, model, phi, modal_rows, modal_curve, wall_s, rejected=())
 
 # The Floquet basis of the full plate's branch points. Near the 1:3 loop's lower fold on
 # `coarse` the 34-mode basis calls the unstable middle stable early (|μ| 0.96907 at
-# δ′ = 0.17300, where 80 modes give 1.01446; docs/steady_fem.md); 80 modes cost 5 s a
-# point there against 2 s.
+# δ′ = 0.17300, where 80 modes give 1.01446; docs/steady_fem.md); 80 modes cost 5.3 s a
+# point against 1.8 s (coarse, δ′ = 0.2).
 FLOQUET_MODES = 80
 
 

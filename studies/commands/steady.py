@@ -255,7 +255,7 @@ def _run_fem_continuation(args, paths, start) -> int:
     import sys
 
     from studies.steadyplots import plot_fem_continuation, write_fem_curve_csv
-    from studies.steadystates import fem_continuation
+    from studies.steadystates import FLOQUET_MODES, fem_continuation
 
     if args.parameter != "delta-prime" or args.branch != "chiral":
         raise UsageError("--model fem follows the chiral branch in delta-prime only")
@@ -276,9 +276,9 @@ def _run_fem_continuation(args, paths, start) -> int:
                   f"{100 * row['curve_distance']:.3f} % from the modal curve, "
                   f"{'stable' if row['stable'] else 'unstable'}, {row['wall_s']:.0f} s",
                   file=sys.stderr, flush=True)
-    extra = {} if args.floquet_modes is None else {"floquet_modes": args.floquet_modes}
     result = fem_continuation(args.mesh, args.p_from, args.p_to, start, args.points,
-                              args.harmonics, args.modes, progress, **extra)
+                              args.harmonics, args.modes, progress,
+                              args.floquet_modes or FLOQUET_MODES)
     write_fem_curve_csv(paths[0], result)
     plot_fem_continuation(paths[1], result, args.mesh)
     rows = result["rows"]           # never empty: fem_continuation raises when it cannot start
