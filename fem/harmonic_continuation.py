@@ -8,10 +8,18 @@ loop, docs/steady_fem.md). Steps and turns are measured in the relative coordina
 the centroid fundamental: on the 1:3 loop the branch turns sharply in the (fundamental,
 δ′) plane while its state changes smoothly (the mode-30 share grows), and a hyperplane
 drawn in that plane nearly contains the branch there. A step is accepted when its
-corrector converges and the secant turns by less than ``max_turn_rad``; otherwise it is
-shortened (to a quarter when the corrector stalls; towards half the largest turn when it
-turned too far). After an accepted step it grows towards a turn of half the largest (at
+corrector converges and the branch turns by less than ``max_turn_rad`` over it; otherwise
+it is shortened (to a quarter when the corrector stalls; towards half the largest turn when
+it turned too far). After an accepted step it grows towards a turn of half the largest (at
 most doubling).
+
+The turn over a step is the angle θ between the last secant (length s₀) and the new one
+(length s), scaled to the new step: θ·2s/(s₀ + s), the curvature 2θ/(s₀ + s) times s.
+θ itself does not vanish as s → 0: a secant is a chord, and the angle between a long last
+chord and the tangent at its end is the branch's turn over half that chord. Limiting θ
+instead stopped the `coarse` run 0.05 → 0.25 at the sharp upper fold of the 1:3 loop:
+after the secant from δ′ 0.21169 to 0.21407, every step down to 3.5e-6 was rejected for an
+angle of 0.34 rad.
 """
 from __future__ import annotations
 
@@ -64,11 +72,12 @@ def continue_harmonic_balance(prev: HarmonicOrbit, last: HarmonicOrbit, step: fl
     max_points
         At most this many points are yielded.
     max_turn_rad
-        A step whose secant turns by more than this against the last one is shortened.
+        A step over which the branch turns by more than this is shortened (the turn: the
+        angle between the last secant and the new one, scaled to the new step's length).
     min_step
-        Give up when the step falls below this (default step·1e-5). The folds of the 1:3
-        loop are sharp in these coordinates: the `coarse` run 0.05 → 0.25 stopped at the upper
-        fold with step/1000, its last step of 4.6e-4 still turning by 0.35 rad.
+        Give up when the step falls below this (default step·1e-5): the folds of the 1:3
+        loop are sharp in these coordinates (on `coarse` the branch turns by ~π/2 over an
+        arclength of a few 1e-3).
     max_iterations
         Newton iterations of a corrector before its step is shortened: from a good
         predictor it converges in 2–3, and a step that stalls costs more than a short one.
@@ -100,9 +109,14 @@ def continue_harmonic_balance(prev: HarmonicOrbit, last: HarmonicOrbit, step: fl
             scale = last.problem.norm(last.x) ** 2
             cos = (mx @ last.problem.mass_times(dx) / scale + mp * dp / p_last ** 2) / (
                 ms * ds + 1e-300)
-            turn = float(np.arccos(np.clip(cos, -1.0, 1.0)))
+            angle = float(np.arccos(np.clip(cos, -1.0, 1.0)))
+            turn = angle * 2 * ms / (ds + ms)   # the branch's turn over this step alone
+            if angle > 0.5 * np.pi:             # running back: the corrector left the branch
+                rejected.append(f"step {h:.4g}: the secant turned back by {angle:.2f} rad")
+                h /= 4
+                continue
             if turn > max_turn_rad:        # the turn grows with the step: aim at half the limit
-                rejected.append(f"step {h:.4g}: the secant turned by {turn:.2f} rad")
+                rejected.append(f"step {h:.4g}: the branch turned by {turn:.2f} rad over it")
                 h *= float(np.clip(0.5 * max_turn_rad / turn, 0.1, 0.5))
                 continue
             break
