@@ -7,6 +7,8 @@ region comes from a lock-in over the final stretch of the record.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from scipy.signal import find_peaks
 
@@ -30,26 +32,38 @@ def _crest_spacing(x: np.ndarray) -> int:
     return max(1, int(0.7 * len(x) / k))
 
 
+def _sampled_maxima(x: np.ndarray) -> np.ndarray:
+    """Indices of the sampled local maxima of x, one per crest, none at either end."""
+    idx, _ = find_peaks(x, distance=_crest_spacing(x))
+    return idx[(idx > 0) & (idx < len(x) - 1)]
+
+
 HARMONICS = (1, 3)
 """The refinement's local model: the fundamental and the third harmonic, which the cubic
 stretching adds (the 1:3 internal resonance makes it ~1e-3 of the fundamental)."""
 
 
-def refined_peaks(t: np.ndarray, x: np.ndarray, refine: bool = True):
-    """Times and values of the local maxima of x(t) on the uniform grid ``t``.
+@dataclass(frozen=True)
+class CrestWindows:
+    """Where the maxima of a trace are read: each maximum from the samples
+    ``centres[i] − half_width … centres[i] + half_width`` (1.1 periods) and the local
+    model of :data:`HARMONICS` at angular frequency ``omega`` (1/time of ``t``).
 
-    ``refine``: around each sampled maximum, x is fitted by least squares with
-    Σ_h [a_h cos(hωs) + b_h sin(hωs)], h = 1, 3, over a window of 1.1 periods (ω from
-    the spacing of the maxima), and the maximum is that of the fit. On the settled chiral
-    orbit sampled at the plate's 11.5 samples a period this reads the true maximum to
-    4e-6; a parabola through three samples reads 3.7e-4 low, the raw samples up to
-    1 − cos(ωΔt/2) low. Maxima too close to either end for a window are left out.
-    """
-    idx, _ = find_peaks(x, distance=_crest_spacing(x))
-    idx = idx[(idx > 0) & (idx < len(x) - 1)]
-    if not refine or len(idx) < 3:
-        return t[idx], x[idx]
-    dt = t[1] - t[0]
+    Fixed windows make a read-out a smooth function of the samples: a fit can read a
+    model's traces in the windows of the data (a maximum moving past a sample then
+    moves no window), so finite differences of its residual see no steps."""
+
+    centres: np.ndarray
+    half_width: int
+    omega: float
+
+
+def crest_windows(t: np.ndarray, x: np.ndarray) -> CrestWindows | None:
+    """The windows of :func:`refined_peaks` round the sampled maxima of x(t); None where
+    the trace has fewer than three."""
+    idx = _sampled_maxima(x)
+    if len(idx) < 3:
+        return None
     # the period from the maxima's times, each placed by a parabola (integer sample
     # spacings alone are off by up to half a sample)
     y0, y1, y2 = x[idx - 1], x[idx], x[idx + 1]
@@ -57,20 +71,66 @@ def refined_peaks(t: np.ndarray, x: np.ndarray, refine: bool = True):
     shift = np.where(d != 0, 0.5 * (y0 - y2) / np.where(d != 0, d, 1.0), 0.0)
     per = float(np.median(np.diff(idx + shift)))       # samples a period
     k = max(2, int(round(0.55 * per)))
-    idx = idx[(idx >= k) & (idx < len(x) - k)]
+    return CrestWindows(idx[(idx >= k) & (idx < len(x) - k)], k,
+                        2 * np.pi / (per * (t[1] - t[0])))
+
+
+def _design(omega: float, s: np.ndarray, derivative: int = 0) -> np.ndarray:
+    """Columns cos/sin(hωs), h in :data:`HARMONICS`, and s·cos/sin(ωs) (a linear drift
+    of the fundamental's amplitude), or their ``derivative``-th derivative in s."""
+    cols = []
+    for h in HARMONICS:
+        a = h * omega
+        phase = a * s + 0.5 * np.pi * derivative
+        cols += [a ** derivative * np.cos(phase), a ** derivative * np.sin(phase)]
+    c, sn = np.cos(omega * s), np.sin(omega * s)
+    if derivative == 0:
+        drift = [s * c, s * sn]
+    elif derivative == 1:
+        drift = [c - omega * s * sn, sn + omega * s * c]
+    else:
+        drift = [-2 * omega * sn - omega ** 2 * s * c, 2 * omega * c - omega ** 2 * s * sn]
+    return np.column_stack(cols + drift)
+
+
+def window_maxima(t: np.ndarray, x: np.ndarray, windows: CrestWindows):
+    """Times and values of the maxima of x(t) in ``windows``: in each, the local model
+    fitted to the samples by least squares, and its maximum within half a period of the
+    window's centre (a coarse search, then Newton on its derivative, so the value is a
+    smooth function of the samples)."""
+    idx, k, omega = windows.centres, windows.half_width, windows.omega
     if not len(idx):
         return t[idx], x[idx]
-    omega = 2 * np.pi / (per * dt)
-    s = np.arange(-k, k + 1) * dt
+    dt = t[1] - t[0]
+    coef = np.linalg.pinv(_design(omega, np.arange(-k, k + 1) * dt)) \
+        @ x[idx[:, None] + np.arange(-k, k + 1)].T                    # (columns, peaks)
+    half = np.pi / omega
+    coarse = np.linspace(-half, half, 65)
+    s = coarse[np.argmax(_design(omega, coarse) @ coef, axis=0)]
+    for _ in range(8):
+        d1 = np.einsum("pc,cp->p", _design(omega, s, 1), coef)
+        d2 = np.einsum("pc,cp->p", _design(omega, s, 2), coef)
+        s = np.clip(s - d1 / np.where(d2 < 0, d2, -np.inf), -half, half)
+    values = np.einsum("pc,cp->p", _design(omega, s), coef)
+    return t[idx] + s, values
 
-    def design(offsets):   # harmonics, and a linear drift of the fundamental's amplitude
-        cols = [f(h * omega * offsets) for h in HARMONICS for f in (np.cos, np.sin)]
-        return np.column_stack(cols + [offsets * cols[0], offsets * cols[1]])
-    coef = np.linalg.pinv(design(s)) @ x[idx[:, None] + np.arange(-k, k + 1)].T
-    fine = np.linspace(-dt, dt, 401)
-    values = design(fine) @ coef                          # (401, peaks)
-    best = np.argmax(values, axis=0)
-    return t[idx] + fine[best], values[best, np.arange(len(idx))]
+
+def refined_peaks(t: np.ndarray, x: np.ndarray, refine: bool = True):
+    """Times and values of the local maxima of x(t) on the uniform grid ``t``.
+
+    ``refine``: around each sampled maximum, x is fitted by least squares with
+    Σ_h [a_h cos(hωs) + b_h sin(hωs)], h = 1, 3, over a window of 1.1 periods (ω from
+    the spacing of the maxima), and the maximum is that of the fit
+    (:func:`window_maxima` in :func:`crest_windows`). On the settled chiral orbit sampled
+    at the plate's 11.5 samples a period this reads the true maximum to 4e-6; a parabola
+    through three samples reads 3.7e-4 low, the raw samples up to 1 − cos(ωΔt/2) low.
+    Maxima too close to either end for a window are left out.
+    """
+    windows = crest_windows(t, x) if refine else None
+    if windows is None:
+        idx = _sampled_maxima(x)
+        return t[idx], x[idx]
+    return window_maxima(t, x, windows)
 
 
 def periodic_maxima(w) -> list[float]:

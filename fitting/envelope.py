@@ -10,16 +10,29 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import savgol_filter
 
-from dynamics.readouts import refined_peaks
+from dynamics.readouts import CrestWindows, crest_windows, refined_peaks, window_maxima
 
 from .traces import TraceError
 
 
-def oscillator_peaks(t: np.ndarray, w: np.ndarray, lo: float = -np.inf, hi: float = np.inf):
-    """The refined maxima (times, values) of each trace that lie in [lo, hi]."""
+def oscillator_windows(t: np.ndarray, w: np.ndarray) -> list[CrestWindows]:
+    """Each trace's crest windows (:func:`~dynamics.readouts.crest_windows`)."""
     out = []
     for x in w:
-        tp, xp = refined_peaks(t, x)
+        win = crest_windows(t, x)
+        if win is None:
+            raise TraceError("a trace has fewer than three oscillation maxima")
+        out.append(win)
+    return out
+
+
+def oscillator_peaks(t: np.ndarray, w: np.ndarray, lo: float = -np.inf, hi: float = np.inf,
+                     windows: list[CrestWindows] | None = None):
+    """The refined maxima (times, values) of each trace that lie in [lo, hi], read in
+    ``windows`` (default: each trace's own)."""
+    out = []
+    for x, win in zip(w, windows or oscillator_windows(t, w)):
+        tp, xp = window_maxima(t, x, win)
         keep = (tp >= lo) & (tp <= hi)
         if keep.sum() < 3:
             raise TraceError("a trace has fewer than three oscillation maxima")
@@ -27,14 +40,14 @@ def oscillator_peaks(t: np.ndarray, w: np.ndarray, lo: float = -np.inf, hi: floa
     return out
 
 
-def envelopes_at(t: np.ndarray, w: np.ndarray, times) -> np.ndarray:
-    """Each trace's envelope (its refined maxima, linearly interpolated) at its own
-    ``times`` (one array per trace), concatenated."""
+def envelopes_at(t: np.ndarray, w: np.ndarray, times, windows: list[CrestWindows]
+                 ) -> np.ndarray:
+    """Each trace's envelope (its maxima in ``windows``, linearly interpolated) at its
+    own ``times`` (one array per trace), concatenated. With the data's windows the
+    envelope of a model's traces is a smooth function of its parameters."""
     out = []
-    for x, tj in zip(w, times):
-        tp, xp = refined_peaks(t, x)
-        if len(tp) < 3:
-            raise TraceError("a trace has fewer than three oscillation maxima")
+    for x, tj, win in zip(w, times, windows):
+        tp, xp = window_maxima(t, x, win)
         out.append(np.interp(tj, tp, xp))
     return np.concatenate(out)
 

@@ -28,11 +28,19 @@ from reduced.averaging import integrate_reduced
 from reduced.ensemble import integrate_ensemble
 from reduced.model import TrimerParams
 
-from .envelope import envelopes_at, oscillator_peaks
+from .envelope import envelopes_at, oscillator_peaks, oscillator_windows
 from .traces import TraceError
 
 NAMES = ("alpha", "delta", "epsilon", "log_scale")
 MAX_EVALUATIONS = 400     # of the model, per global fit (a fit takes ~60)
+RING_RTOL, RING_ATOL = 1e-9, 1e-12
+"""The ring's integration tolerances inside a fit. The residual must be smooth far below
+the parameters' standard errors, or the finite-difference Jacobian is wrong and the trust
+region collapses short of the optimum, where the traces' last digits (the thread count
+of the run that made them) decide the answer: at the paper's rtol 1e-6 the step choices
+put steps of ~1e-6 into the residual. The model's peaks are read in the data's windows
+(``envelopes_at``) for the same reason."""
+RING_DIFF_STEP = 1e-5     # relative; √ of the residual's noise at RING_RTOL
 
 
 @dataclass(frozen=True)
@@ -130,7 +138,8 @@ def _fit_ring(tau, x, omega, start, grid, model, name) -> GlobalFit:
     parameters have one) maps the state to the measured traces."""
     if not omega >= 1:
         raise TraceError(f"ω = ω1/ω0 = {omega:.6g} < 1: not a trimer spectrum")
-    peaks = oscillator_peaks(tau, x, grid[0], grid[-1])
+    windows = oscillator_windows(tau, x)
+    peaks = oscillator_peaks(tau, x, grid[0], grid[-1], windows)
     times, data = [tp for tp, _ in peaks], np.concatenate([xp for _, xp in peaks])
     n = len(x)
     y_est = initial_state(tau, x)
@@ -140,22 +149,24 @@ def _fit_ring(tau, x, omega, start, grid, model, name) -> GlobalFit:
     extra = getattr(model(start["alpha"], start["delta"], start["epsilon"]), "dof", n) - n
     rest = np.zeros(extra)
     count = [0]
-    max_steps = int(200 * (1 + extra) * tau[-1]) + 10_000   # ~20 RK steps a period: bounded
+    max_steps = int(200 * (1 + extra) * tau[-1]) + 10_000   # ~1250 steps a period: a bound
 
     def residual(theta):
         count[0] += 1
         p = model(*theta[:3])
         y0 = y_est + s * theta[3:]
         y0 = np.concatenate([y0[:n], rest, y0[n:], rest])
-        res = integrate_ensemble(y0[None], p, (0.0, tau[-1]), tau, max_steps=max_steps)
+        res = integrate_ensemble(y0[None], p, (0.0, tau[-1]), tau, rtol=RING_RTOL,
+                                 atol=RING_ATOL, max_steps=max_steps)
         if not res.success[0]:
             return np.full(data.size, 1e3)
         readout = getattr(p, "centroid_readout", None)
         w = readout(res.y[0]) if readout else res.y[0][:n]
-        return envelopes_at(tau, w, times) - data
+        return envelopes_at(tau, w, times, windows) - data
 
     names = NAMES[:3] + tuple(f"initial_{k}" for k in range(2 * n))
-    return _least_squares(residual, start, 1e-4, name, count, extra=2 * n, names=names)
+    return _least_squares(residual, start, RING_DIFF_STEP, name, count, extra=2 * n,
+                          names=names)
 
 
 def fit_reduced(tau, x, omega: float, start: dict, grid, env) -> GlobalFit:

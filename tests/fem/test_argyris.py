@@ -29,8 +29,16 @@ def _gradient_jump(element_type, mesh):
 def test_tiny_far_elements_stay_c1():
     # elements of size ~1e-3 at distance ~2: the global Vandermonde loses most digits
     m = MeshTri.init_sqsymmetric().refined(1).scaled(2e-3).translated((2.0, 1.0))
-    assert _gradient_jump(ElementTriArgyrisLocal, m) < 1e-9
-    assert _gradient_jump(ElementTriArgyris, m) > 1e3 * _gradient_jump(ElementTriArgyrisLocal, m)
+    ours = _gradient_jump(ElementTriArgyrisLocal, m)
+    assert ours < 1e-9
+    # The stock element is the negative control: it must lose C¹ here, and how it loses it
+    # depends on round-off (library versions, BLAS): a large jump, or a Vandermonde that
+    # is singular to working precision so that its inverse is refused outright.
+    try:
+        stock = _gradient_jump(ElementTriArgyris, m)
+    except np.linalg.LinAlgError:
+        return
+    assert stock > 1e3 * ours
 
 
 def test_clamp_is_exact_along_edges(coarse_mesh):

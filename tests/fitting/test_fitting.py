@@ -200,3 +200,17 @@ def test_fit_and_predict_cli(tmp_path, synthetic):
     assert_one_line_error(run_cli("predict", tmp_path / "fit.json", "--delta-prime-to", "0.2"),
                           "--delta-prime-from")
     assert_one_line_error(run_cli("fit", csv), "omega0")
+
+
+def test_the_global_fit_does_not_depend_on_the_traces_last_digits():
+    """Traces that differ in their last digits (a run on another thread count) fit to the
+    same parameters, far inside the stated errors: the fit stops at its optimum, not where
+    the integrator's step choices or a peak moving past a sample stall it (at the paper's
+    rtol 1e-6, with peaks read on a grid, α moved by ~1σ)."""
+    traces, _ = synthetic_traces(**TRUE, noise_nm=0.003, seed=3, initial_norm=1e-2)
+    wiggle = 1 + 1e-11 * np.random.default_rng(4).standard_normal(traces.w_nm.shape)
+    other = CentroidTraces(traces.time_us, traces.w_nm * wiggle, traces.omega0_rad_per_us,
+                           traces.omega1_rad_per_us, "synthetic, last digits changed")
+    a, b = (fit_traces(t).trimer for t in (traces, other))
+    for k in ("alpha", "delta", "epsilon"):
+        assert abs(a.values[k] - b.values[k]) < 1e-4 * a.stderr[k], k
