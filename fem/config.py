@@ -18,6 +18,11 @@ from runfiles import config_from_dict
 from .material import Material
 
 PRESTRESS_MODELS = ("equilibrated", "prescribed")
+PLATE_FIELDS = ("mesh", "material", "sigma0_pa", "prestress_model", "nonlinear", "q_factor",
+                "stiffness_damping_us")
+"""The fields that describe the plate itself (geometry, material, prestress, damping),
+apart from how a run pumps, starts and steps it: what every a-priori quantity of a run's
+plate and every cache of them is keyed by."""
 MAX_TRACE_SAMPLES = 2_000_000     # 3 traces × 2e6 samples: 48 MB in RUN.npz, 110 MB of CSV
 MAX_SNAPSHOTS = 20_000
 
@@ -159,6 +164,10 @@ class SimulationConfig:
     def replace(self, **changes) -> "SimulationConfig":
         """A copy with ``changes``."""
         return dataclasses.replace(self, **changes)
+
+    def plate_description(self) -> dict:
+        """The :data:`PLATE_FIELDS` of this configuration."""
+        return {k: getattr(self, k) for k in PLATE_FIELDS}
 
     def key(self) -> str:
         """Hash of the inputs that determine the trace (checkpoint compatibility)."""

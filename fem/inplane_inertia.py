@@ -37,8 +37,8 @@ class VonKarmanPlateInPlaneInertia:
         self.kuu = p.inplane.stiffness(p.dx, p.c_mod, p.nu)
         # the prestress acts on w exactly (assembled G_j), its in-plane load pointwise
         T = p.T
-        self.g_regions = [(p.n0 * (T.T @ p.ops.matrices[f"geometric_{j}"] @ T)).tocsr()
-                          for j in range(p.n_regions)]
+        self.g_regions = [(n0 * (T.T @ p.ops.matrices[f"geometric_{j}"] @ T)).tocsr()
+                          for j, n0 in enumerate(p.n0_regions)]
         self.region = np.repeat(tm.region, p.dx.size // tm.n_triangles)
 
     def split(self, x):
@@ -57,7 +57,7 @@ class VonKarmanPlateInPlaneInertia:
         dx = p.dx
         fw = p.bending @ y + sum(f * (g @ y) for f, g in zip(factors, self.g_regions))
         fw = fw + p.gxT @ (dx * (ne[0] * wx + ne[2] * wy)) + p.gyT @ (dx * (ne[2] * wx + ne[1] * wy))
-        n0 = p.s * p.n0 * factors[self.region]
+        n0 = p.s * (p.n0_regions * factors)[self.region]
         fu = p.inplane.load(dx, ne[0] + n0, ne[1] + n0, ne[2])
         return np.concatenate([fw, fu])
 
@@ -70,6 +70,6 @@ class VonKarmanPlateInPlaneInertia:
         p = self.plate
         wx, wy = p.gx @ y, p.gy @ y
         enl = (0.5 * wx * wx, 0.5 * wy * wy, wx * wy)
-        n0 = p.s * p.n0 * (p.modulation.factors(t)[self.region])
+        n0 = p.s * (p.n0_regions * p.modulation.factors(t))[self.region]
         nl = p.membrane_resultants(*enl)
         return p.solve_inplane(-p.inplane.load(p.dx, nl[0] + n0, nl[1] + n0, nl[2]))

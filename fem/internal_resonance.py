@@ -5,8 +5,8 @@ For each such mode φ_z (a singlet whose centroid values are equal) within ``win
 3ω1, in the discrete model's units (τ = ω0 t; x_j measured as centroid displacement in
 nm, like α of :func:`fem.modal.discrete_parameters`, and z scaled to the same mass):
 
-* ``omega_ratio`` Ω_z/ω0 and ``over_3omega1`` Ω_z/(3ω1), ``epsilon`` its damping (mass
-  damping: the trimer's ε);
+* ``omega_ratio`` Ω_z/ω0 and ``over_3omega1`` Ω_z/(3ω1), ``epsilon`` its damping rate
+  α_dM + β_dK Ω_z² in units of ω0 (:mod:`fem.damping`; the trimer's ε with mass damping);
 * ``forcing``: the chiral state x_j = r cos(ωτ − 2πj/3) forces the z equation by
   ``forcing`` · r³ cos 3ωτ (the 3ω cosine coefficient of ∂U_nl/∂z/ω0² at z = 0, r = 1,
   signed: it sets how the cubic path to 3ω adds to the pump's);
@@ -81,7 +81,7 @@ def internal_resonance(sim, psi_nm: np.ndarray, omega: float, n_modes: int = 34,
         entry = {"mode": index, "omega_ratio": omega_z, "over_3omega1": omega_z / (3 * omega),
                  "pump_own_per_delta_prime": float(np.mean(np.diag(ck))),
                  "pump_neighbour_per_delta_prime": float(np.mean(ck[~np.eye(3, dtype=bool)])),
-                 "epsilon": float(p.mass_damping / w0) if p.mass_damping is not None else None,
+                 "epsilon": p.rayleigh.epsilon(omega_z * w0, w0),
                  "forcing": float(forcing), "tuning": float(kzz.mean()),
                  "centroid_weight": float((p.probe @ phi_z)[0] * NM_PER_UM),
                  "units": "τ = ω0 t; x_j in nm of centroid displacement, z of the same mass"}

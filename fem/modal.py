@@ -26,7 +26,7 @@ from scipy.integrate import solve_ivp
 from dynamics.integrators import NewtonStats, State
 from runfiles import RunLock, RunPaths
 
-from .config import SimulationConfig
+from .config import PLATE_FIELDS, SimulationConfig
 from .eigen import eigen_study
 from .operators import cached
 from .quartic import StretchingQuartic
@@ -59,7 +59,7 @@ def modal_basis(sim: Simulation, n_modes: int, use_cache: bool = True):
     matrix A, memoised on disk per mesh, material, prestress and N (A costs one in-plane
     solve per mode pair: ~N²/2)."""
     p = sim.plate
-    key = json.dumps([p.material.to_dict(), sim.modes.prestress.sigma0_pa, n_modes,
+    key = json.dumps([p.material.to_dict(), p.prestress.to_dict(), p.prestress_model, n_modes,
                       p.dx.size], sort_keys=True)
     tag = "modal-" + hashlib.sha256(key.encode()).hexdigest()[:12]
 
@@ -283,7 +283,7 @@ def discrete_parameters(sim: Simulation, with_internal_resonance: bool = False,
     out = {
         "omega": w1 / w0, "k": float(-np.mean(k_psi[~np.eye(n, dtype=bool)])),
         "delta_per_delta_prime": delta, "neighbour_delta_per_delta_prime": neighbour,
-        "epsilon": float(p.mass_damping / w0) if p.mass_damping is not None else None,
+        "epsilon": p.rayleigh.epsilon(w1, w0),
         "alpha": alpha, "alpha_unit": "1/nm² of centroid displacement",
         "cubic_cross_to_self": float(np.abs(cubic - np.diag(np.diag(cubic))).max() / a_self),
         "omega0_rad_per_us": w0, "omega1_rad_per_us": w1,
@@ -297,13 +297,13 @@ def discrete_parameters(sim: Simulation, with_internal_resonance: bool = False,
 
 
 def plate_of_run(config: dict) -> Simulation:
-    """The plate a run configuration describes (its mesh, Q, prestress model and σ0),
-    pumped at 2ω1 without the transient's frequency corrections: what the a-priori
-    quantities of its modes are computed on. Built once per process and configuration
-    (3.6 s on `paper` from the cache): the fit's singlets, and each δ′ of a sweep's
-    resonance factors, ask for the same plate; nothing writes to a Simulation."""
-    keep = {k: config[k] for k in ("mesh", "q_factor", "prestress_model", "sigma0_pa")
-            if k in config}
+    """The plate a run configuration describes (its :data:`fem.config.PLATE_FIELDS`:
+    mesh, material, prestress, damping), pumped at 2ω1 without the transient's frequency
+    corrections: what the a-priori quantities of its modes are computed on. Built once
+    per process and plate description (3.6 s on `paper` from the cache): the fit's
+    singlets, and each δ′ of a sweep's resonance factors, ask for the same plate;
+    nothing writes to a Simulation."""
+    keep = {k: config[k] for k in PLATE_FIELDS if k in config}
     return _plate(json.dumps(keep, sort_keys=True))
 
 
@@ -316,7 +316,7 @@ def _plate(keep_json: str) -> Simulation:
 
 def run_singlets(config: dict, n_modes: int = 34) -> list[dict]:
     """The A1 singlets near 3ω1 (``internal_resonance`` of :func:`discrete_parameters`)
-    of the plate a run configuration describes (its mesh, Q, prestress model and σ0),
+    of the plate a run configuration describes (:func:`plate_of_run`),
     searched among its lowest ``n_modes`` modes (a modal run: its own N)."""
     return discrete_parameters(plate_of_run(config), with_internal_resonance=True,
                                resonance_modes=n_modes)["internal_resonance"]

@@ -34,6 +34,7 @@ from scipy import sparse
 from .inplane import inplane_operators
 from dynamics.condensed import CondensedTangent
 from dynamics.linsolve import Factorized
+from .damping import RayleighDamping
 from .material import Material, Prestress
 from .operators import PlateOperators, pointwise_gradients
 
@@ -79,8 +80,8 @@ class VonKarmanPlate:
         Plate material and base prestress σ0 (uniform).
     modulation
         The travelling-wave modulation of the prestress.
-    damping_mass, damping_stiffness
-        Rayleigh coefficients α_dM (1/µs) and β_dK (µs): C = α_dM M + β_dK K_lin(0).
+    damping
+        :class:`fem.damping.RayleighDamping`: C = α_dM M + β_dK K_lin(0).
     prestress_model
         ``equilibrated`` or ``prescribed``.
     nonlinear
@@ -91,12 +92,13 @@ class VonKarmanPlate:
 
     def __init__(self, operators: PlateOperators, material: Material = Material(),
                  prestress: Prestress = Prestress(), modulation: Modulation = Modulation(),
-                 damping_mass: float = 0.0, damping_stiffness: float = 0.0,
+                 damping: RayleighDamping = RayleighDamping(),
                  prestress_model: str = "equilibrated", nonlinear: bool = True,
                  nonlinear_order: int = NONLINEAR_ORDER):
         if prestress_model not in ("equilibrated", "prescribed"):
             raise ValueError(f"prestress model must be equilibrated or prescribed, not '{prestress_model}'")
-        self.ops, self.material, self.modulation = operators, material, modulation
+        self.ops, self.material, self.prestress = operators, material, prestress
+        self.modulation = modulation
         self.prestress_model, self.nonlinear = prestress_model, nonlinear
         self.s = 1.0 if prestress_model == "equilibrated" else 0.0
         self.n_regions = operators.trimesh.n_regions
@@ -106,6 +108,8 @@ class VonKarmanPlate:
         self.T = T = operators.clamp
         reduce = lambda m: (T.T @ m @ T).tocsr()  # noqa: E731
         self.n0 = prestress.base_tension(material)           # hσ0, nN/µm
+        # hσ0 f_j: region j's static tension (the prestress's region factors f_j, 1 if none)
+        self.n0_regions = prestress.resultants(material, self.n_regions)
         self.c_mod, self.nu = material.membrane_stiffness, material.poisson_ratio
         self.mass = reduce(operators.mass_matrix(material))
         self.norm_weights = self.mass.diagonal()      # the integrators' Newton norm
@@ -120,8 +124,9 @@ class VonKarmanPlate:
         self.k_cos = sum(np.cos(ph[j]) * self.delta_k[j] for j in range(self.n_regions)).tocsr()
         self.k_sin = sum(np.sin(ph[j]) * self.delta_k[j] for j in range(self.n_regions)).tocsr()
         self._stretching_operators(nonlinear_order)
-        self.damping = (damping_mass * self.mass + damping_stiffness * self.k_lin0).tocsr()
-        self.mass_damping = damping_mass if damping_stiffness == 0 else None
+        self.rayleigh = damping
+        self.damping = damping.matrix(self.mass, self.k_lin0).tocsr()
+        self.mass_damping = damping.mass_proportional
         self.probe = (operators.centroid_probe @ T).tocsr()
 
     def _region_stiffness(self) -> list:
@@ -145,7 +150,7 @@ class VonKarmanPlate:
                 n11, n22, n12 = n11 + r[0], n22 + r[1], n12 + r[2]
             g = (gx10.T @ sparse.diags(dx10 * n11) @ gx10 + gy10.T @ sparse.diags(dx10 * n22) @ gy10
                  + gx10.T @ sparse.diags(dx10 * n12) @ gy10 + gy10.T @ sparse.diags(dx10 * n12) @ gx10)
-            out.append((self.n0 * g).tocsr())
+            out.append((self.n0_regions[j] * g).tocsr())
         self._ip10, self._dx10, self._reg10 = ip10, dx10, reg10
         return out
 
