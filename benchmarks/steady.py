@@ -31,7 +31,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 def modal_rows(args):
     from dynamics.linsolve import backend_name
     from fem.modal import simulate_modal
-    from studies.steadystates import modal_family, modal_model, steady
+    from fem.modal import modal_model
+    from studies.steadystates import modal_family, steady
 
     rows = []
     for dp in args.delta_prime:
@@ -62,7 +63,8 @@ def fem_rows(args):
     from dynamics.linsolve import backend_name
     from fem.config import SimulationConfig
     from fem.transient import simulate
-    from studies.steadystates import fem_steady, modal_model, write_orbit_run
+    from fem.modal import modal_model
+    from studies.steadystates import fem_steady, write_orbit_run
 
     rows = []
     for dp in args.delta_prime:

@@ -15,6 +15,7 @@ from dataclasses import asdict, dataclass, field
 from dynamics.integrators import DEFAULT_RHO_INF, INTEGRATORS
 from runfiles import config_from_dict
 
+from .damping import RayleighDamping
 from .material import Material
 
 PRESTRESS_MODELS = ("equilibrated", "prescribed")
@@ -164,6 +165,10 @@ class SimulationConfig:
     def replace(self, **changes) -> "SimulationConfig":
         """A copy with ``changes``."""
         return dataclasses.replace(self, **changes)
+
+    def damping(self, omega1_rad_per_us: float) -> RayleighDamping:
+        """The plate's damping (:mod:`fem.damping`): α_dM = ω1/Q, β_dK as given."""
+        return RayleighDamping.from_q(self.q_factor, omega1_rad_per_us, self.stiffness_damping_us)
 
     def plate_description(self) -> dict:
         """The :data:`PLATE_FIELDS` of this configuration."""

@@ -21,7 +21,6 @@ from meshes import load_mesh
 from runfiles import read_end_state
 
 from .config import SimulationConfig
-from .damping import RayleighDamping
 from .eigen import eigen_study
 from .material import Prestress
 from .operators import plate_operators
@@ -87,7 +86,7 @@ class Simulation:
         self.plate = VonKarmanPlate(
             self.ops, self.material, self.prestress,
             Modulation(cfg.delta_prime, self.gamma, phase, self.trimesh.n_regions),
-            damping=RayleighDamping.from_q(cfg.q_factor, self.omega1, cfg.stiffness_damping_us),
+            damping=cfg.damping(self.omega1),
             prestress_model=cfg.prestress_model, nonlinear=cfg.nonlinear)
         self.correction, self.model = None, self.plate
         if cfg.prewarp_modes:

@@ -110,4 +110,13 @@ def parameter_value(model: ModalModel, name: str) -> float:
     """The current value of the continuation parameter ``name``."""
     w1 = model.sim.omega1
     return {"delta-prime": model.delta_prime, "detuning": model.gamma / (2 * w1),
-            "q-factor": w1 / model.c[0, 0]}[name]
+            "q-factor": w1 / model.rayleigh.mass_per_us}[name]
+
+
+def lifted_start(problem, orbit) -> np.ndarray:
+    """The harmonic-balance unknowns of a modal orbit lifted to the mesh (y = Φq), fitted
+    on 8 samples per kept harmonic over the orbit's period."""
+    model = orbit.problem.model
+    n = 8 * max(problem.basis.harmonics) + 8
+    t = orbit.problem.t0 + np.arange(n) * (orbit.problem.period / n)
+    return problem.from_samples(t, model.phi @ orbit.sample(t)[: model.n])

@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fem.modal import DEFAULT_MODES
 from runfiles.keyed import KeyedResult
 
 
@@ -51,7 +52,7 @@ class Settings:
 
     model: str = "modal"
     mesh: str = "paper"
-    modes: int = 34
+    modes: int = DEFAULT_MODES
     duration_us: float = 30.0
     delta_prime_from: float = 0.1
     delta_prime_to: float = 0.2
@@ -117,14 +118,11 @@ def _simulate(model: str, modes: int, values: dict, prefix: str) -> dict:
     """One run through the engines ``simulate`` uses; its summary (the simulate JSON's
     read-outs). The full plate resumes from its checkpoint where one exists."""
     from fem.config import SimulationConfig
+    from fem.runs import run_plate
 
     cfg = SimulationConfig.from_dict(values)
-    if model == "modal":
-        from fem.modal import simulate_modal
-        result = simulate_modal(cfg, prefix, n_modes=modes, progress=False)
-    else:
-        from fem.transient import simulate
-        result = simulate(cfg, prefix, resume=Path(prefix + ".ckpt.npz").exists(), progress=False)
+    result = run_plate(cfg, prefix, model, modes if model == "modal" else None,
+                       resume=None if model == "fem" else False, progress=False)
     meta = result.meta
     if meta["status"] != "completed":
         raise RuntimeError(f"run {prefix} ended '{meta['status']}': {meta['message']}")
@@ -185,7 +183,7 @@ def fit_stage(s: Settings, runs: dict, root, progress) -> dict:
     done = st.load()
     if done is not None:
         return done
-    from fem.modal import run_internal_resonance
+    from reduction.parameters import run_internal_resonance
     from fitting import fit_traces, load_traces
     from fitting.plot import plot_fit
     from runfiles.fitfile import save_fit
@@ -218,7 +216,9 @@ def paper_rule(fit: dict, delta_prime_to: float, which: str = "global") -> float
 
 def modal_steady_nm(mesh: str, delta_prime: float, modes: int) -> dict:
     """The chiral steady state of the modal model (mean amplitude, stability, wall)."""
-    from .steadystates import modal_family, modal_model, steady
+    from fem.modal import modal_model
+
+    from .steadystates import modal_family, steady
 
     out = steady(modal_family(modal_model(mesh, delta_prime, modes), "delta-prime", "chiral"))
     return {"R_star_nm": float(np.mean(out["amplitude_nm"])), "stable": out["stable"],
@@ -245,7 +245,7 @@ def extended_rule(fit: dict, s: Settings) -> float:
     """The extended model's prediction (``predict`` on the ``fit --model extended``): the
     paper's rule on its global fit times the plate's resonance factor, a priori from the
     mesh (:func:`studies.steadystates.extended_prediction`)."""
-    from .steadystates import extended_prediction
+    from reduction.prediction import extended_prediction
 
     return float(extended_prediction(fit, s.delta_prime_to / s.delta_prime_from)["R_star_nm"])
 

@@ -6,8 +6,8 @@ Both models go through one periodic-orbit layer (:mod:`dynamics.periodic`) and o
 continuation layer (:mod:`dynamics.continuation`); this module only says, per model, how
 to build the orbit problem at a parameter value, where to start, and how to read an
 orbit out. The modal model starts from the averaged fixed point of the a-priori
-discrete model (:func:`fem.modal.discrete_parameters`), or, for the non-chiral branch,
-from the end of a transient from mode 1.
+discrete model (:func:`reduction.starts.apriori_chiral_start`), or, for the non-chiral
+branch, from the end of a transient from mode 1.
 """
 from __future__ import annotations
 
@@ -50,44 +50,6 @@ def trimer_family(params, parameter: str, branch: str, guess=None) -> Family:
 
 
 # --- the modal plate model --------------------------------------------------------------
-def modal_model(mesh: str, delta_prime: float, modes: int | None = None,
-                q_factor: float | None = None, gamma_rad_per_us: float | None = None):
-    """The modal model of ``mesh`` at δ′ (34 modes by default), pumped at 2ω1 unless given."""
-    from fem.config import SimulationConfig
-    from fem.modal import DEFAULT_MODES, ModalModel, modal_simulation
-
-    values = {"mesh": mesh, "delta_prime": delta_prime, "prewarp_modes": 0,
-              "frequency_correction": False}
-    if q_factor is not None:
-        values["q_factor"] = q_factor
-    if gamma_rad_per_us is not None:
-        values["gamma_rad_per_us"] = gamma_rad_per_us
-    sim = modal_simulation(SimulationConfig.from_dict(values))
-    return ModalModel(sim, modes or DEFAULT_MODES)
-
-
-def apriori_chiral_start(model, par=None) -> np.ndarray:
-    """The averaged fixed point (r*, c*) of the a-priori discrete trimer (own pump minus
-    the neighbours' leak; ``par`` the a-priori parameters, computed if not given), as a
-    ccw state of the modal model."""
-    from fem.modal import discrete_parameters
-    from fem.steady import chiral_start
-    from reduced.averaging import fixed_point_amplitude, fixed_point_phase
-    from reduced.model import TrimerParams
-
-    par = discrete_parameters(model.sim) if par is None else par
-    delta = model.delta_prime * (par["delta_per_delta_prime"] - par["neighbour_delta_per_delta_prime"])
-    detuning = model.gamma / (2 * model.sim.omega1)
-    tp = TrimerParams.from_omega(par["omega"], epsilon=model.c[0, 0] / par["omega0_rad_per_us"],
-                                 delta=delta, alpha=par["alpha"])
-    tp = tp.with_(gamma=2 * tp.omega * detuning)
-    r, c = fixed_point_amplitude(tp), fixed_point_phase(tp)
-    if not np.isfinite(r):
-        raise ValueError(f"no chiral steady state at δ′ = {model.delta_prime}: below the "
-                         "parametric threshold")
-    return chiral_start(model, r, c)
-
-
 def transient_start(model, duration_us: float = 30.0, initial: str = "mode1"):
     """(start state, t0, end class) from a modal transient of ``model``'s pump."""
     from fem.modal import simulate_modal
@@ -96,7 +58,7 @@ def transient_start(model, duration_us: float = 30.0, initial: str = "mode1"):
     sim = model.sim
     cfg = sim.cfg.replace(duration_us=duration_us, initial=initial,
                           gamma_rad_per_us=model.gamma, delta_prime=model.delta_prime,
-                          q_factor=sim.omega1 / model.c[0, 0])
+                          q_factor=sim.omega1 / model.rayleigh.mass_per_us)
     run = simulate_modal(cfg, n_modes=model.n, progress=False)
     return start_from_run(model, run.final_state), run.final_state.t, run.summary["end_state"]
 
@@ -112,6 +74,8 @@ def modal_family(model, parameter: str, branch: str, start=None, t0: float = 0.0
         return problem if t0 == 0 else _shift(problem, t0)
     first = problem_at(fs.parameter_value(model, parameter))
     if start is None:
+        from reduction.starts import apriori_chiral_start
+
         start = apriori_chiral_start(first.model)
     return Family("modal", problem_at, lambda orbit: fs.orbit_readout(orbit, orbit.problem.model),
                   start, fs.parameter_value(model, parameter), t0)
@@ -225,7 +189,7 @@ def zero_state_threshold(model, detuning: float = 1.0, delta_prime_max: float = 
     parameters of ``model``'s plate and Q)."""
     from scipy.optimize import brentq
 
-    from fem.modal import discrete_parameters
+    from reduction.parameters import discrete_parameters
 
     linear = model.with_pump()
     linear.nonlinear = False
@@ -247,8 +211,10 @@ def tongue(mesh: str, detunings, delta_primes, modes: int | None = None, progres
     boundary δ = 2ω√(ε² + Δγ²) (a-priori parameters, averaged theory) beside it, and the
     chiral steady amplitude at each grid point inside the tongue."""
     from dynamics.periodic import solve_orbit
-    from fem.modal import discrete_parameters
+    from fem.modal import modal_model
     from fem.steady import orbit_problem, orbit_readout, rotation_in_modes
+    from reduction.parameters import discrete_parameters
+    from reduction.starts import apriori_chiral_start
 
     t_wall = time.perf_counter()
     base = modal_model(mesh, 0.1, modes)
@@ -326,68 +292,21 @@ def trimer_tongue(params, detunings, deltas) -> dict:
             "wall_s": time.perf_counter() - t_wall}
 
 
-def paper_rule(model, delta_primes, r0_nm: float, delta_prime0: float) -> np.ndarray:
-    """The paper's prediction R*(δ′) = R*₀ r*(δ′)/r*(δ′₀) (eq:newFEMfp) with the a-priori
-    discrete parameters of ``model``: the curve the three-oscillator model draws."""
-    from fem.modal import discrete_parameters
-    from reduced.averaging import fixed_point_amplitude
-    from reduced.model import TrimerParams
-
-    par = discrete_parameters(model.sim)
-    per = par["delta_per_delta_prime"] - par["neighbour_delta_per_delta_prime"]
-
-    def r_star(d):
-        return fixed_point_amplitude(TrimerParams.from_omega(
-            par["omega"], epsilon=par["epsilon"], delta=per * d, alpha=par["alpha"]))
-    return np.array([r0_nm * r_star(d) / r_star(delta_prime0) for d in delta_primes])
-
-
-def extended_prediction(fit: dict, ratio: float) -> dict:
-    """``predict``'s extended model on a ``fit --model extended`` (fitting/predict.py):
-    its global fit, the plate's A1 singlets, and the plate's resonance factor δ′ → ratio·δ′
-    (:func:`fem.resonance_factor.run_resonance_factor` on the fitted run's plate, a priori), under
-    ``resonance``. A fit whose source names no mesh (synthetic traces) has no plate: its
-    factor is the extended model's own (``singlet_factor``)."""
-    from fem.resonance_factor import run_resonance_factor
-    from fitting.predict import fit_parameters, predict_extended
-    from runfiles.fitfile import source_config
-
-    ext = fit["extended"]
-    cfg = source_config(fit) or {}
-    d0 = ext["delta_prime"]
-    found = (run_resonance_factor(cfg, ext.get("modes_searched", 34), apriori_chiral_start,
-                                  d0, d0 * ratio) if "mesh" in cfg else None)
-    out = predict_extended(fit["R_star_nm"], fit_parameters(fit, "extended"),
-                           ext["internal_resonance"], d0, ratio,
-                           resonance_factor=None if found is None else found["factor"])
-    out["resonance"] = found
-    return out
-
-
 # --- the full plate: harmonic balance started from the modal orbit ---------------------------
 def modal_orbit(model, branch: str = "chiral"):
     """The modal model's steady orbit on ``branch`` (chiral: from the a-priori averaged fixed
     point; non-chiral: from the end of a modal transient from mode 1)."""
     from dynamics.periodic import solve_orbit
+    from reduction.starts import apriori_chiral_orbit
 
     if branch == "chiral":
-        family = modal_family(model, "delta-prime", branch)
-    else:
-        start, t0, end = transient_start(model)
-        if end["state"] != "non-chiral":
-            raise ValueError(f"the modal transient from mode 1 ended {end['state']}: no "
-                             "non-chiral state found to start from at these parameters")
-        family = modal_family(model, "delta-prime", branch, start, t0)
+        return apriori_chiral_orbit(model)
+    start, t0, end = transient_start(model)
+    if end["state"] != "non-chiral":
+        raise ValueError(f"the modal transient from mode 1 ended {end['state']}: no "
+                         "non-chiral state found to start from at these parameters")
+    family = modal_family(model, "delta-prime", branch, start, t0)
     return solve_orbit(family.problem_at(family.p0), family.start)
-
-
-def lifted_start(problem, orbit) -> np.ndarray:
-    """The harmonic-balance unknowns of a modal orbit lifted to the mesh (y = Φq), fitted
-    on 8 samples per kept harmonic over the orbit's period."""
-    model = orbit.problem.model
-    n = 8 * max(problem.basis.harmonics) + 8
-    t = orbit.problem.t0 + np.arange(n) * (orbit.problem.period / n)
-    return problem.from_samples(t, model.phi @ orbit.sample(t)[: model.n])
 
 
 def _singlet_coordinates(model, coefficients, harmonic_index: int, plate) -> np.ndarray:
@@ -441,12 +360,13 @@ def fem_steady(mesh: str, delta_prime: float, branch: str = "chiral", harmonics=
                q_factor: float | None = None, gamma_rad_per_us: float | None = None,
                modes: int | None = None, progress=None) -> dict:
     """The full plate's steady state by harmonic balance (docs/steady_fem.md), as the
-    ``steady --model fem`` JSON: started from the modal orbit (``modes`` modes, 34 by
-    default) lifted to the mesh; Floquet multipliers of the plate linearised about it on
+    ``steady --model fem`` JSON: started from the modal orbit (``modes`` modes,
+    :data:`fem.modal.DEFAULT_MODES` by default) lifted to the mesh; Floquet multipliers of the plate linearised about it on
     the modal basis; the modal answer beside it."""
     from fem.harmonic_balance import (HARMONICS, HarmonicBalance, floquet_multipliers,
                                       solve_harmonic_balance)
-    from fem.steady import orbit_readout
+    from fem.modal import modal_model
+    from fem.steady import lifted_start, orbit_readout
 
     t_wall = time.perf_counter()
     model = modal_model(mesh, delta_prime, modes, q_factor, gamma_rad_per_us)
@@ -548,6 +468,8 @@ def _folds(points) -> list[float]:
 def _modal_reference(mesh, p_from, p_to, start, modes):
     """The modal chiral branch from ``p_from`` to ``p_to``: (model, curve, orbit_at,
     fundamentals), orbit_at(i) the modal orbit of row i, fundamentals its (δ′, nm) curve."""
+    from fem.modal import modal_model
+
     model = modal_model(mesh, p_from if start is None else start, modes)
     family = modal_family(model, "delta-prime", "chiral")
     curve = continuation_between(family, p_from, p_to)
@@ -562,6 +484,7 @@ def _modal_reference(mesh, p_from, p_to, start, modes):
 def _corrected_modal_point(model, harmonics, orbit_at, modal_curve, i):
     """Modal point i lifted to the mesh and corrected normal to the modal branch there."""
     from fem.harmonic_balance import HarmonicBalance, solve_on_branch
+    from fem.steady import lifted_start
 
     n, (p_m, a_i) = len(modal_curve), modal_curve[i]
     (pa, aa), (pb, ab) = modal_curve[max(i - 1, 0)], modal_curve[min(i + 1, n - 1)]

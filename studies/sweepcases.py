@@ -77,16 +77,14 @@ def simulate_case(case: dict, folder) -> dict:
     values = {k: v for k, v in case.items() if k not in ("model", "modes")}
     cfg = SimulationConfig.from_dict(values)
     prefix = str(folder / "run")
-    if case.get("model", "fem") == "modal":
-        from fem.modal import modal_simulation, simulate_modal
-        sim = modal_simulation(cfg, _PREPARED.get(cfg.mesh))
-        _PREPARED[cfg.mesh] = sim
-        result = simulate_modal(cfg, prefix, n_modes=case.get("modes"), progress=False, sim=sim)
-    else:
-        from pathlib import Path
+    from fem.runs import run_plate
 
-        from fem.transient import simulate
-        result = simulate(cfg, prefix, resume=Path(prefix + ".ckpt.npz").exists(), progress=False)
+    model, sim = case.get("model", "fem"), None
+    if model == "modal":
+        from fem.modal import modal_simulation
+        sim = _PREPARED[cfg.mesh] = modal_simulation(cfg, _PREPARED.get(cfg.mesh))
+    result = run_plate(cfg, prefix, model, case.get("modes"), resume=None if model == "fem"
+                       else False, progress=False, sim=sim)
     meta = result.meta
     if meta["status"] != "completed":
         raise RuntimeError(f"run ended '{meta['status']}': {meta['message']}")
@@ -100,7 +98,9 @@ def simulate_case(case: dict, folder) -> dict:
 
 def steady_case(case: dict, folder) -> dict:
     """A periodic steady state (``steady`` JSON, lists flattened by the table)."""
-    from .steadystates import modal_family, modal_model, steady, trimer_family
+    from fem.modal import modal_model
+
+    from .steadystates import modal_family, steady, trimer_family
 
     branch = case.get("branch", "chiral")
     if case.get("model", "modal") == "trimer":
@@ -117,7 +117,9 @@ def steady_case(case: dict, folder) -> dict:
 
 def threshold_case(case: dict, folder) -> dict:
     """The modal model's parametric threshold δ′ at (Q, Γ/2ω1) and the discrete model's."""
-    from .steadystates import modal_model, zero_state_threshold
+    from fem.modal import modal_model
+
+    from .steadystates import zero_state_threshold
 
     _unknown(case, ("mesh", "modes", "q_factor", "detuning", "delta_prime_max"))
     t0 = time.perf_counter()

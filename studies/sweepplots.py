@@ -125,11 +125,11 @@ def _by_grid(grid, values) -> dict:
 def _predictions(rows, d0: float, extended: bool):
     """eq:newFEMfp (and the extended model) from the fit of the case run at δ′ = d0 (its
     own run files), at every δ′ of the table."""
-    from fem.modal import run_internal_resonance
+    from reduction.parameters import run_internal_resonance
     from fitting import fit_traces, load_traces, predict_steady_amplitude
     from fitting.predict import fit_parameters
 
-    from .steadystates import extended_prediction
+    from reduction.prediction import extended_prediction
 
     row = next(r for r in rows if float(r["delta_prime"]) == d0 and r.get("end_state") == "chiral")
     prefix = Path(row["folder"]) / "run"

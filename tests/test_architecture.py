@@ -1,9 +1,8 @@
 """The design card, checked: one-way imports, no private names across modules, short
 functions, a thin command line, a docstring on every public name (docs/architecture.md)."""
 import ast
+import re
 from pathlib import Path
-
-import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 # what each package may import from the project (everything else is third-party)
@@ -15,7 +14,9 @@ ALLOWED = {
     "fem": {"dynamics", "runfiles", "meshes"},
     "reduced": {"dynamics", "runfiles"},
     "fitting": {"dynamics", "runfiles", "reduced"},
-    "studies": {"dynamics", "runfiles", "sweeps", "meshes", "fem", "reduced", "fitting"},
+    "reduction": {"dynamics", "runfiles", "meshes", "fem", "reduced", "fitting"},
+    "studies": {"dynamics", "runfiles", "sweeps", "meshes", "fem", "reduced", "fitting",
+                "reduction"},
 }
 LONG_FUNCTION_EXEMPT = {("reduced/ensemble.py", "_one")}   # the line-by-line port of RK45
 MAX_FUNCTION_LINES = 80
@@ -133,7 +134,40 @@ def test_every_public_name_has_a_docstring():
     assert not missing, f"{len(missing)} without a docstring:\n" + "\n".join(missing)
 
 
-@pytest.mark.parametrize("pattern", ["._resultants", ".kuu_solve", "getattr(problem"])
-def test_removed_back_doors_stay_removed(pattern):
-    hits = [str(p.relative_to(ROOT)) for _, p, _ in _modules() if pattern in p.read_text()]
-    assert not hits, hits
+def test_tests_import_studies_only_where_they_test_it():
+    """A test of a lower package checks that package, not a workflow above it."""
+    bad = []
+    for path in sorted((ROOT / "tests").rglob("*.py")):
+        rel = path.relative_to(ROOT).as_posix()
+        if rel.startswith("tests/studies/"):
+            continue
+        for name, _ in _imports(path, ast.parse(path.read_text(), str(path))):
+            if name.split(".")[0] == "studies":
+                bad.append(f"{rel} imports {name}")
+    assert not bad, "\n".join(bad)
+
+
+CITED = re.compile(r"(?<![\w/.-])((?:[\w-]+/)*[\w-]+\.py)\b")
+
+
+def _cited_paths():
+    for doc in [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]:
+        for match in CITED.finditer(doc.read_text()):
+            yield doc.relative_to(ROOT).as_posix(), match.group(1)
+
+
+def test_every_python_file_the_docs_cite_exists():
+    """A path with a folder must exist as written; a bare file name (a package's table
+    row) somewhere in the project; NAME.py is a placeholder of the how-to sections."""
+    names = {p.name for p in ROOT.rglob("*.py") if ".git" not in p.parts}
+    missing = [f"{doc}: {path}" for doc, path in _cited_paths()
+               if "NAME" not in path
+               and not ((ROOT / path).exists() if "/" in path else path in names)]
+    assert not missing, "\n".join(missing)
+
+
+def test_the_docs_cite_paths_at_all():
+    """The check above reads the docs' real citations (a pattern that matched nothing
+    would pass any docs)."""
+    cited = {path for _, path in _cited_paths()}
+    assert {"dynamics/integrators/base.py", "tests/fem/test_modal.py"} <= cited

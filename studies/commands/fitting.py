@@ -103,7 +103,7 @@ def run_fit(args) -> int:
 
 def _apriori_singlets(traces) -> dict:
     """The run's A1 singlets near 3ω1 from its mesh and prestress (modal-parameters)."""
-    from fem.modal import run_internal_resonance
+    from reduction.parameters import run_internal_resonance
 
     found = run_internal_resonance(traces.source) if traces.config else None
     if found is None:
@@ -153,7 +153,7 @@ def run_predict(args) -> int:
     if fit.get("model") == "extended":
         if set(ratios) != {"delta"}:
             raise UsageError("the extended model predicts a change of δ′ only")
-        from studies.steadystates import extended_prediction
+        from reduction.prediction import extended_prediction
         out.update(extended_prediction(fit, ratios["delta"]), model="extended")
     emit(out, args.json, f"predicted steady amplitude R* = {out['R_star_nm']:.6g} nm "
                          f"({out['model']} model; the paper's rule: "

@@ -113,7 +113,7 @@ def simulation_config(args):
 
 def run_simulate(args) -> int:
     """Run a plate transient (full or modal) and report it."""
-    from fem.transient import simulate
+    from fem.runs import run_plate
 
     if not args.output.strip():
         raise UsageError("-o: the run prefix is empty")
@@ -122,11 +122,8 @@ def run_simulate(args) -> int:
         raise UsageError("--resume is for the full plate (a modal run keeps no checkpoint)")
     if args.model != "modal" and args.modes is not None:
         raise UsageError("--modes is for --model modal")
-    if args.model == "modal":
-        from fem.modal import simulate_modal
-        result = simulate_modal(cfg, args.output, n_modes=args.modes, progress=not args.quiet)
-    else:
-        result = simulate(cfg, args.output, resume=args.resume, progress=not args.quiet)
+    result = run_plate(cfg, args.output, args.model, args.modes, args.resume,
+                       progress=not args.quiet)
     meta = result.meta
     out = dict(meta["results"])
     out.update(status=meta["status"], message=meta["message"],
@@ -145,7 +142,7 @@ def run_simulate(args) -> int:
 def run_modal_parameters(args) -> int:
     """A-priori discrete parameters from the three lowest modes (no prewarping, 6 modes)."""
     from fem.config import SimulationConfig
-    from fem.modal import discrete_parameters
+    from reduction.parameters import discrete_parameters
     from fem.simulation import Simulation
 
     values = {"mesh": args.mesh, "frequency_correction": False, "prewarp_modes": 0}

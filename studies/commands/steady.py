@@ -93,6 +93,7 @@ def register(sub) -> None:
 
 
 def _family(args, parameter: str, branch: str, p0: float):
+    from fem.modal import modal_model
     from studies import steadystates as ss
 
     if args.model == "trimer":
@@ -106,7 +107,7 @@ def _family(args, parameter: str, branch: str, p0: float):
     delta_prime = p0 if parameter == "delta-prime" else args.delta_prime
     if delta_prime is None:
         raise UsageError("--delta-prime is required for --model modal")
-    model = ss.modal_model(args.mesh, delta_prime, args.modes, args.q_factor, args.gamma_rad_per_us)
+    model = modal_model(args.mesh, delta_prime, args.modes, args.q_factor, args.gamma_rad_per_us)
     if parameter and parameter != "delta-prime":
         from fem.steady import with_parameter
         model = with_parameter(model, parameter, p0)
@@ -193,7 +194,8 @@ def _branch_curve(args, branch: str, start: float) -> dict:
     the paper's rule drawn from its δ′ = 0.1 point): run in a worker process each."""
     import numpy as np
 
-    from studies.steadystates import continuation_between, paper_rule
+    from reduction.starts import apriori_paper_rule
+    from studies.steadystates import continuation_between
 
     family = _family(args, args.parameter, branch, start)
     curve = continuation_between(family, args.p_from, args.p_to)
@@ -204,7 +206,7 @@ def _branch_curve(args, branch: str, start: float) -> dict:
         low = [r for r in rows if r["stable"] and r["parameter"] <= 0.15]   # monotone there
         r0 = float(np.interp(0.1, [r["parameter"] for r in low], [r["amplitude"][0] for r in low]))
         xs = np.linspace(min(ps), max(ps), 200)
-        curve["reference"] = (xs, paper_rule(family.problem_at(start).model, xs, r0, 0.1),
+        curve["reference"] = (xs, apriori_paper_rule(family.problem_at(start).model, xs, r0, 0.1),
                               "the paper's rule from δ′ = 0.1 (a-priori parameters)")
     return curve
 

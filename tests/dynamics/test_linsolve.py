@@ -21,15 +21,26 @@ def test_superlu_backend_solves_spd_systems():
     assert np.allclose(f.solve(b), exact, rtol=1e-10, atol=1e-12)
 
 
-def test_pardiso_fast_solve_matches_the_public_path():
-    pytest.importorskip("pypardiso")   # optional, x86_64 only; SuperLU is tested above
+def test_pardiso_backend_matches_dense_and_pypardiso_s_own_solve():
+    pypardiso = pytest.importorskip("pypardiso")   # optional, x86_64 only; SuperLU above
     a, b = _spd()
     f = Factorized(a, backend="pardiso")
-    assert f.backend == "pardiso" and f._fast is not None
+    assert f.backend == "pardiso"
     exact = np.linalg.solve(a.toarray(), b)
     for rhs, ref in ((b[:, 0], exact[:, 0]), (b, exact)):
         fast = f.solve(rhs)
         assert fast.shape == ref.shape
         assert np.allclose(fast, ref, rtol=1e-10, atol=1e-12)
-        assert np.allclose(fast, f._solver.solve(f._matrix, np.ascontiguousarray(rhs)),
-                           rtol=1e-12, atol=1e-14)
+        assert np.allclose(fast, pypardiso.spsolve(a, rhs), rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.parametrize("backend", ["superlu", "pardiso"])
+def test_unsymmetric_systems_are_solved_as_general_matrices(backend):
+    if backend == "pardiso":
+        pytest.importorskip("pypardiso")
+    a, b = _spd()
+    skew = sparse.random(a.shape[0], a.shape[0], density=0.01, random_state=3)
+    a = (a + 5 * (skew - skew.T)).tocsr()          # damping makes the HB Jacobian like this
+    exact = np.linalg.solve(a.toarray(), b)
+    x = Factorized(a, backend=backend, symmetric=False).solve(b)
+    assert np.allclose(x, exact, rtol=1e-9, atol=1e-11)

@@ -9,7 +9,9 @@ from fem.harmonic_balance import (
     floquet_multipliers,
     solve_harmonic_balance,
 )
-from studies.steadystates import lifted_start, modal_model, modal_orbit
+from fem.modal import modal_model
+from fem.steady import lifted_start
+from reduction.starts import apriori_chiral_orbit
 
 
 @pytest.fixture(scope="module")
@@ -19,7 +21,7 @@ def model():
 
 @pytest.fixture(scope="module")
 def start(model):
-    return modal_orbit(model, "chiral")
+    return apriori_chiral_orbit(model)
 
 
 def _random_orbit(model, problem, seed=0, size_um=3e-3):

@@ -9,7 +9,9 @@ import pytest
 import fem.harmonic_continuation as hc
 from fem.harmonic_balance import HarmonicBalance, solve_harmonic_balance
 from fem.harmonic_continuation import continue_harmonic_balance
-from studies.steadystates import lifted_start, modal_model, modal_orbit
+from fem.modal import modal_model
+from fem.steady import lifted_start
+from reduction.starts import apriori_chiral_orbit
 
 
 @pytest.mark.slow
@@ -17,7 +19,7 @@ def test_the_continued_points_are_the_fixed_delta_prime_solutions():
     model = modal_model("coarse", 0.1)
     plate = model.sim.plate
     hb = HarmonicBalance(plate, (1, 3), delta_prime=0.1)
-    a = solve_harmonic_balance(hb, lifted_start(hb, modal_orbit(model, "chiral")))
+    a = solve_harmonic_balance(hb, lifted_start(hb, apriori_chiral_orbit(model)))
     b = solve_harmonic_balance(HarmonicBalance(plate, (1, 3), delta_prime=0.103), a.x)
     steps = list(continue_harmonic_balance(a, b, step=0.06, bounds=(0.05, 0.112), max_points=4))
     p = [s.orbit.problem.delta_prime for s in steps]

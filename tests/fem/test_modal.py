@@ -4,7 +4,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from fem.modal import ModalModel, discrete_parameters, free_mode_basis, simulate_modal
+from fem.modal import ModalModel, free_mode_basis, simulate_modal
+from reduction.parameters import discrete_parameters
 from fem.config import SimulationConfig
 from fem.simulation import Simulation
 from fem.transient import simulate

@@ -1,7 +1,7 @@
-"""Property-based tests (hypothesis) of what reads user input: the trace CSV reader, the
-typed configuration, and the numeric flag validators. Whatever the input, the answer is
-a correct value or the project's own one-line error, never another exception."""
-import argparse
+"""Property-based tests (hypothesis) of what reads user input: the trace CSV reader and
+the typed configuration (the flag validators: tests/studies/test_flag_properties.py).
+Whatever the input, the answer is a correct value or the project's own one-line error,
+never another exception."""
 import math
 
 import numpy as np
@@ -11,7 +11,6 @@ from hypothesis import strategies as st
 from fem.config import SimulationConfig
 from runfiles import RunFileError
 from runfiles.tracecsv import LENGTH_UNITS_NM, TIME_UNITS_US, read_trace_csv
-from studies.commands.common import number
 
 FAST = settings(max_examples=60, deadline=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -67,18 +66,3 @@ def test_configs_from_data_are_valid_or_refused_with_a_value_error(values):
     for k, v in values.items():
         got = getattr(cfg, k)
         assert got == v and (not isinstance(got, float) or math.isfinite(got))
-
-
-@FAST
-@given(text=st.one_of(st.text(max_size=12), st.floats().map(repr), st.integers().map(str)),
-       kind=st.sampled_from([float, int]), lo=st.sampled_from([None, 0, 3]),
-       open_=st.booleans())
-def test_numeric_validators_return_finite_values_in_range_or_refuse(text, kind, lo, open_):
-    parse = number(kind, lo=lo, lo_open=open_, hi=1e6)
-    try:
-        v = parse(text)
-    except argparse.ArgumentTypeError as exc:
-        assert str(exc) and "\n" not in str(exc)
-        return
-    assert isinstance(v, kind) and math.isfinite(v) and v <= 1e6
-    assert lo is None or (v > lo if open_ else v >= lo)

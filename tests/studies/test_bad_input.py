@@ -4,7 +4,9 @@ import os
 
 import numpy as np
 import pytest
-from clihelpers import assert_one_line_error, run_cli
+from clihelpers import assert_one_line_error, run_cli, run_cli_here
+
+from studies.cli import build_parser
 
 SIM = ["simulate", "--mesh", "coarse", "--duration-us", "0.05", "--delta-prime", "0.1"]
 MODAL = SIM + ["--model", "modal"]
@@ -187,25 +189,43 @@ CASES = {
 }
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("name", list(CASES))
 def test_bad_input(name, tmp_path):
+    """In this process: the error path is studies.cli.main's, whatever runs it."""
     args, needle = CASES[name]
     _inputs(tmp_path)
     before = {p for p in tmp_path.rglob("*")}
-    r = run_cli(*args, cwd=tmp_path)
+    r = run_cli_here(*args, cwd=tmp_path)
     assert_one_line_error(r, needle)
     left = {p for p in tmp_path.rglob("*")} - before
     assert not [p for p in left if p.is_file()], left
 
 
-def test_there_are_enough_cases_and_every_subcommand_has_some():
-    assert len(CASES) >= 60
-    commands = {a[0] if a[0] != "trimer" else f"trimer {a[1]}" for a, _ in CASES.values() if a}
-    assert {"simulate", "modes", "mesh", "fit", "predict", "figures", "modal-parameters",
-            "trimer fixed-point", "trimer trajectory", "trimer floquet", "trimer period",
-            "trimer basin", "trimer sweep", "steady", "continuation", "tongue", "reproduce",
-            "sweep", "sweep-plot"} <= commands
+@pytest.mark.parametrize("name", ["prefix is a directory", "foreign npz as fit trace",
+                                  "CSV without header"])
+def test_bad_input_as_a_real_process(name, tmp_path):
+    """A few cases through ``python -m studies``: the entry point prints the same line."""
+    args, needle = CASES[name]
+    _inputs(tmp_path)
+    assert_one_line_error(run_cli(*args, cwd=tmp_path), needle)
+
+
+def _subcommands(parser, prefix=""):
+    for action in parser._actions:                      # argparse keeps no public list
+        if action.__class__.__name__ == "_SubParsersAction":
+            for name, sub in action.choices.items():
+                nested = list(_subcommands(sub, f"{prefix}{name} "))
+                yield from nested or [f"{prefix}{name}"]
+
+
+def test_every_subcommand_of_the_parser_has_a_bad_input_case():
+    """Read from the real parser: a new command without a bad-input case fails here."""
+    covered = set()
+    for args, _ in CASES.values():
+        if args:
+            covered.add(" ".join(args[:2]) if args[0] == "trimer" else args[0])
+    missing = set(_subcommands(build_parser())) - covered
+    assert not missing, sorted(missing)
 
 
 def test_debug_shows_the_traceback(tmp_path):

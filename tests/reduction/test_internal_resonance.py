@@ -4,14 +4,15 @@ its own chiral steady state."""
 import numpy as np
 import pytest
 
-from studies.steadystates import modal_family, modal_model
+from fem.modal import modal_model
+from reduction.starts import apriori_chiral_start
 
 pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
 def setting():
-    from fem.modal import discrete_parameters
+    from reduction.parameters import discrete_parameters
 
     model = modal_model("coarse", 0.1, 34)
     return model, discrete_parameters(model.sim, with_internal_resonance=True)
@@ -36,13 +37,12 @@ def test_the_resonant_singlets_are_modes_30_and_33_and_the_amplitude_tunes_30_to
 def test_the_tuned_frequency_is_the_orbit_averaged_tangent(setting):
     """Ω_z,eff² = Ω_z² + tuning·r² against the mean over the δ′ = 0.1 orbit of the full
     model's tangent in mode 30's direction (every other mode's response included)."""
-    from dynamics.periodic import solve_orbit
-    from fem.steady import orbit_readout
+    from fem.steady import rotation_in_modes, steady_state
 
     model, par = setting
-    fam = modal_family(model, "delta-prime", "chiral")
-    orbit = solve_orbit(fam.problem_at(fam.p0), fam.start)
-    r = float(np.mean(orbit_readout(orbit, model)["amplitude_nm"]))
+    orbit, read = steady_state(model, "chiral", apriori_chiral_start(model, par),
+                               rotation_in_modes(model))
+    r = float(np.mean(read["amplitude_nm"]))
     t = orbit.problem.t0 + np.linspace(0, orbit.problem.period, 48, endpoint=False)
     q = orbit.sample(t)[: model.n]
     k30 = np.mean([model.stretch.jacobian(qi)[30, 30] for qi in q.T]) + model.k0[30, 30]
@@ -55,10 +55,9 @@ def test_the_tuned_frequency_is_the_orbit_averaged_tangent(setting):
 
 def _amplitudes(model, delta_primes):
     """Chiral steady amplitudes (nm) of a modal model along δ′, each from the last."""
-    from fem.resonance_factor import chiral_amplitudes
-    from studies.steadystates import apriori_chiral_start
+    from reduction.resonance_factor import chiral_amplitudes
 
-    return np.array(chiral_amplitudes(model, apriori_chiral_start, delta_primes)[0])
+    return np.array(chiral_amplitudes(model, delta_primes)[0])
 
 
 def test_the_apriori_extended_model_is_the_galerkin_model_on_its_four_modes(setting):
@@ -110,12 +109,11 @@ def test_the_resonant_block_and_a_plate_without_the_resonance(setting):
     """The modes that carry the resonance on `coarse`, and the factor's no-regression limit:
     a 12-mode model has no mode near 3ω1, so its factor is 1 exactly (the paper's rule)."""
     from fem.modal import ModalModel
-    from fem.resonance_factor import resonance_factor, resonant_block
-    from studies.steadystates import apriori_chiral_start
+    from reduction.resonance_factor import resonance_factor, resonant_block
 
     model, _ = setting
     assert resonant_block(model) == {"resonators": [0, 1, 2], "resonant": [30, 31, 32, 33],
                                      "companions": [3, 4]}
     twelve = ModalModel(model.sim, 12)
     assert resonant_block(twelve)["resonant"] == []
-    assert resonance_factor(twelve, apriori_chiral_start, 0.1, 0.2)["factor"] == 1.0
+    assert resonance_factor(twelve, 0.1, 0.2)["factor"] == 1.0

@@ -16,8 +16,11 @@ import time
 
 import numpy as np
 
-from .modal import ModalModel, plate_of_run
-from .steady import rotation_in_modes, steady_state
+from fem.modal import ModalModel
+from fem.steady import rotation_in_modes, steady_state
+
+from .parameters import plate_of_run
+from .starts import apriori_chiral_start
 
 
 def degenerate_groups(model, tol: float = 1e-6) -> list[list[int]]:
@@ -53,18 +56,19 @@ def resonant_block(model, window: float = 0.05) -> dict:
             "companions": below[0] if (resonant and below) else []}
 
 
-def chiral_amplitudes(model, start_of, delta_primes) -> tuple[list[float], bool]:
+def chiral_amplitudes(model, delta_primes) -> tuple[list[float], bool]:
     """Mean centroid amplitudes (nm) of ``model``'s chiral steady state along
-    ``delta_primes``, each solve started from the last orbit (the first from
-    ``start_of(model)``), and whether the last is stable. Raises ValueError where the
+    ``delta_primes``, each solve started from the last orbit (the first from the a-priori
+    fixed point, :func:`~reduction.starts.apriori_chiral_start`), and whether the last is
+    stable. Raises ValueError where the
     branch ends on the way (past the fold of the 1:3 resonance loop)."""
     symmetry = rotation_in_modes(model)
     amps, guess, orbit = [], None, None
     for dp in delta_primes:
         m = model.with_pump(delta_prime=float(dp))
         try:
-            orbit, read = steady_state(m, "chiral", start_of(m) if guess is None else guess,
-                                       symmetry)
+            start = apriori_chiral_start(m) if guess is None else guess
+            orbit, read = steady_state(m, "chiral", start, symmetry)
         except RuntimeError as exc:
             raise ValueError(
                 f"the chiral branch followed from δ′ = {delta_primes[0]:g} ends before "
@@ -75,17 +79,16 @@ def chiral_amplitudes(model, start_of, delta_primes) -> tuple[list[float], bool]
     return amps, bool(orbit.stable)
 
 
-def resonance_factor(model, start_of, delta_prime_from: float, delta_prime_to: float,
+def resonance_factor(model, delta_prime_from: float, delta_prime_to: float,
                      window: float = 0.05, steps: int = 10) -> dict:
     """How much the 1:3 resonance changes the chiral amplitude ratio R*(δ′_to)/R*(δ′_from).
 
     The ratio of the Galerkin model on resonators + companions + resonant modes over that
     on resonators + companions (:func:`resonant_block`; ``model.restricted``), each
-    followed in ``steps`` equal δ′ steps; ``start_of(model)`` gives a chiral start (the
-    a-priori discrete fixed point). Exactly 1 where no mode lies in the window (e.g. a
-    12-mode model). Multiplying the paper's rule (which carries the three-oscillator
-    physics: exact to 0.07 % on a plate without the resonance) by it gives the extended
-    prediction (fitting/predict.py, docs/modal.md).
+    followed in ``steps`` equal δ′ steps from the a-priori discrete fixed point. Exactly
+    1 where no mode lies in the window (e.g. a 12-mode model). Multiplying the paper's
+    rule (which carries the three-oscillator physics: exact to 0.07 % on a plate without
+    the resonance) by it gives the extended prediction (fitting/predict.py, docs/modal.md).
     """
     t0 = time.perf_counter()
     block = resonant_block(model, window)
@@ -96,18 +99,18 @@ def resonance_factor(model, start_of, delta_prime_from: float, delta_prime_to: f
     path = np.linspace(delta_prime_from, delta_prime_to, steps + 1)
     base = block["resonators"] + block["companions"]
     with_r, stable = chiral_amplitudes(model.restricted(sorted(base + block["resonant"])),
-                                       start_of, path)
-    without, _ = chiral_amplitudes(model.restricted(base), start_of, path)
+                                       path)
+    without, _ = chiral_amplitudes(model.restricted(base), path)
     ratio_with, ratio_without = with_r[-1] / with_r[0], without[-1] / without[0]
     return {**out, "factor": ratio_with / ratio_without, "ratio_with": ratio_with,
             "ratio_without": ratio_without, "stable": stable,
             "wall_s": time.perf_counter() - t0}
 
 
-def run_resonance_factor(config: dict, n_modes: int, start_of, delta_prime_from: float,
+def run_resonance_factor(config: dict, n_modes: int, delta_prime_from: float,
                          delta_prime_to: float) -> dict:
     """:func:`resonance_factor` of the plate a run configuration describes, on its lowest
     ``n_modes`` modes (a modal run: its own N). The plate is built once per process
-    (:func:`fem.modal.plate_of_run`): a sweep asks for one factor per δ′."""
+    (:func:`~reduction.parameters.plate_of_run`): a sweep asks for one factor per δ′."""
     model = ModalModel(plate_of_run(config), n_modes).with_pump(delta_prime=delta_prime_from)
-    return resonance_factor(model, start_of, delta_prime_from, delta_prime_to)
+    return resonance_factor(model, delta_prime_from, delta_prime_to)

@@ -27,12 +27,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .eigen import eigen_study
-from .quartic import StretchingQuartic
-from .units import NM_PER_UM
+from fem.eigen import eigen_study
+from fem.modal import DEFAULT_MODES
+from fem.quartic import StretchingQuartic
+from fem.units import NM_PER_UM
 
 
-def a1_singlets(sim, n_modes: int = 34, window: float = 0.05):
+def a1_singlets(sim, n_modes: int = DEFAULT_MODES, window: float = 0.05):
     """(index, free-coordinate mode) of the A1 singlets within ``window`` of 3ω1."""
     p = sim.plate
     modes = eigen_study(sim.trimesh, n=n_modes, material=p.material,
@@ -49,7 +50,7 @@ def a1_singlets(sim, n_modes: int = 34, window: float = 0.05):
     return out
 
 
-def internal_resonance(sim, psi_nm: np.ndarray, omega: float, n_modes: int = 34,
+def internal_resonance(sim, psi_nm: np.ndarray, omega: float, n_modes: int = DEFAULT_MODES,
                        window: float = 0.05) -> list[dict]:
     """One entry per A1 singlet near 3ω1 (see the module docstring). ``psi_nm``: the three
     localised resonator coordinates scaled to centroid nm; ``omega`` = ω1/ω0."""

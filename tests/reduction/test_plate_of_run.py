@@ -8,7 +8,7 @@ import pytest
 from fem.config import PLATE_FIELDS, SimulationConfig
 from fem.damping import RayleighDamping
 from fem.material import Material, Prestress
-from fem.modal import discrete_parameters, plate_of_run, run_singlets
+from reduction.parameters import discrete_parameters, plate_of_run, run_singlets
 from fem.simulation import Simulation
 
 SIN_LIKE = Material(thickness_nm=0.69, youngs_modulus_pa=8e11, poisson_ratio=0.3,

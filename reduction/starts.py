@@ -1,0 +1,59 @@
+"""Where the plate's orbit solvers start, and what the three-oscillator model says of a
+plate, a priori: the averaged fixed point of the a-priori discrete trimer
+(eq:trimerfp) as a chiral state of the modal model, and the paper's rule along δ′ on the a-priori
+parameters."""
+from __future__ import annotations
+
+import numpy as np
+
+from fem.steady import chiral_start, rotation_in_modes, steady_state
+from reduced.averaging import fixed_point_amplitude, fixed_point_phase
+from reduced.model import TrimerParams
+
+from .parameters import discrete_parameters
+
+
+def apriori_trimer(model, par: dict | None = None) -> TrimerParams:
+    """The a-priori discrete trimer of a modal model at its own pump and damping: δ the
+    own region's pump minus the neighbours' leak, ε the pumped mode's damping rate
+    (:class:`fem.damping.RayleighDamping`), Γ at the model's detuning. ``par``: the
+    a-priori parameters (:func:`~reduction.parameters.discrete_parameters`), computed if
+    not given."""
+    par = discrete_parameters(model.sim) if par is None else par
+    delta = model.delta_prime * (par["delta_per_delta_prime"]
+                                 - par["neighbour_delta_per_delta_prime"])
+    w0, w1 = par["omega0_rad_per_us"], par["omega1_rad_per_us"]
+    tp = TrimerParams.from_omega(par["omega"], epsilon=model.rayleigh.epsilon(w1, w0),
+                                 delta=delta, alpha=par["alpha"])
+    return tp.with_(gamma=tp.omega * model.gamma / w1)
+
+
+def apriori_chiral_start(model, par: dict | None = None) -> np.ndarray:
+    """The averaged fixed point (r*, c*) of :func:`apriori_trimer`, as a ccw state of the
+    modal model. Raises ValueError below the parametric threshold."""
+    tp = apriori_trimer(model, par)
+    r, c = fixed_point_amplitude(tp), fixed_point_phase(tp)
+    if not np.isfinite(r):
+        raise ValueError(f"no chiral steady state at δ′ = {model.delta_prime}: below the "
+                         "parametric threshold")
+    return chiral_start(model, r, c)
+
+
+def apriori_chiral_orbit(model, par: dict | None = None):
+    """The modal model's chiral steady orbit, solved from :func:`apriori_chiral_start`
+    with the space-time symmetry (:func:`fem.steady.steady_state`)."""
+    orbit, _ = steady_state(model, "chiral", apriori_chiral_start(model, par),
+                            rotation_in_modes(model))
+    return orbit
+
+
+def apriori_paper_rule(model, delta_primes, r0_nm: float, delta_prime0: float) -> np.ndarray:
+    """The paper's prediction R*(δ′) = R*₀ r*(δ′)/r*(δ′₀) (eq:newFEMfp) with the a-priori
+    discrete parameters of ``model``: the curve the three-oscillator model draws."""
+    par = discrete_parameters(model.sim)
+    per = par["delta_per_delta_prime"] - par["neighbour_delta_per_delta_prime"]
+
+    def r_star(d):
+        return fixed_point_amplitude(TrimerParams.from_omega(
+            par["omega"], epsilon=par["epsilon"], delta=per * d, alpha=par["alpha"]))
+    return np.array([r0_nm * r_star(d) / r_star(delta_prime0) for d in delta_primes])
