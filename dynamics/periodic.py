@@ -92,6 +92,16 @@ def flow(model: SecondOrderModel, z0, t0: float, t1: float, rtol: float = 1e-9,
     return z1, phi, int(sol.nfev), sol
 
 
+def monodromy(model: SecondOrderModel, t0: float, t1: float, rtol: float = 1e-11) -> np.ndarray:
+    """Φ = ∂z(t1)/∂z(t0) of ``model`` linearised about its zero state (ż = A(t) z with the
+    tangent at x = 0): over one pump period, the Floquet matrix of the pumped linear model.
+    The one variational flow of the project: the trimer's, the modal model's and the full
+    plate's Floquet analyses all call it (the last on its linearisation about an orbit)."""
+    n = model.mass.shape[0]
+    _, phi, _, _ = flow(model, np.zeros(2 * n), t0, t1, rtol)
+    return phi
+
+
 def shoot(problem: OrbitProblem, z, jacobian: bool = True):
     """(G(z) − z, ∂G/∂z − I or None) for the reduced map G = S⁻¹ φ(·; t0, t0 + T/m)."""
     s_inv = np.linalg.inv(problem.state_symmetry())

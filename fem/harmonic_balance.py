@@ -380,48 +380,6 @@ def solve_on_branch(problem: HarmonicBalance, x0: np.ndarray, tangent, tol: floa
                          res.preconditioners, res.converged, res.wall_s)
 
 
-def floquet_multipliers(orbit: HarmonicOrbit, phi: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
-    """Floquet multipliers over the period T of the plate linearised about ``orbit``,
-    projected on the span of ``phi`` (M-orthonormal, free coordinates), by decreasing
-    modulus.
-
-    The tangent K(t) = K_lin(t) + ∂f_nl(y(t)) is exact (condensed) at the samples; quadratic
-    in the odd-harmonic orbit, it has the period T/2 and harmonics of 2ω up to h_max, so
-    2h_max + 2 samples of Φᵀ K Φ over T/2 give it exactly at every t. The monodromy of
-    q̈ + Φᵀ C Φ q̇ + Φᵀ K(t) Φ q = 0 over T/2 (DOP853) squared is that of T.
-    """
-    from scipy.integrate import solve_ivp
-
-    p, plate = orbit.problem, orbit.problem.plate
-    half = 0.5 * p.basis.period
-    ns = 2 * max(max(p.basis.harmonics), 1) + 2
-    ts = np.arange(ns) * (half / ns)
-    y = orbit.sample(ts)
-    m = phi.shape[1]
-    kq = np.array([phi.T @ (p.linear_stiffness(t) @ phi + (plate.stretching_derivative(
-        np.repeat(y[:, k:k + 1], m, axis=1), phi) if plate.nonlinear else 0.0))
-        for k, t in enumerate(ts)])
-    kq = 0.5 * (kq + kq.transpose(0, 2, 1))        # symmetric up to round-off
-    spec = np.fft.rfft(kq, axis=0) / ns
-    weights = np.full(len(spec), 2.0)
-    weights[0] = 1.0
-    if ns % 2 == 0:
-        weights[-1] = 1.0
-    harm = np.arange(len(spec))
-    c = phi.T @ (plate.damping @ phi)
-
-    def rhs(t, z):
-        k = np.real(np.tensordot(weights * np.exp(1j * harm * (2 * np.pi / half) * t), spec, 1))
-        q = z.reshape(2 * m, 2 * m)
-        return np.vstack([q[m:], -k @ q[:m] - c @ q[m:]]).ravel()
-    sol = solve_ivp(rhs, (0.0, half), np.eye(2 * m).ravel(), method="DOP853", rtol=rtol,
-                    atol=1e-3 * rtol)
-    if not sol.success:
-        raise RuntimeError(f"the variational flow failed: {sol.message}")
-    mu = np.linalg.eigvals(sol.y[:, -1].reshape(2 * m, 2 * m)) ** 2
-    return mu[np.argsort(-np.abs(mu))]
-
-
 def _clean(s: np.ndarray) -> np.ndarray:
     """Round-off of the trigonometric integrals set to exact zeros (keeps J_lin sparse)."""
     s = np.array(s, dtype=float)

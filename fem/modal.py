@@ -23,6 +23,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from dynamics.integrators import NewtonStats, State
+from dynamics.periodic import monodromy
 from runfiles import RunLock, RunPaths
 
 from .config import SimulationConfig
@@ -44,7 +45,7 @@ by the chiral amplitude): without it the steady amplitude is 0.5 % high at δ′
 def free_mode_basis(sim: Simulation, n_modes: int) -> np.ndarray:
     """The lowest ``n_modes`` modes of the run's plate, M-orthonormal in free coordinates,
     without the quartic: a basis for Floquet multipliers
-    (:func:`fem.harmonic_balance.floquet_multipliers`), an eigen study only."""
+    (:func:`fem.plate_floquet.floquet_multipliers`), an eigen study only."""
     modes = sim.modes
     if n_modes > modes.modes.shape[1]:
         p = sim.plate
@@ -173,15 +174,8 @@ class ModalModel:
 def linear_floquet_growth(sim: Simulation, n_modes: int = 6) -> float:
     """Growth rate ln|ρ|max / T of the linear modal system over one pump period T = 2π/Γ."""
     model = ModalModel(sim, n_modes, nonlinear=False)
-    n = model.n
     period = 2 * np.pi / model.gamma
-
-    def f(t, z):
-        zz = z.reshape(2 * n, 2 * n)
-        return np.column_stack([model.rhs(t, zz[:, i]) for i in range(2 * n)]).ravel()
-
-    sol = solve_ivp(f, (0, period), np.eye(2 * n).ravel(), method="DOP853", rtol=1e-11, atol=1e-13)
-    rho = np.linalg.eigvals(sol.y[:, -1].reshape(2 * n, 2 * n).T)
+    rho = np.linalg.eigvals(monodromy(model, 0.0, period))
     return float(np.log(np.abs(rho).max()) / period)
 
 

@@ -9,21 +9,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from dynamics import periodic
 
-from .model import TrimerParams, linear_matrix
+from .model import TrimerModel, TrimerParams
 
 
-def monodromy(params: TrimerParams, rtol: float = 1e-11, atol: float = 1e-13) -> np.ndarray:
-    """Φ(T): the fundamental matrix of the linearised trimer over one period T = 2π/γ."""
-    n2 = 2 * params.n
-    period = 2 * np.pi / params.gamma_value
-
-    def f(t, y):
-        return (linear_matrix(t, params) @ y.reshape(n2, n2)).ravel()
-
-    sol = solve_ivp(f, (0.0, period), np.eye(n2).ravel(), method="DOP853", rtol=rtol, atol=atol)
-    return sol.y[:, -1].reshape(n2, n2)
+def monodromy(params: TrimerParams, rtol: float = 1e-11) -> np.ndarray:
+    """Φ(T): the fundamental matrix of the linearised trimer over one period T = 2π/γ
+    (:func:`dynamics.periodic.monodromy`; J(t) is :func:`~reduced.model.linear_matrix`)."""
+    return periodic.monodromy(TrimerModel(params), 0.0, 2 * np.pi / params.gamma_value, rtol)
 
 
 @dataclass(frozen=True)

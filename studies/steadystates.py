@@ -17,7 +17,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from dynamics.continuation import ContinuationSettings, continue_branch
-from dynamics.periodic import PeriodicOrbit, flow, multipliers, shoot
+from dynamics.periodic import PeriodicOrbit, monodromy, multipliers, shoot
 
 PARAMETER_NAMES = ("delta-prime", "detuning", "q-factor")
 
@@ -175,9 +175,7 @@ def continuation(family: Family, p_end: float, settings=CONTINUATION, bounds=Non
 # --- the parametric-instability tongue ------------------------------------------------------
 def _max_multiplier(model) -> float:
     """max |ρ| of the linear model over one pump period 2π/Γ (the zero state's Floquet)."""
-    z0 = np.zeros(2 * model.n)
-    z0[0] = 1e-12
-    _, phi, _, _ = flow(model, z0, 0.0, 2 * np.pi / model.gamma, 1e-9)
+    phi = monodromy(model, 0.0, 2 * np.pi / model.gamma, 1e-9)
     return float(np.abs(np.linalg.eigvals(phi)).max())
 
 
@@ -361,11 +359,11 @@ def fem_steady(mesh: str, delta_prime: float, branch: str = "chiral", harmonics=
                modes: int | None = None, progress=None) -> dict:
     """The full plate's steady state by harmonic balance (docs/steady_fem.md), as the
     ``steady --model fem`` JSON: started from the modal orbit (``modes`` modes,
-    :data:`fem.modal.DEFAULT_MODES` by default) lifted to the mesh; Floquet multipliers of the plate linearised about it on
-    the modal basis; the modal answer beside it."""
-    from fem.harmonic_balance import (HARMONICS, HarmonicBalance, floquet_multipliers,
-                                      solve_harmonic_balance)
+    :data:`fem.modal.DEFAULT_MODES` by default) lifted to the mesh; Floquet multipliers of
+    the plate linearised about it on the modal basis; the modal answer beside it."""
+    from fem.harmonic_balance import HARMONICS, HarmonicBalance, solve_harmonic_balance
     from fem.modal import modal_model
+    from fem.plate_floquet import floquet_multipliers
     from fem.steady import lifted_start, orbit_readout
 
     t_wall = time.perf_counter()
@@ -501,7 +499,7 @@ def _corrected_modal_point(model, harmonics, orbit_at, modal_curve, i):
 def _branch_row(orbit, model, phi, modal_rows, modal_curve, wall_s, rejected=()) -> dict:
     """A full-plate branch point beside the nearest point of the modal branch; its Floquet
     multipliers on the basis ``phi``."""
-    from fem.harmonic_balance import floquet_multipliers
+    from fem.plate_floquet import floquet_multipliers
 
     p = orbit.problem.delta_prime
     mu = floquet_multipliers(orbit, phi)

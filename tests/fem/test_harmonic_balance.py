@@ -3,13 +3,9 @@ time-domain force, the exact Jacobian, and the steady state against the modal or
 import numpy as np
 import pytest
 
-from fem.harmonic_balance import (
-    HarmonicBalance,
-    HarmonicBasis,
-    floquet_multipliers,
-    solve_harmonic_balance,
-)
+from fem.harmonic_balance import HarmonicBalance, HarmonicBasis, solve_harmonic_balance
 from fem.modal import modal_model
+from fem.plate_floquet import floquet_multipliers
 from fem.steady import lifted_start
 from reduction.starts import apriori_chiral_orbit
 

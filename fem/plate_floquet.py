@@ -1,0 +1,54 @@
+"""Floquet multipliers of the full plate about a harmonic-balance orbit
+(:class:`fem.harmonic_balance.HarmonicOrbit`), on a basis of its modes: the stability the
+``steady --model fem`` and ``continuation --model fem`` answers report."""
+from __future__ import annotations
+
+import numpy as np
+
+from dynamics.periodic import monodromy
+
+from .harmonic_balance import HarmonicOrbit
+
+
+def floquet_multipliers(orbit: HarmonicOrbit, phi: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
+    """Floquet multipliers over the period T of the plate linearised about ``orbit``,
+    projected on the span of ``phi`` (M-orthonormal, free coordinates), by decreasing
+    modulus.
+
+    The tangent K(t) = K_lin(t) + ∂f_nl(y(t)) is exact (condensed) at the samples; quadratic
+    in the odd-harmonic orbit, it has the period T/2 and harmonics of 2ω up to h_max, so
+    2h_max + 2 samples of Φᵀ K Φ over T/2 give it exactly at every t. The monodromy of
+    q̈ + Φᵀ C Φ q̇ + Φᵀ K(t) Φ q = 0 over T/2 (:func:`dynamics.periodic.monodromy`)
+    squared is that of T.
+    """
+    p, plate = orbit.problem, orbit.problem.plate
+    half = 0.5 * p.basis.period
+    ns = 2 * max(max(p.basis.harmonics), 1) + 2
+    ts = np.arange(ns) * (half / ns)
+    y = orbit.sample(ts)
+    m = phi.shape[1]
+    kq = np.array([phi.T @ (p.linear_stiffness(t) @ phi + (plate.stretching_derivative(
+        np.repeat(y[:, k:k + 1], m, axis=1), phi) if plate.nonlinear else 0.0))
+        for k, t in enumerate(ts)])
+    kq = 0.5 * (kq + kq.transpose(0, 2, 1))        # symmetric up to round-off
+    spec = np.fft.rfft(kq, axis=0) / ns
+    weights = np.full(len(spec), 2.0)
+    weights[0] = 1.0
+    if ns % 2 == 0:
+        weights[-1] = 1.0
+    harm = np.arange(len(spec))
+
+    class Linearised:                      # q̈ + Φᵀ C Φ q̇ + K_q(t) q = 0 (the protocol's)
+        mass, damping = np.eye(m), phi.T @ (plate.damping @ phi)
+
+        @staticmethod
+        def tangent(q, t):
+            return np.real(np.tensordot(weights * np.exp(1j * harm * (2 * np.pi / half) * t),
+                                        spec, 1))
+
+        @staticmethod
+        def force(q, t):
+            return Linearised.tangent(q, t) @ q
+
+    mu = np.linalg.eigvals(monodromy(Linearised, 0.0, half, rtol)) ** 2
+    return mu[np.argsort(-np.abs(mu))]
