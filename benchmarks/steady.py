@@ -32,7 +32,7 @@ def modal_rows(args):
     from dynamics.linsolve import backend_name
     from fem.modal import simulate_modal
     from fem.modal import modal_model
-    from studies.steadystates import modal_family, steady
+    from studies.families import modal_family, steady
 
     rows = []
     for dp in args.delta_prime:
@@ -64,7 +64,7 @@ def fem_rows(args):
     from fem.config import SimulationConfig
     from fem.transient import simulate
     from fem.modal import modal_model
-    from studies.steadystates import fem_steady, write_orbit_run
+    from studies.fem_steady import fem_steady, write_orbit_run
 
     rows = []
     for dp in args.delta_prime:

@@ -71,6 +71,19 @@ def orbit_readout(orbit, params: TrimerParams, samples: int = 2048) -> dict:
             "phase_steps_rad": phase_steps(t, x, params.gamma_value / 2, 1.0)}
 
 
+def non_chiral_start(params: TrimerParams, seed: int = 1, t_end: float = 20000.0) -> np.ndarray:
+    """A start for the non-chiral orbit: the end of a long transient (``t_end`` in 1/ω0)
+    from a seeded random state of norm ~0.3. Raises ValueError where it ends chiral."""
+    from .trajectory import trajectory
+
+    tr = trajectory(params, 0.3 * np.random.default_rng(seed).standard_normal(2 * params.n),
+                    t_end=t_end, window=200.0)
+    if tr.end_state["state"] == "chiral":
+        raise ValueError("the transient from a random start ended chiral: no non-chiral state "
+                         "found to start from at these parameters")
+    return tr.y[:, -1]
+
+
 def steady_state(params: TrimerParams, branch: str = "chiral", guess=None) -> tuple:
     """(orbit, read-out) of the steady state on ``branch``, from ``guess`` (default: the
     averaged fixed point, for the chiral branch)."""

@@ -218,7 +218,7 @@ def modal_steady_nm(mesh: str, delta_prime: float, modes: int) -> dict:
     """The chiral steady state of the modal model (mean amplitude, stability, wall)."""
     from fem.modal import modal_model
 
-    from .steadystates import modal_family, steady
+    from .families import modal_family, steady
 
     out = steady(modal_family(modal_model(mesh, delta_prime, modes), "delta-prime", "chiral"))
     return {"R_star_nm": float(np.mean(out["amplitude_nm"])), "stable": out["stable"],
@@ -244,7 +244,7 @@ def predict_stage(s: Settings, fit: dict, root, progress) -> dict:
 def extended_rule(fit: dict, s: Settings) -> float:
     """The extended model's prediction (``predict`` on the ``fit --model extended``): the
     paper's rule on its global fit times the plate's resonance factor, a priori from the
-    mesh (:func:`studies.steadystates.extended_prediction`)."""
+    mesh (:func:`reduction.prediction.extended_prediction`)."""
     from reduction.prediction import extended_prediction
 
     return float(extended_prediction(fit, s.delta_prime_to / s.delta_prime_from)["R_star_nm"])

@@ -100,7 +100,7 @@ def steady_case(case: dict, folder) -> dict:
     """A periodic steady state (``steady`` JSON, lists flattened by the table)."""
     from fem.modal import modal_model
 
-    from .steadystates import modal_family, steady, trimer_family
+    from .families import modal_family, steady, trimer_family
 
     branch = case.get("branch", "chiral")
     if case.get("model", "modal") == "trimer":
@@ -119,7 +119,7 @@ def threshold_case(case: dict, folder) -> dict:
     """The modal model's parametric threshold δ′ at (Q, Γ/2ω1) and the discrete model's."""
     from fem.modal import modal_model
 
-    from .steadystates import zero_state_threshold
+    from .tongues import zero_state_threshold
 
     _unknown(case, ("mesh", "modes", "q_factor", "detuning", "delta_prime_max"))
     t0 = time.perf_counter()

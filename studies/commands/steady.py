@@ -94,7 +94,7 @@ def register(sub) -> None:
 
 def _family(args, parameter: str, branch: str, p0: float):
     from fem.modal import modal_model
-    from studies import steadystates as ss
+    from studies import families as ss
 
     if args.model == "trimer":
         from reduced.steady import with_parameter
@@ -102,7 +102,8 @@ def _family(args, parameter: str, branch: str, p0: float):
             trimer_params(args)
         guess = None
         if branch == "non-chiral":
-            guess = _trimer_transient_end(params)
+            from reduced.steady import non_chiral_start
+            guess = non_chiral_start(params)
         return ss.trimer_family(params, parameter or "delta-prime", branch, guess)
     delta_prime = p0 if parameter == "delta-prime" else args.delta_prime
     if delta_prime is None:
@@ -120,23 +121,9 @@ def _family(args, parameter: str, branch: str, p0: float):
     return ss.modal_family(model, parameter or "delta-prime", branch, start, t0)
 
 
-def _trimer_transient_end(params):
-    """A non-chiral start of the trimer: the end of a long transient from a random state."""
-    import numpy as np
-
-    from reduced.trajectory import trajectory
-
-    tr = trajectory(params, 0.3 * np.random.default_rng(1).standard_normal(2 * params.n),
-                    t_end=20000.0, window=200.0)
-    if tr.end_state["state"] == "chiral":
-        raise UsageError("the transient from a random start ended chiral: no non-chiral state "
-                         "found to start from at these parameters")
-    return tr.y[:, -1]
-
-
 def run_steady(args) -> int:
     """One steady state."""
-    from studies.steadystates import steady
+    from studies.families import steady
 
     if args.model == "fem":
         return _run_fem_steady(args)
@@ -161,7 +148,7 @@ def _run_fem_steady(args) -> int:
     """The full plate's steady state by harmonic balance (docs/steady_fem.md)."""
     import sys
 
-    from studies.steadystates import fem_steady, write_orbit_run
+    from studies.fem_steady import fem_steady, write_orbit_run
 
     if args.delta_prime is None:
         raise UsageError("--delta-prime is required for --model fem")
@@ -192,31 +179,22 @@ def _run_fem_steady(args) -> int:
 def _branch_curve(args, branch: str, start: float) -> dict:
     """One branch from ``start`` to both ends (and, for the modal chiral branch in δ′,
     the paper's rule drawn from its δ′ = 0.1 point): run in a worker process each."""
-    import numpy as np
-
-    from reduction.starts import apriori_paper_rule
-    from studies.steadystates import continuation_between
+    from studies.families import continuation_between, paper_rule_reference
 
     family = _family(args, args.parameter, branch, start)
     curve = continuation_between(family, args.p_from, args.p_to)
-    rows, curve["reference"] = curve["rows"], None
-    ps = [r["parameter"] for r in rows]
-    if branch == "chiral" and args.model == "modal" and args.parameter == "delta-prime" and \
-            rows and min(ps) <= 0.1 <= max(ps):
-        low = [r for r in rows if r["stable"] and r["parameter"] <= 0.15]   # monotone there
-        r0 = float(np.interp(0.1, [r["parameter"] for r in low], [r["amplitude"][0] for r in low]))
-        xs = np.linspace(min(ps), max(ps), 200)
-        curve["reference"] = (xs, apriori_paper_rule(family.problem_at(start).model, xs, r0, 0.1),
-                              "the paper's rule from δ′ = 0.1 (a-priori parameters)")
+    curve["reference"] = None
+    if branch == "chiral" and args.model == "modal" and args.parameter == "delta-prime":
+        curve["reference"] = paper_rule_reference(family, curve["rows"], start)
     return curve
 
 
 def run_continuation(args) -> int:
     """Follow one or both branches (in parallel, one process each); write CURVE.csv and
     CURVE.png."""
-    import os
-    from concurrent.futures import ProcessPoolExecutor
+    import functools
 
+    from studies.families import follow_branches
     from studies.steadyplots import plot_continuation, write_curve_csv
 
     paths = Path(f"{args.output}.csv"), Path(f"{args.output}.png")
@@ -231,12 +209,7 @@ def run_continuation(args) -> int:
         raise UsageError("--harmonics belongs to --model fem")
     t0 = time.perf_counter()
     branches = BRANCHES if args.branch == "both" else (args.branch,)
-    if len(branches) > 1 and (os.cpu_count() or 1) > 1:
-        with ProcessPoolExecutor(max_workers=len(branches)) as pool:
-            jobs = {b: pool.submit(_branch_curve, args, b, start) for b in branches}
-            curves = {b: job.result() for b, job in jobs.items()}
-    else:
-        curves = {b: _branch_curve(args, b, start) for b in branches}
+    curves = follow_branches(functools.partial(_branch_curve, args, start=start), branches)
     reference = curves.get("chiral", {}).get("reference")
     write_curve_csv(paths[0], curves)
     plot_continuation(paths[1], curves, args.parameter, args.model, args.transients, reference,
@@ -257,7 +230,7 @@ def _run_fem_continuation(args, paths, start) -> int:
     import sys
 
     from studies.steadyplots import plot_fem_continuation, write_fem_curve_csv
-    from studies.steadystates import FLOQUET_MODES, fem_continuation
+    from studies.fem_branch import FLOQUET_MODES, fem_continuation
 
     if args.parameter != "delta-prime" or args.branch != "chiral":
         raise UsageError("--model fem follows the chiral branch in delta-prime only")
@@ -304,7 +277,7 @@ def run_tongue(args) -> int:
     import numpy as np
 
     from studies.steadyplots import plot_tongue, write_tongue_csv
-    from studies.steadystates import tongue, trimer_tongue
+    from studies.tongues import tongue, trimer_tongue
 
     paths = Path(f"{args.output}.csv"), Path(f"{args.output}.png")
     check_outputs(*paths)

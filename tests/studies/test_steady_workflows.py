@@ -1,4 +1,4 @@
-"""The modal model's steady-state workflows (studies/steadystates.py) against transients:
+"""The modal model's steady-state workflows (studies/families.py, studies/tongues.py) against transients:
 the tongue's threshold, and the stability along the 1:3 resonance loop (coarse)."""
 import numpy as np
 import pytest
@@ -23,7 +23,7 @@ def _growth(model, delta_prime):
 
 
 def test_the_tongue_threshold_is_where_linear_transients_turn_from_decay_to_growth(model):
-    from studies.steadystates import tongue
+    from studies.tongues import tongue
     th = tongue("coarse", [1.0], [0.01, 0.1], modes=12)["rows"][0]["threshold_delta_prime"]
     below, above = 0.9 * th, 1.1 * th
     g_lo, g_hi = _growth(model, below), _growth(model, above)
@@ -39,7 +39,7 @@ def test_transients_stay_on_stable_parts_of_the_resonance_loop_and_leave_its_mid
     leaves (within a few µs: |μ| ≈ 1.07 a period)."""
     from scipy.integrate import solve_ivp
 
-    from studies.steadystates import continuation, modal_family
+    from studies.families import continuation, modal_family
     m = modal_model("coarse", 0.19)
     curve = continuation(modal_family(m, "delta-prime", "chiral"), 0.23, bounds=(0.15, 0.23))
     rows, states = curve["rows"], curve["states"]

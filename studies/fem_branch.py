@@ -1,0 +1,152 @@
+"""The full plate's branch in δ′ (docs/steady_fem.md): harmonic balance followed by its own
+continuation (:mod:`fem.harmonic_continuation`) from a modal point corrected onto the
+plate, every point beside the nearest point of the modal curve: the workflow behind
+``chiral-plates continuation --model fem``."""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from dynamics.periodic import PeriodicOrbit
+
+from .curves import arclength, folds_of, nearest_on_curve
+from .families import continuation_between, modal_family
+from .fem_steady import fem_orbit_readout
+
+def _modal_fundamental_nm(orbit, samples: int = 256) -> float:
+    """|a_1 + i b_1| of centroid 0 of a modal orbit: its ω Fourier amplitude (nm)."""
+    from fem.units import NM_PER_UM
+
+    p, model = orbit.problem, orbit.problem.model
+    t = p.t0 + np.arange(samples) * (p.period / samples)
+    w = (model.probe[0] @ orbit.sample(t)[: model.n]) * NM_PER_UM
+    return float(2 * np.abs(np.mean(w * np.exp(-2j * np.pi * np.arange(samples) / samples))))
+
+
+def _modal_reference(mesh, p_from, p_to, start, modes):
+    """The modal chiral branch from ``p_from`` to ``p_to``: (model, curve, orbit_at,
+    fundamentals), orbit_at(i) the modal orbit of row i, fundamentals its (δ′, nm) curve."""
+    from fem.modal import modal_model
+
+    model = modal_model(mesh, p_from if start is None else start, modes)
+    family = modal_family(model, "delta-prime", "chiral")
+    curve = continuation_between(family, p_from, p_to)
+
+    def orbit_at(i):
+        return PeriodicOrbit(family.problem_at(curve["rows"][i]["parameter"]),
+                             curve["states"][i], np.array([]), 0, 0.0, 0)
+    return model, curve, orbit_at, [(r["parameter"], _modal_fundamental_nm(orbit_at(i)))
+                                    for i, r in enumerate(curve["rows"])]
+
+
+def _corrected_modal_point(model, harmonics, orbit_at, modal_curve, i):
+    """Modal point i lifted to the mesh and corrected normal to the modal branch there."""
+    from fem.harmonic_balance import HarmonicBalance, solve_on_branch
+    from fem.steady import lifted_start
+
+    n, (p_m, a_i) = len(modal_curve), modal_curve[i]
+    (pa, aa), (pb, ab) = modal_curve[max(i - 1, 0)], modal_curve[min(i + 1, n - 1)]
+    t = np.array([(ab - aa) / a_i, (pb - pa) / p_m])
+    t /= np.linalg.norm(t)
+    problem = HarmonicBalance(model.sim.plate, harmonics, delta_prime=p_m)
+    try:
+        return solve_on_branch(problem, lifted_start(problem, orbit_at(i)), (t[0], t[1]))
+    except RuntimeError as exc:
+        raise RuntimeError(f"the full plate's branch could not start at the modal point "
+                           f"δ′ = {p_m:.5f}: {exc}") from exc
+
+
+def _branch_row(orbit, model, phi, modal_rows, modal_curve, wall_s, rejected=()) -> dict:
+    """A full-plate branch point beside the nearest point of the modal branch; its Floquet
+    multipliers on the basis ``phi``."""
+    from fem.plate_floquet import floquet_multipliers
+
+    p = orbit.problem.delta_prime
+    mu = floquet_multipliers(orbit, phi)
+    read = fem_orbit_readout(orbit)
+    f = np.array(read["harmonics_nm"]["1"])
+    a = float(f[0])
+    dist, k = nearest_on_curve((p, a), modal_curve)
+    return {"parameter": p, "modal_parameter": modal_rows[k]["parameter"],
+            # a chiral state has one fundamental at all three centroids: a branch that
+            # has left the chiral one (at a branch point) shows here
+            "centroid_fundamental_spread": float(np.ptp(f) / np.mean(f)),
+            "amplitude_nm": read["amplitude_nm"][0],
+            "modal_amplitude_nm": modal_rows[k]["amplitude"][0],
+            "fundamental_nm": a, "modal_fundamental_nm": modal_curve[k][1],
+            "curve_distance": dist, "stable": bool(np.abs(mu).max() < 1),
+            "modal_stable": modal_rows[k]["stable"],
+            "max_multiplier_abs": float(np.abs(mu).max()),
+            "modal_max_multiplier_abs": modal_rows[k]["max_multiplier_abs"],
+            "third_harmonic_nm": read["harmonics_nm"].get("3", [None])[0],
+            "iterations": orbit.iterations, "residual": orbit.residual,
+            "rejected_steps": len(rejected), "wall_s": wall_s}
+
+
+# The Floquet basis of the full plate's branch points. Near the 1:3 loop's lower fold on
+# `coarse` the 34-mode basis calls the unstable middle stable early (|μ| 0.96907 at
+# δ′ = 0.17300, where 80 modes give 1.01446; docs/steady_fem.md); 80 modes cost 5.3 s a
+# point against 1.8 s (coarse, δ′ = 0.2).
+FLOQUET_MODES = 80
+
+
+def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None = None,
+                     points: int = 11, harmonics=None, modes: int | None = None,
+                     progress=None, floquet_modes: int = FLOQUET_MODES) -> dict:
+    """The full plate's chiral branch in δ′ by harmonic balance, continued on its own
+    (:func:`fem.harmonic_continuation.continue_harmonic_balance`), beside the modal
+    model's branch (pseudo-arclength continuation, ``modes`` modes).
+
+    The modal branch gives the start and the step. Its first point and its point one step
+    on are lifted to the mesh and corrected on the hyperplane normal to the modal branch
+    (:func:`fem.harmonic_balance.solve_on_branch`); from there the full plate follows its
+    own branch, with steps of at most the modal branch's length over ``points`` − 1 in the
+    plane of relative (fundamental, δ′), shorter where the branch turns (the 1:3 loop).
+    Each full-plate point gets its Floquet multipliers (on the lowest ``floquet_modes``
+    modes, or the modal basis where that is larger), its distance
+    from the modal curve (:func:`curve_distance`; branches compared by their fundamental,
+    the ω amplitude at centroid 0) and the modal point nearest it. The folds of both
+    branches are reported; so is a step the continuation could not take (``failed``).
+    """
+    from fem.harmonic_balance import HARMONICS
+    from fem.harmonic_continuation import BranchStopped, continue_harmonic_balance
+    from fem.modal import free_mode_basis
+
+    t_wall = time.perf_counter()
+    model, curve, orbit_at, modal_curve = _modal_reference(mesh, p_from, p_to, start, modes)
+    phi = model.phi if floquet_modes <= model.n else free_mode_basis(model.sim, floquet_modes)
+    arc = arclength(modal_curve)
+    step = arc[-1] / max(points - 1, 1)
+    kept = HARMONICS if harmonics is None else harmonics
+    rows, failed = [], []
+
+    def record(orbit, t0, rejected=()):
+        rows.append(_branch_row(orbit, model, phi, curve["rows"], modal_curve,
+                                time.perf_counter() - t0, rejected))
+        if progress:
+            progress(rows[-1])
+
+    ends = []
+    for i in (0, min(int(np.searchsorted(arc, step - 1e-12)), len(arc) - 1)):
+        t0 = time.perf_counter()
+        ends.append(_corrected_modal_point(model, kept, orbit_at, modal_curve, i))
+        record(ends[-1], t0)
+    bounds = (min(p_from, p_to) * (1 - 1e-9), max(p_from, p_to) * (1 + 1e-9))
+    if bounds[0] <= ends[-1].problem.delta_prime <= bounds[1]:
+        t0 = time.perf_counter()
+        try:
+            for st in continue_harmonic_balance(*ends, step, bounds, max_points=20 * points):
+                record(st.orbit, t0, st.rejected)
+                t0 = time.perf_counter()
+        except BranchStopped as stop:
+            failed.append({"after_parameter": rows[-1]["parameter"], "failed": str(stop),
+                           "wall_s": time.perf_counter() - t0})
+            if progress:
+                progress(failed[-1])
+    return {"rows": rows, "failed": failed, "modal_rows": curve["rows"],
+            "modal_curve": modal_curve, "folds": curve["folds"],
+            "fem_folds": folds_of([(r["parameter"], r["fundamental_nm"]) for r in rows]),
+            "harmonics": list(kept), "modal_modes": model.n, "floquet_modes": phi.shape[1],
+            "step": step,
+            "wall_s": time.perf_counter() - t_wall}
