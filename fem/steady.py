@@ -16,15 +16,12 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from dynamics.orbits import OrbitReadout, check_parameter, read_orbit
 from dynamics.periodic import OrbitProblem, solve_orbit
-from dynamics.readouts import periodic_maxima, phase_steps
 
 from .modal import ModalModel
 from .simulation import free_coordinates
 from .units import NM_PER_UM
-
-PARAMETERS = ("delta-prime", "detuning", "q-factor")
-
 
 def rotation_in_modes(model: ModalModel) -> np.ndarray:
     """𝓡 in the modal coordinates of ``model`` ((𝓡w)(x) = w(R x), R = +2π/N)."""
@@ -77,13 +74,10 @@ def start_from_run(model: ModalModel, end) -> np.ndarray:
     return np.concatenate([q, qv])
 
 
-def orbit_readout(orbit, model: ModalModel, samples: int = 4096) -> dict:
+def orbit_readout(orbit, model: ModalModel, samples: int = 4096) -> OrbitReadout:
     """Centroid amplitudes (true maxima over the period, nm) and phase steps of an orbit."""
-    p = orbit.problem
-    t = p.t0 + np.linspace(0.0, p.period, samples, endpoint=False)
-    w = (model.probe @ orbit.sample(t)[: model.n]) * NM_PER_UM
-    return {"amplitude_nm": periodic_maxima(w),
-            "phase_steps_rad": phase_steps(t, w, model.gamma / 2, 1.0)}
+    return read_orbit(orbit, lambda z: (model.probe @ z[: model.n]) * NM_PER_UM,
+                      model.gamma / 2, "nm", samples)
 
 
 def steady_state(model: ModalModel, branch: str = "chiral", guess=None, symmetry=None) -> tuple:
@@ -97,13 +91,11 @@ def steady_state(model: ModalModel, branch: str = "chiral", guess=None, symmetry
 def with_parameter(model: ModalModel, name: str, value: float) -> ModalModel:
     """``model`` with δ′ (``delta-prime``), Γ/2ω1 (``detuning``) or Q (``q-factor``) set."""
     w1 = model.sim.omega1
-    if name == "delta-prime":
+    if check_parameter(name) == "delta-prime":
         return model.with_pump(delta_prime=value)
     if name == "detuning":
         return model.with_pump(gamma_rad_per_us=2 * w1 * value)
-    if name == "q-factor":
-        return model.with_pump(damping_mass=w1 / value)
-    raise ValueError(f"unknown parameter '{name}' (one of {', '.join(PARAMETERS)})")
+    return model.with_pump(damping_mass=w1 / value)              # q-factor
 
 
 def parameter_value(model: ModalModel, name: str) -> float:

@@ -12,14 +12,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from dynamics.orbits import OrbitReadout, check_parameter, read_orbit
 from dynamics.periodic import OrbitProblem, solve_orbit
-from dynamics.readouts import periodic_maxima, phase_steps
 
 from .averaging import fixed_point_amplitude, fixed_point_phase
 from .model import TrimerModel, TrimerParams, chiral_state
-
-PARAMETERS = ("delta-prime", "detuning", "q-factor")
-
 
 def chiral_symmetry(n: int) -> np.ndarray:
     """S with (S x)_j = −x_{j+1}: a chiral orbit obeys x(t + T/2N) = S x(t)."""
@@ -46,13 +43,11 @@ def averaged_guess(params: TrimerParams) -> np.ndarray:
 
 def with_parameter(params: TrimerParams, name: str, value: float) -> TrimerParams:
     """``params`` with the continuation parameter ``name`` set to ``value``."""
-    if name == "delta-prime":
+    if check_parameter(name) == "delta-prime":
         return params.with_(delta=float(value))
     if name == "detuning":
         return params.with_(gamma=2 * params.omega * float(value))
-    if name == "q-factor":
-        return params.with_(epsilon=params.omega / float(value))
-    raise ValueError(f"unknown parameter '{name}' (one of {', '.join(PARAMETERS)})")
+    return params.with_(epsilon=params.omega / float(value))      # q-factor
 
 
 def parameter_value(params: TrimerParams, name: str) -> float:
@@ -61,14 +56,10 @@ def parameter_value(params: TrimerParams, name: str) -> float:
             "q-factor": params.omega / params.epsilon if params.epsilon else np.inf}[name]
 
 
-def orbit_readout(orbit, params: TrimerParams, samples: int = 2048) -> dict:
-    """Amplitude (max of each x_j over the period) and phase steps of an orbit."""
-    p = orbit.problem
-    t = p.t0 + np.linspace(0.0, p.period, samples, endpoint=False)
-    y = orbit.sample(t)
-    x = y[: params.n]
-    return {"amplitude": periodic_maxima(x),
-            "phase_steps_rad": phase_steps(t, x, params.gamma_value / 2, 1.0)}
+def orbit_readout(orbit, params: TrimerParams, samples: int = 2048) -> OrbitReadout:
+    """Amplitude (max of each x_j over the period, in the model's length unit) and phase
+    steps of an orbit."""
+    return read_orbit(orbit, lambda z: z[: params.n], params.gamma_value / 2, "1", samples)
 
 
 def non_chiral_start(params: TrimerParams, seed: int = 1, t_end: float = 20000.0) -> np.ndarray:

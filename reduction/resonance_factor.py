@@ -75,7 +75,7 @@ def chiral_amplitudes(model, delta_primes) -> tuple[list[float], bool]:
                 f"δ′ = {dp:.4g} on the {model.n}-mode resonant block (past the fold of the 1:3 "
                 f"resonance loop, docs/modal.md): no extended prediction there") from exc
         guess = orbit.z0
-        amps.append(float(np.mean(read["amplitude_nm"])))
+        amps.append(float(np.mean(read.amplitude_nm)))
     return amps, bool(orbit.stable)
 
 

@@ -18,16 +18,13 @@ import numpy as np
 from dynamics.continuation import ContinuationSettings, continue_branch
 from dynamics.periodic import PeriodicOrbit, multipliers, shoot
 
-PARAMETER_NAMES = ("delta-prime", "detuning", "q-factor")
-
-
 @dataclass
 class Family:
     """A model family along one parameter: the orbit problem at p, its read-out, a start."""
 
     name: str
     problem_at: object          # p -> OrbitProblem
-    readout: object             # orbit -> dict
+    readout: object             # orbit -> dynamics.orbits.OrbitReadout
     start: np.ndarray
     p0: float
     t0: float = 0.0
@@ -91,7 +88,7 @@ def steady(family: Family) -> dict:
 
     t_wall = time.perf_counter()
     orbit = solve_orbit(family.problem_at(family.p0), family.start)
-    out = family.readout(orbit)
+    out = family.readout(orbit).to_dict()
     out.update(floquet_multipliers_abs=[float(a) for a in np.abs(orbit.multipliers[:6])],
                stable=orbit.stable, period_us=orbit.problem.period,
                iterations=orbit.iterations, residual=orbit.residual,
@@ -190,9 +187,8 @@ def continuation(family: Family, p_end: float, settings=CONTINUATION, bounds=Non
     for pt in branch.points:
         orbit = PeriodicOrbit(family.problem_at(pt.parameter), pt.u, pt.spectrum, pt.iterations,
                               0.0, 0)
-        read = family.readout(orbit)
-        amp = read.get("amplitude_nm", read.get("amplitude"))
-        rows.append({"parameter": pt.parameter, "amplitude": amp, "stable": pt.stable,
+        rows.append({"parameter": pt.parameter, "amplitude": list(family.readout(orbit).amplitude),
+                     "stable": pt.stable,
                      "max_multiplier_abs": float(np.abs(pt.spectrum).max())})
     return {"rows": rows, "states": [pt.u for pt in branch.points], "folds": branch.folds,
             "zero_state_at": zero.get("parameter"),

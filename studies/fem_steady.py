@@ -100,7 +100,7 @@ def fem_steady(mesh: str, delta_prime: float, branch: str = "chiral", harmonics=
                krylov_iterations=orbit.krylov_iterations,
                preconditioners=orbit.preconditioners, residual=orbit.residual,
                unknowns=problem.size, samples_per_half_period=problem.basis.samples,
-               modal_amplitude_nm=modal_read["amplitude_nm"],
+               modal_amplitude_nm=list(modal_read.amplitude_nm),
                modal_stable=modal.stable, solve_s=solve_s,
                wall_s=time.perf_counter() - t_wall)
     out["_orbit"] = orbit

@@ -76,7 +76,7 @@ def tongue(mesh: str, detunings, delta_primes, modes: int | None = None, progres
                     continue
                 # the stable chiral state is the one a transient reaches; an unstable one
                 # is kept only where no stable one is found
-                amps[d] = orbit_readout(orbit, model)["amplitude_nm"][0]
+                amps[d] = orbit_readout(orbit, model).amplitude_nm[0]
                 stable[d] = orbit.stable
                 if orbit.stable:
                     previous = orbit.z0
@@ -115,7 +115,7 @@ def trimer_tongue(params, detunings, deltas) -> dict:
             if threshold is not None and d > threshold * 1.02:
                 try:
                     orbit = solve_orbit(rs.orbit_problem(at(d)), rs.averaged_guess(at(d)))
-                    amp, ok = rs.orbit_readout(orbit, at(d))["amplitude"][0], orbit.stable
+                    amp, ok = rs.orbit_readout(orbit, at(d)).amplitude[0], orbit.stable
                 except (RuntimeError, ValueError, np.linalg.LinAlgError):
                     pass
             amps.append(amp)

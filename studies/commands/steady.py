@@ -5,6 +5,8 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from dynamics.orbits import PARAMETERS
+
 from .common import POSITIVE, UsageError, check_outputs, emit, number
 from .trimer import add_trimer_params, trimer_params
 
@@ -58,7 +60,7 @@ def register(sub) -> None:
                                    "non-chiral branch, with stability, folds and bifurcations. "
                                    "Trimer: delta-prime is δ, q-factor is ω/ε.")
     _model_flags(c, with_delta_prime=False)
-    c.add_argument("--parameter", choices=["delta-prime", "detuning", "q-factor"], required=True)
+    c.add_argument("--parameter", choices=PARAMETERS, required=True)
     c.add_argument("--from", dest="p_from", type=number(), required=True, help="start value")
     c.add_argument("--to", dest="p_to", type=number(), required=True, help="end value")
     c.add_argument("--start", type=number(), default=None,
@@ -136,7 +138,7 @@ def run_steady(args) -> int:
         out["period"] = out.pop("period_us")
     else:
         out.update(mesh=args.mesh, delta_prime=args.delta_prime)
-    amp = out.get("amplitude_nm", out.get("amplitude"))
+    amp = out["amplitude_nm" if args.model == "modal" else "amplitude"]
     emit(out, args.json, f"{args.branch} steady state: amplitude {amp}, "
                          f"{'stable' if out['stable'] else 'unstable'} (max |ρ| = "
                          f"{out['floquet_multipliers_abs'][0]:.6f}), {out['iterations']} Newton "

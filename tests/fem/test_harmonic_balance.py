@@ -101,7 +101,7 @@ def test_the_full_plate_orbit_lies_on_the_modal_one_and_converges_in_harmonics(m
     docs/steady_fem.md)."""
     from fem.steady import orbit_readout
 
-    modal = orbit_readout(start, model)["amplitude_nm"]
+    modal = orbit_readout(start, model).amplitude_nm
     amp = {h: _peak_nm(o) for h, o in orbits.items()}
     for o in orbits.values():
         assert o.converged and o.iterations <= 5 and o.residual < 1e-7

@@ -29,8 +29,8 @@ def test_the_chiral_orbit_is_the_settled_transient(model):
     orbit, read = fs.steady_state(model, "chiral", apriori_chiral_start(model))
     cfg = model.sim.cfg.replace(duration_us=30.0, initial="ccw", initial_amplitude_nm=1.0)
     run = simulate_modal(cfg, n_modes=model.n, progress=False, sim=model.sim)
-    assert np.allclose(read["amplitude_nm"], run.summary["steady_amplitude_nm"], rtol=2e-4)
-    assert orbit.stable and np.allclose(read["phase_steps_rad"], -2 * np.pi / 3, atol=1e-8)
+    assert np.allclose(read.amplitude_nm, run.summary["steady_amplitude_nm"], rtol=2e-4)
+    assert orbit.stable and np.allclose(read.phase_steps_rad, -2 * np.pi / 3, atol=1e-8)
     # the orbit really is one of the whole period: flowed T without the symmetry it returns
     p = orbit.problem
     z_t, *_ = flow(model, orbit.z0, p.t0, p.t0 + p.period, 1e-10, jacobian=False)

@@ -23,7 +23,7 @@ def test_closed_forms_hold_where_averaging_applies():
     for d in (1e-2, 1e-3, 1e-4):
         p = TrimerParams(epsilon=d / 10, delta=d, k=1.0)
         _, read = rs.steady_state(p)
-        errors.append(abs(read["amplitude"][0] / fixed_point_amplitude(p) - 1))
+        errors.append(abs(read.amplitude[0] / fixed_point_amplitude(p) - 1))
         edge = brentq(lambda g: floquet(p.with_(gamma=g)).max_abs_multiplier - 1,
                       2 * p.omega - 2 * d, 2 * p.omega - 1e-9 * d, xtol=1e-15)
         assert abs(edge - gamma_min(p)) < 1e-6 * gamma_min(p)
@@ -36,8 +36,8 @@ def test_the_orbit_is_where_the_transient_settles():
     from reduced.floquet import amplified_mode
     orbit, read = rs.steady_state(BASE)
     end = _settles(BASE, amplified_mode(BASE, 0.1), 20000.0)
-    assert np.allclose(read["amplitude"], end, rtol=1e-7)
-    assert np.allclose(read["phase_steps_rad"], -2 * np.pi / 3, atol=1e-9)
+    assert np.allclose(read.amplitude, end, rtol=1e-7)
+    assert np.allclose(read.phase_steps_rad, -2 * np.pi / 3, atol=1e-9)
     assert orbit.stable and orbit.iterations <= 5
 
 
@@ -74,7 +74,7 @@ def test_transients_stay_near_stable_orbits_and_leave_unstable_ones():
     kick = 1e-4 * np.random.default_rng(0).standard_normal(6)
     end_s = _settles(p, stable.z0 + kick, 4000.0)
     end_u = _settles(p, unstable.z0 + kick, 4000.0)
-    assert np.allclose(end_s, sr["amplitude"], rtol=1e-3)
+    assert np.allclose(end_s, sr.amplitude, rtol=1e-3)
     u_amp = np.abs(unstable.z0[:3]).max()
     assert np.all(np.abs(end_u - u_amp) > 0.1 * u_amp)
     assert isinstance(unstable.problem.model, TrimerModel) and isinstance(unstable.problem, OrbitProblem)

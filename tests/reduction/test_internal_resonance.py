@@ -42,7 +42,7 @@ def test_the_tuned_frequency_is_the_orbit_averaged_tangent(setting):
     model, par = setting
     orbit, read = steady_state(model, "chiral", apriori_chiral_start(model, par),
                                rotation_in_modes(model))
-    r = float(np.mean(read["amplitude_nm"]))
+    r = float(np.mean(read.amplitude_nm))
     t = orbit.problem.t0 + np.linspace(0, orbit.problem.period, 48, endpoint=False)
     q = orbit.sample(t)[: model.n]
     k30 = np.mean([model.stretch.jacobian(qi)[30, 30] for qi in q.T]) + model.k0[30, 30]
