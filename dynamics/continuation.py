@@ -1,34 +1,70 @@
-"""Pseudo-arclength continuation of R(u, p) = 0 in a parameter p, with folds and stability.
+"""Pseudo-arclength continuation of a steady-state branch in one parameter p: the one
+engine every model's branch problem plugs into (:class:`BranchProblem`): the shooting
+map of the trimer's and the modal model's orbits (:class:`dynamics.periodic.OrbitBranch`)
+and the full plate's harmonic balance (:class:`fem.harmonic_continuation.HarmonicBranch`).
 
-Written once for any residual: the shooting map of periodic orbits
-(:mod:`dynamics.periodic`), or the right-hand side of an autonomous slow flow (its
-equilibria). Each step predicts along the branch tangent, corrects with Newton on
-R(u, p) = 0 plus the arclength condition (chord iterations with the Jacobian of the last
-point; refreshed once if they stall; the step is halved if that fails too), then takes
-the exact Jacobian at the new point, which gives the next tangent and the stability.
+A secant predictor from the last two points, the problem's corrector on the hyperplane
+through the predicted point normal to that secant, which stays well posed where the
+branch turns back in p (a fold). Steps and turns are measured in the problem's scaled
+coordinates (Δu/s_u, Δp/s_p, :meth:`BranchProblem.scales`). A step is accepted when its
+corrector converges and the branch turns by less than ``max_turn_rad`` over it;
+otherwise it is shortened (to a quarter when the corrector fails; towards half the
+largest turn when it turned too far). After an accepted step it grows towards a turn of
+half the largest (at most doubling).
 
-Unknowns are scaled (u by its size at the start, p by the span asked for), so the
-arclength weighs the state and the parameter alike. A fold is where dp/ds changes sign;
-a bifurcation where the stability changes, with the multiplier (or eigenvalue) that
-crossed.
+The turn over a step is the angle θ between the last secant (length s₀) and the new one
+(length s), scaled to the new step: θ·2s/(s₀ + s), the curvature 2θ/(s₀ + s) times s.
+θ itself does not vanish as s → 0: a secant is a chord, and the angle between a long last
+chord and the tangent at its end is the branch's turn over half that chord. Limiting θ
+instead stopped the `coarse` plate's run 0.05 → 0.25 at the sharp upper fold of the 1:3
+loop (every step down to 3.5e-6 rejected for an angle of 0.34 rad).
+
+A fold is where p turns back along the points: the vertex of the parabola p(s) through
+the three points around the turn (:func:`folds`); a bifurcation where the stability
+changes, with the multiplier (or eigenvalue) that crossed.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 
 
+class BranchProblem(Protocol):
+    """What the engine needs of a branch: a corrector, the scales of its coordinates,
+    the state's inner product, and (optionally) the stability of a point."""
+
+    def correct(self, u: np.ndarray, p: float, du: np.ndarray, dp: float, scales) -> tuple:
+        """(u, p, iterations) of the branch point on the hyperplane through the predicted
+        (u, p) normal to the unit secant (du, dp) of the scaled coordinates
+        (Δu/s_u, Δp/s_p, ``scales`` = (s_u, s_p) of the last point):
+        ⟨du, u′ − u⟩/s_u + dp (p′ − p)/s_p = 0. RuntimeError where it fails."""
+
+    def scales(self, u: np.ndarray, p: float) -> tuple[float, float]:
+        """(s_u, s_p): the lengths that scale the state and the parameter at (u, p)."""
+
+    def inner(self, a: np.ndarray, b: np.ndarray) -> float:
+        """The state's inner product (Euclidean, or a plate's kinetic ⟨a, M b⟩)."""
+
+    def stability(self, u: np.ndarray, p: float) -> tuple:
+        """(stable, spectrum) of the point, or (None, None) where not computed."""
+
+
 @dataclass
 class BranchPoint:
-    """One converged point of a branch."""
+    """One converged point: its parameter and state, its stability and spectrum (Floquet
+    multipliers or eigenvalues, None where not computed), the corrector's iterations,
+    its scaled distance from the last point and the steps rejected before it (one line
+    each)."""
 
     parameter: float
     u: np.ndarray
     stable: bool | None
-    spectrum: np.ndarray | None      # Floquet multipliers (orbits) or eigenvalues (equilibria)
-    dp_ds: float
-    iterations: int
+    spectrum: np.ndarray | None
+    iterations: int = 0
+    step: float = 0.0
+    rejected: list = field(default_factory=list)
 
 
 @dataclass
@@ -39,6 +75,7 @@ class Branch:
     folds: list = field(default_factory=list)          # parameter values
     bifurcations: list = field(default_factory=list)   # {"parameter", "crossing"}
     stop_reason: str = ""
+    stuck: bool = False         # no step down to min_step was accepted
 
     @property
     def parameters(self) -> np.ndarray:
@@ -48,159 +85,131 @@ class Branch:
 
 @dataclass(frozen=True)
 class ContinuationSettings:
-    """Step sizes (in scaled arclength), tolerances and limits of :func:`continue_branch`."""
+    """Steps (scaled arclength) and limits of :func:`continue_branch`.
 
-    ds: float = 0.02
-    ds_min: float = 1e-4
-    ds_max: float = 0.1
-    tol: float = 1e-9
+    ``step`` is the largest step; ``min_step`` (default step·1e-5) where the engine gives
+    up (the folds of the plate's 1:3 loop turn by ~π/2 over a few 1e-3); ``max_turn_rad``
+    the largest turn of the branch over one step; ``max_points`` points at most.
+    """
+
+    step: float = 0.03
+    min_step: float | None = None
+    max_turn_rad: float = 0.3
     max_points: int = 400
-    max_corrections: int = 6
 
 
-def _augmented(r_u, r_p, t_u, t_p):
-    return np.block([[r_u, r_p[:, None]], [t_u[None, :], np.array([[t_p]])]])
+def _secant(problem, a, b) -> tuple[np.ndarray, float, float]:
+    """(Δu, Δp, scaled length) from point a to point b ((u, p) pairs), scaled at b."""
+    du, dp = b[0] - a[0], b[1] - a[1]
+    su, sp = problem.scales(*b)
+    return du, dp, float(np.sqrt(problem.inner(du, du) / su ** 2 + (dp / sp) ** 2))
 
 
-def _tangent(r_u, r_p, previous):
-    """Unit tangent (du, dp) of the branch in scaled unknowns, continuing ``previous``."""
-    rhs = np.zeros(len(r_p) + 1)
-    rhs[-1] = 1.0
-    t = np.linalg.solve(_augmented(r_u, r_p, previous[:-1], previous[-1]), rhs)
-    t /= np.linalg.norm(t)
-    return t if t @ previous >= 0 else -t
+def _turn(problem, last, direction, new) -> tuple[float, float, float]:
+    """(angle, turn over the new step, its length) of the secant last → new against
+    ``direction`` = (Δu, Δp, length) of the secant before it."""
+    dx, dp, ds = direction
+    mx, mp, ms = _secant(problem, last, new)
+    su, sp = problem.scales(*last)
+    cos = (problem.inner(mx, dx) / su ** 2 + mp * dp / sp ** 2) / (ms * ds + 1e-300)
+    angle = float(np.arccos(np.clip(cos, -1.0, 1.0)))
+    return angle, angle * 2 * ms / (ds + ms), ms
 
 
-def continue_branch(residual, u0, p0: float, p_end: float, stability=None, stop=None,
-                    settings: ContinuationSettings = ContinuationSettings(),
-                    bounds=None) -> Branch:
-    """Follow R(u, p) = 0 from (u0, p0) towards p_end.
+def _step(problem, prev, last, h: float, s: ContinuationSettings, min_step: float):
+    """(new point, its step, the turn, the rejected steps) or (None, h, 0, rejected)."""
+    dx, dp, ds = _secant(problem, prev, last)
+    su, sp = problem.scales(*last)
+    rejected = []
+    while h >= min_step:
+        u_pred, p_pred = last[0] + (h / ds) * dx, last[1] + (h / ds) * dp
+        try:
+            u, p, its = problem.correct(u_pred, p_pred, dx / (ds * su), dp / (ds * sp),
+                                        (su, sp))
+        except (RuntimeError, FloatingPointError, np.linalg.LinAlgError) as exc:
+            rejected.append(f"step {h:.4g}: {exc}")
+            h /= 4              # a stalled corrector costs more than a short step
+            continue
+        angle, turn, ms = _turn(problem, last, (dx, dp, ds), (u, p))
+        if angle > 0.5 * np.pi:             # running back: the corrector left the branch
+            rejected.append(f"step {h:.4g}: the secant turned back by {angle:.2f} rad")
+            h /= 4
+            continue
+        if turn > s.max_turn_rad:      # the turn grows with the step: aim at half the limit
+            rejected.append(f"step {h:.4g}: the branch turned by {turn:.2f} rad over it")
+            h *= float(np.clip(0.5 * s.max_turn_rad / turn, 0.1, 0.5))
+            continue
+        return (u, p, its), ms, turn, rejected
+    return None, h, 0.0, rejected
 
-    Parameters
-    ----------
-    residual
-        ``residual(u, p, jacobian) -> (R, ∂R/∂u or None)``.
-    u0, p0
-        A point on (or near) the branch: it is corrected at fixed p first.
-    p_end
-        Where to go; the branch may turn back at a fold, and is followed on until it
-        leaves ``bounds`` (default [min(p0, p_end), max(p0, p_end)]) or ``max_points``.
-    stability
-        ``stability(u, p, ∂R/∂u) -> (stable, spectrum)`` at each point.
-    stop
-        ``stop(u, p, u_previous, p_previous) -> str`` (non-empty: why to stop, e.g. the
-        branch passed through the zero state).
+
+def continue_branch(problem: BranchProblem, first, second, bounds,
+                    settings: ContinuationSettings = ContinuationSettings(), stop=None,
+                    progress=None) -> Branch:
+    """Follow the branch through the converged points ``first`` and ``second`` ((u, p),
+    a short way apart), in the direction from the first to the second, until a point
+    lies outside ``bounds`` = (p_min, p_max) (it is kept), ``max_points`` are found, no
+    step down to ``min_step`` is accepted, or ``stop(u, p, u_prev, p_prev)`` returns a
+    reason (non-empty). ``progress(point)`` is called with every new
+    :class:`BranchPoint` as it is found (not the two given; a long run can write its
+    points as it goes).
     """
     s = settings
-    lo, hi = bounds if bounds is not None else (min(p0, p_end), max(p0, p_end))
-    su, sp = max(np.abs(u0).max(), 1e-300), max(hi - lo, 1e-300)
-    to_x = lambda u, p: np.concatenate([u / su, [p / sp]])  # noqa: E731
-
-    def res_x(x, jac):
-        r, j = residual(x[:-1] * su, x[-1] * sp, jac)
-        return r, (None if j is None else j * su)
-
-    def r_p(x, r):
-        h = 1e-6 * max(abs(x[-1]), 1.0)
-        r2, _ = res_x(np.concatenate([x[:-1], [x[-1] + h]]), False)
-        return (r2 - r) / h
-
-    x = _correct_fixed_p(res_x, to_x(np.asarray(u0, float), p0), s)
-    r, j = res_x(x, True)
-    t = _tangent(j, r_p(x, r), np.concatenate([np.zeros(len(x) - 1), [np.sign(p_end - p0) or 1.0]]))
-    branch, ds = Branch(), s.ds
-    _record(branch, x, su, sp, t, j, stability, 0)
-    fresh = False       # once the last point's Jacobian fails as a chord, start afresh
+    min_step = 1e-5 * s.step if s.min_step is None else s.min_step
+    branch, h = Branch(), s.step
+    for u, p in (first, second):
+        _record(branch, problem, np.asarray(u, float), float(p), 0, 0.0, [], None)
+    lo, hi = bounds
+    span = max(hi - lo, 1e-300)
     while len(branch.points) < s.max_points:
-        try:
-            with np.errstate(over="ignore", invalid="ignore"):
-                new = _step(res_x, r_p, x, t, j, ds, s, fresh)
-        except (RuntimeError, FloatingPointError, np.linalg.LinAlgError):
-            new = None            # a predictor far off the branch: its flow failed
+        if not lo - 1e-12 * span <= branch.points[-1].parameter <= hi + 1e-12 * span:
+            branch.stop_reason = "left the parameter range"
+            break
+        prev, last = ((q.u, q.parameter) for q in branch.points[-2:])
+        new, ms, turn, rejected = _step(problem, prev, last, h, s, min_step)
         if new is None:
-            ds /= 2
-            if ds < s.ds_min:
-                branch.stop_reason = f"the corrector failed at step {ds * 2:.2g}"
-                return branch
-            continue
-        x_new, its, fresh = new
-        try:
-            r, j = res_x(x_new, True)
-        except RuntimeError:
-            ds /= 2
-            continue
-        t_new = _tangent(j, r_p(x_new, r), t)
-        if np.sign(t_new[-1]) != np.sign(t[-1]) and t[-1] != 0:
-            branch.folds.append(_fold(x[-1], t[-1], x_new[-1], t_new[-1], ds) * sp)
-        x_prev, x, t = x, x_new, t_new
-        _record(branch, x, su, sp, t, j, stability, its)
-        ds = min(ds * 1.5, s.ds_max) if its <= 4 else ds
-        p = x[-1] * sp
-        why = stop(x[:-1] * su, p, x_prev[:-1] * su, x_prev[-1] * sp) if stop else ""
-        if why or not lo - 1e-12 * sp <= p <= hi + 1e-12 * sp:
-            branch.stop_reason = why or "left the parameter range"
-            return branch
-    branch.stop_reason = "max_points"
+            branch.stop_reason = rejected[-1] if rejected else "no step accepted"
+            branch.stuck = True
+            break
+        _record(branch, problem, new[0], new[1], new[2], ms, rejected, progress)
+        why = stop(new[0], new[1], *last) if stop else ""
+        if why:
+            branch.stop_reason = why
+            break
+        h = ms
+        if not rejected:       # aim at half the largest turn, at most doubling the step
+            h = min(s.step, h * float(np.clip(0.5 * s.max_turn_rad / max(turn, 1e-12), 1.0, 2.0)))
+    else:
+        branch.stop_reason = "max_points"
+    arc = np.r_[0.0, np.cumsum([q.step for q in branch.points[1:]])]
+    branch.folds = folds(branch.parameters, arc)
     return branch
 
 
-def _fold(p0, m0, p1, m1, h) -> float:
-    """Where p(s) turns, from p and dp/ds at both ends of a step of length h: the
-    stationary point of the cubic Hermite interpolant (exact to O(h³) at a fold)."""
-    a, b, c = 3 * (m0 + m1) * h - 6 * (p1 - p0), 6 * (p1 - p0) - (4 * m0 + 2 * m1) * h, m0 * h
-    # dp/dσ for σ in [0, 1] is a σ² + b σ + c; its root in [0, 1] is the fold
-    roots = np.roots([a, b, c]) if abs(a) > 1e-300 else np.array([-c / b])
-    sig = [r.real for r in np.atleast_1d(roots) if abs(r.imag) < 1e-12 and -1e-9 <= r.real <= 1 + 1e-9]
-    if not sig:
-        return float(0.5 * (p0 + p1))
-    g = sig[0]
-    h00, h10, h01, h11 = 2 * g**3 - 3 * g**2 + 1, g**3 - 2 * g**2 + g, -2 * g**3 + 3 * g**2, g**3 - g**2
-    return float(h00 * p0 + h10 * h * m0 + h01 * p1 + h11 * h * m1)
+def folds(parameters, arclength) -> list[float]:
+    """The folds of a branch sampled at ``parameters`` along ``arclength``: where p turns
+    back, the vertex of the parabola p(s) through the three points around the turn."""
+    p, s = np.asarray(parameters, float), np.asarray(arclength, float)
+    out = []
+    for k in range(1, len(p) - 1):
+        if (p[k] - p[k - 1]) * (p[k + 1] - p[k]) < 0:
+            c = np.polyfit(s[k - 1:k + 2] - s[k], p[k - 1:k + 2], 2)
+            out.append(float(np.polyval(c, np.clip(-c[1] / (2 * c[0]), s[k - 1] - s[k],
+                                                    s[k + 1] - s[k]))))
+    return out
 
 
-def _correct_fixed_p(res_x, x, s):
-    for _ in range(20):
-        r, j = res_x(x, True)
-        du = np.linalg.solve(j, -r)
-        x = np.concatenate([x[:-1] + du, x[-1:]])
-        if np.linalg.norm(du) <= s.tol * max(np.linalg.norm(x[:-1]), 1e-300):
-            return x
-    raise RuntimeError("the start of the branch did not converge")
-
-
-def _step(res_x, r_p, x, t, j, ds, s, fresh: bool = False):
-    """Predictor and chord corrector: (converged x, iterations, whether the chord needed
-    a fresh Jacobian) or None. ``fresh`` takes the Jacobian at the predictor at once."""
-    pred = x + ds * t
-    y = pred.copy()
-    jac_u, refreshed, rp = j, fresh, None
-    if fresh:
-        _, jac_u = res_x(y, True)
-    for it in range(1, 2 * s.max_corrections + 1):
-        r, _ = res_x(y, False)
-        if rp is None:
-            rp = r_p(y, r)
-        a = _augmented(jac_u, rp, t[:-1], t[-1])
-        dy = np.linalg.solve(a, -np.concatenate([r, [t @ (y - pred)]]))
-        y = y + dy
-        if not np.all(np.isfinite(y)):
-            return None
-        if np.linalg.norm(dy) <= s.tol * max(np.linalg.norm(y), 1e-300):
-            return y, it, refreshed
-        if it == s.max_corrections and not refreshed:   # stalled: the exact Jacobian here
-            _, jac_u = res_x(y, True)
-            rp, refreshed = r_p(y, res_x(y, False)[0]), True
-    return None
-
-
-def _record(branch, x, su, sp, t, j, stability, its):
-    u, p = x[:-1] * su, x[-1] * sp
-    stable, spectrum = stability(u, p, j / su) if stability else (None, None)
-    if branch.points and stable is not None and branch.points[-1].stable is not None \
-            and stable != branch.points[-1].stable:
+def _record(branch, problem, u, p, its, step, rejected, progress) -> None:
+    stable, spectrum = problem.stability(u, p)
+    last = branch.points[-1] if branch.points else None
+    if last is not None and stable is not None and last.stable is not None \
+            and stable != last.stable:
         # the multiplier that crossed: the largest on the unstable side of the change
-        unstable = branch.points[-1].spectrum if stable else spectrum
+        unstable = last.spectrum if stable else spectrum
         crossing = unstable[np.argmax(np.abs(unstable))] if unstable is not None else None
-        branch.bifurcations.append({"parameter": float(0.5 * (p + branch.points[-1].parameter)),
+        branch.bifurcations.append({"parameter": float(0.5 * (p + last.parameter)),
                                     "crossing": crossing})
-    branch.points.append(BranchPoint(float(p), u, stable, spectrum, float(t[-1]), its))
+    branch.points.append(BranchPoint(float(p), u, stable, spectrum, int(its), float(step),
+                                     list(rejected)))
+    if progress:
+        progress(branch.points[-1])

@@ -173,3 +173,73 @@ def solve_orbit(problem: OrbitProblem, z_guess, tol: float = 1e-10, max_iteratio
                                  float(np.linalg.norm(res) / max(size, 1e-300)), total)
     raise RuntimeError(f"the periodic orbit did not converge in {max_iterations} Newton "
                        f"iterations (relative residual {np.linalg.norm(res) / max(np.linalg.norm(z), 1e-300):.1e})")
+
+
+class OrbitBranch:
+    """The branch problem (:class:`dynamics.continuation.BranchProblem`) of the orbits of
+    ``problem_at(p)`` by shooting: states scaled by ``state_scale`` (the start's size),
+    the parameter by ``parameter_scale`` (the span asked for), so the arclength weighs
+    both alike whatever the state's size (a chiral branch that shrinks to the zero state
+    reaches it). The corrector is Newton on G(z) − z = 0 and the hyperplane, chord
+    iterations with the Jacobian of the last point (refreshed once if they stall); the
+    exact Jacobian at each new point gives its Floquet multipliers and the next chord.
+    """
+
+    def __init__(self, problem_at, state_scale: float, parameter_scale: float,
+                 tol: float = 1e-7, max_corrections: int = 6):
+        self.problem_at, self.tol, self.max_corrections = problem_at, tol, max_corrections
+        self.su, self.sp = max(state_scale, 1e-300), max(parameter_scale, 1e-300)
+        self._at, self._jacobian = None, None     # the last converged point and its ∂G/∂z − I
+
+    def scales(self, u, p):
+        """The fixed scales of the state and the parameter."""
+        return self.su, self.sp
+
+    def inner(self, a, b) -> float:
+        """Euclidean."""
+        return float(a @ b)
+
+    def _residual(self, u, p, jacobian=False):
+        r, j, _ = shoot(self.problem_at(p), u, jacobian)
+        return r, j
+
+    def _converged_at(self, u, p) -> None:
+        self._at, self._jacobian = (float(p), u.copy()), self._residual(u, p, True)[1]
+
+    def correct(self, u, p, du, dp, scales):
+        """Chord Newton on (G(z) − z, hyperplane) from the predicted (u, p)."""
+        su, sp = scales
+        u0, p0 = np.array(u, float), float(p)
+        u, jac, r_p, refreshed = u0.copy(), self._jacobian, None, False
+        h = 1e-6 * max(abs(p0), self.sp)
+        for it in range(1, 2 * self.max_corrections + 1):
+            r, _ = self._residual(u, p)
+            if r_p is None:
+                r_p = (self._residual(u, p + h)[0] - r) / h
+            a = np.block([[jac, r_p[:, None]], [du[None, :] / su, np.array([[dp / sp]])]])
+            g = du @ (u - u0) / su + dp * (p - p0) / sp
+            step = np.linalg.solve(a, -np.concatenate([r, [g]]))
+            u, p = u + step[:-1], p + step[-1]
+            if not np.all(np.isfinite(u)):
+                raise RuntimeError("the corrector diverged")
+            if np.hypot(np.linalg.norm(step[:-1]) / self.su, step[-1] / self.sp) <= \
+                    self.tol * max(np.hypot(np.linalg.norm(u) / self.su, p / self.sp), 1e-300):
+                self._converged_at(u, p)
+                return u, p, it
+            if it == self.max_corrections and not refreshed:   # stalled: the exact one here
+                jac, r_p, refreshed = self._residual(u, p, True)[1], None, True
+        raise RuntimeError(f"the corrector did not converge in {2 * self.max_corrections} "
+                           "iterations")
+
+    def start(self, u, p) -> np.ndarray:
+        """The orbit at p from ``u`` (Newton at fixed p)."""
+        z = solve_orbit(self.problem_at(p), u).z0
+        self._converged_at(z, p)
+        return z
+
+    def stability(self, u, p):
+        """(stable, Floquet multipliers) from the exact Jacobian at (u, p)."""
+        if self._at is None or self._at[0] != float(p) or not np.array_equal(self._at[1], u):
+            self._converged_at(np.asarray(u, float), p)
+        mu = multipliers(self.problem_at(p), self._jacobian)
+        return bool(np.abs(mu).max() < 1), mu

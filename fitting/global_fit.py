@@ -86,6 +86,28 @@ def _stats(res, names):
             {n: float(e) for n, e in zip(names, err)}, float(np.sqrt(2 * res.cost / res.fun.size)))
 
 
+STEADY_DIGITS = 1e-9
+"""A fit ends when two iterations in a row change α, δ and ε by less than this, relative
+(far inside any standard error of a plate's traces, ≥ 1e-5 relative), or by the usual
+ftol/xtol tests. Traces without noise (synthetic) reach the residual's noise floor in a
+few iterations, where ftol and xtol never hold: there the fit would run to its cap."""
+
+
+def _settled(rtol: float):
+    """A least_squares callback that stops once α, δ, ε (the first three unknowns) settle."""
+    state = {"x": None, "quiet": 0}
+
+    def callback(intermediate_result):
+        x = np.asarray(intermediate_result.x[:3], float)
+        prev, state["x"] = state["x"], x.copy()
+        if prev is not None:
+            quiet = np.all(np.abs(x - prev) <= rtol * np.abs(prev))
+            state["quiet"] = state["quiet"] + 1 if quiet else 0
+        if state["quiet"] >= 2:
+            raise StopIteration          # how least_squares is told to stop
+    return callback
+
+
 def _least_squares(residual, start: dict, diff_step: float, model: str, count,
                    extra: int = 0, names=NAMES) -> GlobalFit:
     """Bounded least squares over (α, δ, ε, …) from the windowed values; ``extra``
@@ -96,7 +118,8 @@ def _least_squares(residual, start: dict, diff_step: float, model: str, count,
                          np.zeros(extra)])
     scale = np.concatenate([np.abs(x0[:3]) + [0, 0, 1e-3], np.full(extra, 1e-2)])
     res = least_squares(residual, x0, bounds=(lo, hi), x_scale=scale, diff_step=diff_step,
-                        xtol=1e-10, ftol=1e-10, max_nfev=MAX_EVALUATIONS)
+                        xtol=1e-10, ftol=1e-10, max_nfev=MAX_EVALUATIONS,
+                        callback=_settled(STEADY_DIGITS))
     values, err, rms = _stats(res, names)
     return GlobalFit(model, values, err, rms, count[0])
 

@@ -1,8 +1,10 @@
 """Polyline geometry of branches in the relative (parameter, amplitude) plane: the
-distance of a point from a curve, arclength, and the folds of a sampled curve."""
+distance of a point from a curve and arclength (the folds of a sampled branch:
+:func:`dynamics.continuation.folds`)."""
 from __future__ import annotations
 
 import numpy as np
+
 
 def nearest_on_curve(point, curve) -> tuple[float, int]:
     """(distance, index of the nearest vertex of the nearest segment) of (δ′, A) from the
@@ -29,17 +31,3 @@ def arclength(points) -> np.ndarray:
     """Arclength along consecutive (δ′, A) points in the plane of relative changes."""
     c = np.asarray(points, float)
     return np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(c, axis=0) / c[1:], axis=1))]
-
-
-def folds_of(points) -> list[float]:
-    """δ′ of the folds of a branch given as consecutive (δ′, A) points: where δ′ turns
-    back, the vertex of the parabola δ′(s) through the three points around the turn
-    (s: the relative-plane arclength)."""
-    p, s = np.array([q[0] for q in points]), arclength(points)
-    out = []
-    for k in range(1, len(p) - 1):
-        if (p[k] - p[k - 1]) * (p[k + 1] - p[k]) < 0:
-            c = np.polyfit(s[k - 1:k + 2] - s[k], p[k - 1:k + 2], 2)
-            out.append(float(np.polyval(c, np.clip(-c[1] / (2 * c[0]), s[k - 1] - s[k],
-                                                    s[k + 1] - s[k]))))
-    return out

@@ -16,7 +16,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from dynamics.continuation import ContinuationSettings, continue_branch
-from dynamics.periodic import PeriodicOrbit, multipliers, shoot
+from dynamics.periodic import OrbitBranch, PeriodicOrbit
 
 @dataclass
 class Family:
@@ -96,9 +96,10 @@ def steady(family: Family) -> dict:
     return out
 
 
-CONTINUATION = ContinuationSettings(ds=0.03, ds_max=0.04, tol=1e-7)
-"""Branch points to 1e-7 of the state (their amplitudes to ~1e-7 nm): the chord
-corrector needs half the iterations of 1e-9."""
+CONTINUATION = ContinuationSettings(step=0.04)
+"""Steps of at most 0.04 in the arclength of (state / its size at the start, parameter /
+the span asked for); the points to 1e-7 of the state (:class:`dynamics.periodic.OrbitBranch`:
+their amplitudes to ~1e-7 nm; the chord corrector needs half the iterations of 1e-9)."""
 
 
 def continuation_between(family: Family, p_from: float, p_to: float,
@@ -153,15 +154,12 @@ def paper_rule_reference(family: Family, rows: list, start: float):
 def continuation(family: Family, p_end: float, settings=CONTINUATION, bounds=None) -> dict:
     """The branch from the family's start towards ``p_end``, read out point by point."""
     t_wall = time.perf_counter()
-
-    def residual(u, p, jacobian):
-        r, j, _ = shoot(family.problem_at(p), u, jacobian)
-        return r, j
-
-    def stability(u, p, jac):
-        mu = multipliers(family.problem_at(p), jac)
-        return bool(np.abs(mu).max() < 1), mu
-
+    lo, hi = bounds if bounds is not None else (min(family.p0, p_end), max(family.p0, p_end))
+    orbits = OrbitBranch(family.problem_at, float(np.abs(family.start).max()), hi - lo)
+    z0 = orbits.start(family.start, family.p0)
+    # the second point a quarter step on at fixed p: the first secant
+    p1 = family.p0 + np.sign(p_end - family.p0) * 0.25 * settings.step * (hi - lo)
+    z1 = orbits.start(z0, p1)
     zero = {}
 
     def through_zero(u, p, u_prev, p_prev):
@@ -175,8 +173,8 @@ def continuation(family: Family, p_end: float, settings=CONTINUATION, bounds=Non
         zero["parameter"] = float(p_prev - c * a0 ** 2)
         return "the branch reached the zero state"
 
-    branch = continue_branch(residual, family.start, family.p0, p_end, stability,
-                             stop=through_zero, settings=settings, bounds=bounds)
+    branch = continue_branch(orbits, (z0, family.p0), (z1, p1), (lo, hi), settings,
+                             stop=through_zero)
     if zero:
         branch.points.pop()            # the point past zero is the same branch again
         span = abs(p_end - family.p0)  # that turn is the branch point, not a fold

@@ -10,7 +10,7 @@ import numpy as np
 
 from dynamics.periodic import PeriodicOrbit
 
-from .curves import arclength, folds_of, nearest_on_curve
+from .curves import arclength, nearest_on_curve
 from .families import continuation_between, modal_family
 from .fem_steady import fem_orbit_readout
 
@@ -94,9 +94,10 @@ FLOQUET_MODES = 80
 def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None = None,
                      points: int = 11, harmonics=None, modes: int | None = None,
                      progress=None, floquet_modes: int = FLOQUET_MODES) -> dict:
-    """The full plate's chiral branch in δ′ by harmonic balance, continued on its own
-    (:func:`fem.harmonic_continuation.continue_harmonic_balance`), beside the modal
-    model's branch (pseudo-arclength continuation, ``modes`` modes).
+    """The full plate's chiral branch in δ′ by harmonic balance, followed by the one
+    continuation engine (:func:`dynamics.continuation.continue_branch` on
+    :class:`fem.harmonic_continuation.HarmonicBranch`), beside the modal model's branch
+    (the same engine on its shooting map, ``modes`` modes).
 
     The modal branch gives the start and the step. Its first point and its point one step
     on are lifted to the mesh and corrected on the hyperplane normal to the modal branch
@@ -109,8 +110,9 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
     the ω amplitude at centroid 0) and the modal point nearest it. The folds of both
     branches are reported; so is a step the continuation could not take (``failed``).
     """
+    from dynamics.continuation import ContinuationSettings, continue_branch
     from fem.harmonic_balance import HARMONICS
-    from fem.harmonic_continuation import BranchStopped, continue_harmonic_balance
+    from fem.harmonic_continuation import HarmonicBranch, orbit_pair
     from fem.modal import free_mode_basis
 
     t_wall = time.perf_counter()
@@ -119,34 +121,35 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
     arc = arclength(modal_curve)
     step = arc[-1] / max(points - 1, 1)
     kept = HARMONICS if harmonics is None else harmonics
-    rows, failed = [], []
+    rows, failed, clock = [], [], [time.perf_counter()]
 
-    def record(orbit, t0, rejected=()):
+    def record(orbit, rejected=()):
         rows.append(_branch_row(orbit, model, phi, curve["rows"], modal_curve,
-                                time.perf_counter() - t0, rejected))
+                                time.perf_counter() - clock[0], rejected))
+        clock[0] = time.perf_counter()
         if progress:
             progress(rows[-1])
 
     ends = []
     for i in (0, min(int(np.searchsorted(arc, step - 1e-12)), len(arc) - 1)):
-        t0 = time.perf_counter()
         ends.append(_corrected_modal_point(model, kept, orbit_at, modal_curve, i))
-        record(ends[-1], t0)
+        record(ends[-1])
     bounds = (min(p_from, p_to) * (1 - 1e-9), max(p_from, p_to) * (1 + 1e-9))
+    fem_folds = []
     if bounds[0] <= ends[-1].problem.delta_prime <= bounds[1]:
-        t0 = time.perf_counter()
-        try:
-            for st in continue_harmonic_balance(*ends, step, bounds, max_points=20 * points):
-                record(st.orbit, t0, st.rejected)
-                t0 = time.perf_counter()
-        except BranchStopped as stop:
-            failed.append({"after_parameter": rows[-1]["parameter"], "failed": str(stop),
-                           "wall_s": time.perf_counter() - t0})
+        plate = HarmonicBranch(ends[-1].problem)
+        branch = continue_branch(plate, *orbit_pair(*ends), bounds,
+                                 ContinuationSettings(step=step, max_points=20 * points + 2),
+                                 progress=lambda point: record(plate.last, point.rejected))
+        fem_folds = branch.folds
+        if branch.stuck:
+            failed.append({"after_parameter": rows[-1]["parameter"], "failed": branch.stop_reason,
+                           "wall_s": time.perf_counter() - clock[0]})
             if progress:
                 progress(failed[-1])
     return {"rows": rows, "failed": failed, "modal_rows": curve["rows"],
             "modal_curve": modal_curve, "folds": curve["folds"],
-            "fem_folds": folds_of([(r["parameter"], r["fundamental_nm"]) for r in rows]),
+            "fem_folds": fem_folds,
             "harmonics": list(kept), "modal_modes": model.n, "floquet_modes": phi.shape[1],
             "step": step,
             "wall_s": time.perf_counter() - t_wall}

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from dynamics.continuation import ContinuationSettings, continue_branch
-from dynamics.periodic import OrbitProblem, shoot, solve_orbit
+from dynamics.periodic import OrbitBranch, OrbitProblem, solve_orbit
 
 
 class Forced:
@@ -43,17 +43,13 @@ def test_duffing_resonance_curve_has_two_folds_and_an_unstable_middle():
     crossing +1 there; the folds lie where the harmonic-balance curve turns (to 2 %)."""
     m = Forced(zeta=0.05, beta=0.4, force=0.2, omega=0.9)
 
-    def residual(u, w, jac):
-        m.omega = w
-        r, j, _ = shoot(_problem(m), u, jac)
-        return r, j
-
-    def stability(u, w, j):
-        mu = np.linalg.eigvals(j + np.eye(2))
-        return bool(np.abs(mu).max() < 1), mu
-    start = solve_orbit(_problem(m), np.array([0.5, 0.0])).z0
-    branch = continue_branch(residual, start, 0.9, 1.8, stability,
-                             settings=ContinuationSettings(ds=0.02, ds_max=0.05, tol=1e-9))
+    def problem_at(w):
+        return _problem(Forced(zeta=0.05, beta=0.4, force=0.2, omega=w))
+    orbits = OrbitBranch(problem_at, 0.5, 0.9)
+    start = orbits.start(np.array([0.5, 0.0]), 0.9)
+    second = orbits.start(start, 0.905)
+    branch = continue_branch(orbits, (start, 0.9), (second, 0.905), (0.9, 1.8),
+                             ContinuationSettings(step=0.05))
     assert len(branch.folds) == 2
     lo, hi = sorted(branch.folds)
     stable = {round(p.parameter, 6): p.stable for p in branch.points}

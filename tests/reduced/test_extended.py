@@ -27,7 +27,7 @@ def test_zero_coupling_is_the_trimer():
     ext = ExtendedParams(TRIMER, (free,), 0.1)
     _, amp = chiral_steady_state(ext)
     _, trimer = steady_state(TRIMER)
-    assert amp == pytest.approx(np.mean(trimer["amplitude"]), rel=1e-9)
+    assert amp == pytest.approx(np.mean(trimer.amplitude), rel=1e-9)
     # trajectories: x identical to the trimer's, z stays at rest
     y0 = np.array([0.1, -0.05, 0.02, 0.0, 0.0, 0.03, -0.01, 0.0])
     t = np.linspace(0, 200, 401)

@@ -115,11 +115,12 @@ def test_bad_steady_input(args, needle, tmp_path):
 
 
 def test_curve_distance_and_folds_of_a_sampled_branch():
-    from studies.curves import curve_distance, folds_of, nearest_on_curve
+    from dynamics.continuation import folds
+    from studies.curves import arclength, curve_distance, nearest_on_curve
 
     a = np.linspace(2.0, 4.0, 41)
     branch = np.c_[0.2 - 0.05 * (a - 3.0) ** 2, a]        # one fold, at δ′ = 0.2, A = 3
-    assert folds_of([tuple(r) for r in branch]) == [pytest.approx(0.2, rel=1e-6)]
+    assert folds(branch[:, 0], arclength(branch)) == [pytest.approx(0.2, rel=1e-6)]
     assert curve_distance((0.2, 3.0), branch) == pytest.approx(0.0, abs=1e-15)
     dist, k = nearest_on_curve((0.2 * 1.01, 3.0), branch)   # 1 % past the fold in δ′
     assert dist == pytest.approx(0.01 / 1.01, rel=1e-9) and k == 20
