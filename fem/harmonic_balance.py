@@ -131,6 +131,13 @@ class HarmonicBalance:
     (n, size) array X, flattened column by column (``X.ravel(order="F")``).
     """
 
+    @classmethod
+    def of_modal(cls, model, harmonics=HARMONICS, delta_prime: float | None = None
+                 ) -> "HarmonicBalance":
+        """The harmonic balance of the full plate that the modal ``model``
+        (:class:`fem.modal.ModalModel`) reduces, at its run's δ′ unless given."""
+        return cls(model.sim.plate, harmonics, delta_prime=delta_prime)
+
     def __init__(self, plate: VonKarmanPlate, harmonics=HARMONICS, samples: int = 0,
                  delta_prime: float | None = None):
         mod = plate.modulation

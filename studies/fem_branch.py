@@ -49,7 +49,7 @@ def _corrected_modal_point(model, harmonics, orbit_at, modal_curve, i):
     (pa, aa), (pb, ab) = modal_curve[max(i - 1, 0)], modal_curve[min(i + 1, n - 1)]
     t = np.array([(ab - aa) / a_i, (pb - pa) / p_m])
     t /= np.linalg.norm(t)
-    problem = HarmonicBalance(model.sim.plate, harmonics, delta_prime=p_m)
+    problem = HarmonicBalance.of_modal(model, harmonics, delta_prime=p_m)
     try:
         return solve_on_branch(problem, lifted_start(problem, orbit_at(i)), (t[0], t[1]))
     except RuntimeError as exc:

@@ -88,7 +88,7 @@ def fem_steady(mesh: str, delta_prime: float, branch: str = "chiral", harmonics=
     model = modal_model(mesh, delta_prime, modes, q_factor, gamma_rad_per_us)
     modal = modal_orbit(model, branch)
     modal_read = orbit_readout(modal, model)
-    problem = HarmonicBalance(model.sim.plate, HARMONICS if harmonics is None else harmonics)
+    problem = HarmonicBalance.of_modal(model, HARMONICS if harmonics is None else harmonics)
     t_solve = time.perf_counter()
     orbit = solve_harmonic_balance(problem, lifted_start(problem, modal), progress=progress)
     solve_s = time.perf_counter() - t_solve

@@ -10,6 +10,7 @@ import numpy as np
 
 from dynamics.periodic import monodromy
 
+
 def _max_multiplier(model) -> float:
     """max |ρ| of the linear model over one pump period 2π/Γ (the zero state's Floquet)."""
     phi = monodromy(model, 0.0, 2 * np.pi / model.gamma, 1e-9)
@@ -40,43 +41,92 @@ def zero_state_threshold(model, detuning: float = 1.0, delta_prime_max: float = 
                                                     / per)}
 
 
-def tongue(mesh: str, detunings, delta_primes, modes: int | None = None, progress=None) -> dict:
-    """The zero state's stability over (Γ/2ω1, δ′) for the modal model: the threshold δ′
-    at each detuning (bisection of max|ρ| = 1, linear model), the discrete model's
-    boundary δ = 2ω√(ε² + Δγ²) (a-priori parameters, averaged theory) beside it, and the
-    chiral steady amplitude at each grid point inside the tongue."""
-    from dynamics.periodic import solve_orbit
-    from fem.modal import modal_model
-    from fem.steady import orbit_problem, orbit_readout, rotation_in_modes
-    from reduction.parameters import discrete_parameters
-    from reduction.starts import apriori_chiral_start
+class ModalTongue:
+    """The modal model's side of a tongue: its zero state's threshold (linear Floquet
+    multipliers), the a-priori discrete boundary, and its chiral orbits by shooting
+    (amplitudes in centroid nm)."""
 
+    def __init__(self, mesh: str, modes: int | None = None):
+        from fem.modal import modal_model
+        from fem.steady import rotation_in_modes
+        from reduction.parameters import discrete_parameters
+
+        self.base = modal_model(mesh, 0.1, modes)
+        self.par = discrete_parameters(self.base.sim)
+        self.symmetry = rotation_in_modes(self.base)
+
+    def thresholds(self, detuning: float, delta_prime_max: float) -> tuple:
+        """(threshold δ′ or None, the discrete model's boundary) at Γ/2ω1 = ``detuning``."""
+        zero = zero_state_threshold(self.base, detuning, delta_prime_max, self.par)
+        return zero["threshold_delta_prime"], zero["discrete_threshold_delta_prime"]
+
+    def chiral_orbit(self, detuning: float, delta_prime: float, start=None):
+        """(orbit, amplitude at centroid 0 in nm) from ``start``, else the a-priori fixed
+        point."""
+        from dynamics.periodic import solve_orbit
+        from fem.steady import orbit_problem, orbit_readout
+        from reduction.starts import apriori_chiral_start
+
+        model = self.base.with_pump(delta_prime=delta_prime,
+                                    gamma_rad_per_us=2 * self.base.sim.omega1 * detuning)
+        z = apriori_chiral_start(model, self.par) if start is None else start
+        orbit = solve_orbit(orbit_problem(model, "chiral", self.symmetry), z, max_iterations=12)
+        return orbit, orbit_readout(orbit, model).amplitude_nm[0]
+
+
+class TrimerTongue:
+    """The discrete trimer's side of a tongue: δ at threshold from the Floquet multipliers
+    of the full equations, the averaged closed form 2ω√(ε² + Δγ²), its chiral orbits."""
+
+    def __init__(self, params):
+        self.params = params
+
+    def _at(self, detuning, delta):
+        return self.params.with_(delta=float(delta), gamma=2 * self.params.omega * detuning)
+
+    def thresholds(self, detuning: float, delta_max: float) -> tuple:
+        """(threshold δ or None, the averaged closed form) at γ/2ω = ``detuning``."""
+        from scipy.optimize import brentq
+
+        from reduced.floquet import floquet
+
+        g = lambda d: floquet(self._at(detuning, d)).max_abs_multiplier - 1  # noqa: E731
+        threshold = brentq(g, 0.0, delta_max, xtol=1e-9) if g(delta_max) > 0 else None
+        p = self.params
+        return threshold, float(2 * p.omega * np.hypot(p.epsilon, 2 * p.omega * (detuning - 1)))
+
+    def chiral_orbit(self, detuning: float, delta: float, start=None):
+        """(orbit, amplitude of x_0) from ``start``, else the averaged fixed point."""
+        from dynamics.periodic import solve_orbit
+        from reduced import steady as rs
+
+        at = self._at(detuning, delta)
+        orbit = solve_orbit(rs.orbit_problem(at), rs.averaged_guess(at) if start is None
+                            else start)
+        return orbit, rs.orbit_readout(orbit, at).amplitude[0]
+
+
+def tongue(side, detunings, delta_primes, progress=None) -> dict:
+    """The zero state's stability over (detuning, δ′) for ``side`` (:class:`ModalTongue`
+    or :class:`TrimerTongue`): the threshold at each detuning, the discrete model's
+    boundary beside it, and the chiral steady amplitude at each grid point inside the
+    tongue, down each column from its largest δ′, each point started from the stable one
+    above it (else the a-priori start). The stable chiral state is the one a transient
+    reaches; an unstable one is kept only where no stable one is found."""
     t_wall = time.perf_counter()
-    base = modal_model(mesh, 0.1, modes)
-    par = discrete_parameters(base.sim)
-    w1 = base.sim.omega1
-    symmetry = rotation_in_modes(base)
     rows = []
     for det in detunings:
-        zero = zero_state_threshold(base, det, max(delta_primes), par)
-        threshold, discrete = zero["threshold_delta_prime"], zero["discrete_threshold_delta_prime"]
+        threshold, discrete = side.thresholds(det, max(delta_primes))
         amps, stable, previous = {}, {}, None
-        # down each column from its largest δ′, each point started from the one above it
         for d in sorted(delta_primes, reverse=True):
             amps[d] = stable[d] = None
             if threshold is None or d <= threshold * 1.02:
                 continue
-            model = base.with_pump(delta_prime=d, gamma_rad_per_us=2 * w1 * det)
-            problem = orbit_problem(model, "chiral", symmetry)
             for start in ([previous] if previous is not None else []) + [None]:
-                try:                     # the point above, else the a-priori fixed point
-                    z = apriori_chiral_start(model, par) if start is None else start
-                    orbit = solve_orbit(problem, z, max_iterations=12)
+                try:
+                    orbit, amps[d] = side.chiral_orbit(det, d, start)
                 except (RuntimeError, ValueError, np.linalg.LinAlgError):
                     continue
-                # the stable chiral state is the one a transient reaches; an unstable one
-                # is kept only where no stable one is found
-                amps[d] = orbit_readout(orbit, model).amplitude_nm[0]
                 stable[d] = orbit.stable
                 if orbit.stable:
                     previous = orbit.z0
@@ -88,40 +138,4 @@ def tongue(mesh: str, detunings, delta_primes, modes: int | None = None, progres
         if progress:
             progress(det, threshold)
     return {"delta_prime": [float(d) for d in delta_primes], "rows": rows,
-            "wall_s": time.perf_counter() - t_wall}
-
-
-def trimer_tongue(params, detunings, deltas) -> dict:
-    """The tongue of the discrete trimer: threshold δ at each γ/2ω from the Floquet
-    multipliers of the full equations (bisection of max|ρ| = 1), the averaged closed form
-    2ω√(ε² + Δγ²) beside it, and the chiral orbit's amplitude inside."""
-    from scipy.optimize import brentq
-
-    from dynamics.periodic import solve_orbit
-    from reduced import steady as rs
-    from reduced.floquet import floquet
-
-    t_wall = time.perf_counter()
-    rows = []
-    for det in detunings:
-        at = lambda d: params.with_(delta=float(d), gamma=2 * params.omega * det)  # noqa: E731
-        hi = max(deltas)
-        g = lambda d: floquet(at(d)).max_abs_multiplier - 1  # noqa: E731
-        threshold = brentq(g, 0.0, hi, xtol=1e-9) if g(hi) > 0 else None
-        closed = 2 * params.omega * np.hypot(params.epsilon, 2 * params.omega * (det - 1))
-        amps, stable = [], []
-        for d in deltas:
-            amp = ok = None
-            if threshold is not None and d > threshold * 1.02:
-                try:
-                    orbit = solve_orbit(rs.orbit_problem(at(d)), rs.averaged_guess(at(d)))
-                    amp, ok = rs.orbit_readout(orbit, at(d)).amplitude[0], orbit.stable
-                except (RuntimeError, ValueError, np.linalg.LinAlgError):
-                    pass
-            amps.append(amp)
-            stable.append(ok)
-        rows.append({"detuning": float(det), "threshold_delta_prime": threshold,
-                     "discrete_threshold_delta_prime": float(closed), "amplitude_nm": amps,
-                     "stable": stable})
-    return {"delta_prime": [float(d) for d in deltas], "rows": rows,
             "wall_s": time.perf_counter() - t_wall}

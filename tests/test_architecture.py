@@ -134,6 +134,21 @@ def test_every_public_name_has_a_docstring():
     assert not missing, f"{len(missing)} without a docstring:\n" + "\n".join(missing)
 
 
+MAX_FILE_LINES = 400
+
+
+def test_files_are_short_and_only_fem_reaches_into_a_simulation():
+    long, chains = [], []
+    for package, path, _ in _modules():
+        rel, text = path.relative_to(ROOT).as_posix(), path.read_text()
+        if len(text.splitlines()) > MAX_FILE_LINES:
+            long.append(f"{rel}: {len(text.splitlines())} lines")
+        if package != "fem" and re.search(r"\.sim\.(plate|ops)\b", text):
+            chains.append(rel)
+    assert not long, "\n".join(long)
+    assert not chains, f"reach through Simulation into plate internals: {chains}"
+
+
 def test_tests_import_studies_only_where_they_test_it():
     """A test of a lower package checks that package, not a workflow above it."""
     bad = []

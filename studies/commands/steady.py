@@ -279,7 +279,7 @@ def run_tongue(args) -> int:
     import numpy as np
 
     from studies.steadyplots import plot_tongue, write_tongue_csv
-    from studies.tongues import tongue, trimer_tongue
+    from studies.tongues import ModalTongue, TrimerTongue, tongue
 
     paths = Path(f"{args.output}.csv"), Path(f"{args.output}.png")
     check_outputs(*paths)
@@ -290,8 +290,9 @@ def run_tongue(args) -> int:
                              "[2, 200]")
     det = np.linspace(args.detuning[0], args.detuning[1], int(args.detuning[2]))
     dps = np.linspace(args.delta_prime[0], args.delta_prime[1], int(args.delta_prime[2]))
-    result = trimer_tongue(trimer_params(args), det, dps) if args.model == "trimer" else \
-        tongue(args.mesh, det, dps, args.modes)
+    side = TrimerTongue(trimer_params(args)) if args.model == "trimer" else \
+        ModalTongue(args.mesh, args.modes)
+    result = tongue(side, det, dps)
     write_tongue_csv(paths[0], result)
     plot_tongue(paths[1], result, args.model)
     centre = min(result["rows"], key=lambda r: abs(r["detuning"] - 1.0))

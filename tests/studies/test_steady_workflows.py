@@ -23,8 +23,8 @@ def _growth(model, delta_prime):
 
 
 def test_the_tongue_threshold_is_where_linear_transients_turn_from_decay_to_growth(model):
-    from studies.tongues import tongue
-    th = tongue("coarse", [1.0], [0.01, 0.1], modes=12)["rows"][0]["threshold_delta_prime"]
+    from studies.tongues import ModalTongue, tongue
+    th = tongue(ModalTongue("coarse", 12), [1.0], [0.01, 0.1])["rows"][0]["threshold_delta_prime"]
     below, above = 0.9 * th, 1.1 * th
     g_lo, g_hi = _growth(model, below), _growth(model, above)
     assert g_lo < 0 < g_hi
