@@ -16,7 +16,7 @@ from dynamics.integrators import DEFAULT_RHO_INF, INTEGRATORS
 from runfiles import config_from_dict
 
 from .damping import RayleighDamping
-from .material import Material
+from .material import Material, material_preset
 
 PRESTRESS_MODELS = ("equilibrated", "prescribed")
 PLATE_FIELDS = ("mesh", "material", "sigma0_pa", "prestress_model", "nonlinear", "q_factor",
@@ -70,7 +70,8 @@ class SimulationConfig:
     sigma0_pa
         Base prestress σ0 (Pa).
     material
-        :class:`fem.material.Material` fields.
+        :class:`fem.material.Material` fields, or the name of a preset of
+        :data:`fem.material.MATERIALS` (stored as its fields).
     """
 
     mesh: str = "paper"
@@ -97,9 +98,11 @@ class SimulationConfig:
     newton_tol: float = 1e-6
     nonlinear: bool = True
     sigma0_pa: float = 1e7
-    material: dict = field(default_factory=lambda: Material().to_dict())
+    material: dict | str = field(default_factory=lambda: Material().to_dict())
 
     def __post_init__(self):
+        if isinstance(self.material, str):      # a preset, recorded by its values
+            object.__setattr__(self, "material", material_preset(self.material).to_dict())
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
             if isinstance(v, float) and not math.isfinite(v):

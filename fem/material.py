@@ -66,6 +66,19 @@ class Material:
         return asdict(self)
 
 
+MATERIALS = {
+    "graphene": Material(),      # the paper's Table tab:parameters
+}
+"""Material presets by name: a run's ``material`` may name one (a new preset is one entry)."""
+
+
+def material_preset(name: str) -> Material:
+    """The preset ``name`` of :data:`MATERIALS`; ValueError naming the presets otherwise."""
+    if name not in MATERIALS:
+        raise ValueError(f"unknown material preset '{name}' (one of {', '.join(MATERIALS)})")
+    return MATERIALS[name]
+
+
 @dataclass(frozen=True)
 class Prestress:
     """Isotropic in-plane prestress σ_j = σ0 · factor_j in region j.

@@ -1,13 +1,10 @@
 """Shared command-line helpers of the tests: run the package under test (``python -m
 studies`` from this source tree, never whatever ``chiral-plates`` is on PATH) and check
 its output contract."""
-import contextlib
-import io
 import json
 import os
 import subprocess
 import sys
-from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -23,38 +20,6 @@ def run_cli(*args, cwd=None, timeout=600, env=None):
     """``chiral-plates ARGS`` of this source tree, as a real process."""
     return subprocess.run([sys.executable, "-m", "studies", *map(str, args)], capture_output=True,
                           text=True, timeout=timeout, env=cli_env(env), cwd=cwd)
-
-
-@dataclass
-class Completed:
-    """What :func:`run_cli_here` saw: the exit code and both streams."""
-
-    returncode: int
-    stdout: str
-    stderr: str
-
-
-def run_cli_here(*args, cwd=None) -> Completed:
-    """``chiral-plates ARGS`` in this process (``studies.cli.main``), in ``cwd``: the same
-    exit code and streams as :func:`run_cli` without a new interpreter (~1 s) per case.
-    For what only a process shows (``--debug``, the environment, the entry point) use
-    :func:`run_cli`."""
-    from studies.cli import main
-
-    out, err, here = io.StringIO(), io.StringIO(), os.getcwd()
-    debug = os.environ.pop("CHIRAL_PLATES_DEBUG", None)
-    try:
-        os.chdir(cwd or here)
-        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            try:
-                code = main([str(a) for a in args])
-            except SystemExit as exc:           # argparse: --help, usage errors
-                code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
-    finally:
-        os.chdir(here)
-        if debug is not None:
-            os.environ["CHIRAL_PLATES_DEBUG"] = debug
-    return Completed(int(code), out.getvalue(), err.getvalue())
 
 
 def last_json(r) -> dict:

@@ -154,7 +154,7 @@ def test_tests_import_studies_only_where_they_test_it():
     bad = []
     for path in sorted((ROOT / "tests").rglob("*.py")):
         rel = path.relative_to(ROOT).as_posix()
-        if rel.startswith("tests/studies/") or rel == "tests/clihelpers.py":   # the CLI harness
+        if rel.startswith("tests/studies/"):
             continue
         for name, _ in _imports(path, ast.parse(path.read_text(), str(path))):
             if name.split(".")[0] == "studies":

@@ -41,8 +41,8 @@ def test_the_residual_is_the_galerkin_projection_of_the_plates_own_force(model):
     """R(x) against (2/T)∫φ_i [Mÿ + Cẏ + f(y, t)] dt on a fine time grid, with f the plate's
     force (bending, modulated prestress, condensed stretching) of each sampled state: the
     AFT projection with its few half-period samples is exact for the kept harmonics."""
-    plate = model.sim.plate
-    hb = HarmonicBalance(plate, (1, 3, 5))
+    hb = HarmonicBalance.of_modal(model, (1, 3, 5))
+    plate = hb.plate
     x = _random_orbit(model, hb)
     b = hb.basis
     n = 64
@@ -61,7 +61,7 @@ def test_the_residual_is_the_galerkin_projection_of_the_plates_own_force(model):
 
 def test_the_jacobian_is_exact(model):
     """The condensed tangent through the samples against central differences of R."""
-    hb = HarmonicBalance(model.sim.plate, (1, 3))
+    hb = HarmonicBalance.of_modal(model, (1, 3))
     x = _random_orbit(model, hb, 1)
     v = _random_orbit(model, hb, 2)
     h = 1e-4
@@ -69,7 +69,7 @@ def test_the_jacobian_is_exact(model):
     jv = hb.jacobian(x) @ v
     assert np.linalg.norm(jv - fd) < 1e-7 * np.linalg.norm(fd)
     # and the stretching derivative of the plate on two states at once
-    plate = model.sim.plate
+    plate = hb.plate
     y2, v2 = hb.at_samples(x)[:, :2], hb.at_samples(v)[:, :2]
     fd2 = (plate.stretching_force(y2 + h * v2) - plate.stretching_force(y2 - h * v2)) / (2 * h)
     assert np.allclose(plate.stretching_derivative(y2, v2), fd2, rtol=0,
@@ -80,7 +80,7 @@ def test_the_jacobian_is_exact(model):
 def orbits(model, start):
     out = {}
     for h in ((1, 3), (1, 3, 5)):
-        hb = HarmonicBalance(model.sim.plate, h)
+        hb = HarmonicBalance.of_modal(model, h)
         out[h] = solve_harmonic_balance(hb, lifted_start(hb, start))
     return out
 

@@ -15,8 +15,8 @@ from reduction.starts import apriori_chiral_orbit
 @pytest.mark.slow
 def test_the_continued_points_are_the_fixed_delta_prime_solutions():
     model = modal_model("coarse", 0.1)
-    plate = model.sim.plate
-    hb = HarmonicBalance(plate, (1, 3), delta_prime=0.1)
+    hb = HarmonicBalance.of_modal(model, (1, 3), delta_prime=0.1)
+    plate = hb.plate
     a = solve_harmonic_balance(hb, lifted_start(hb, apriori_chiral_orbit(model)))
     b = solve_harmonic_balance(HarmonicBalance(plate, (1, 3), delta_prime=0.103), a.x)
     found = []

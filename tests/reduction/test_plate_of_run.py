@@ -84,3 +84,13 @@ def test_stiffness_damping_reaches_epsilon_and_region_factors_reach_the_plate():
     plain = VonKarmanPlate(sim.ops, p.material, uniform, prestress_model="prescribed",
                            nonlinear=False)
     assert np.linalg.norm(plain.k_lin0 @ y - ref) > 1e-3 * np.linalg.norm(ref)
+
+
+def test_a_material_preset_is_recorded_as_its_values():
+    from fem.material import MATERIALS
+
+    by_name = SimulationConfig.from_dict({"mesh": "coarse", "material": "graphene"})
+    assert by_name.material == MATERIALS["graphene"].to_dict()
+    assert by_name.key() == SimulationConfig(mesh="coarse").key()
+    with pytest.raises(ValueError, match="unknown material preset 'unobtainium'"):
+        SimulationConfig.from_dict({"material": "unobtainium"})

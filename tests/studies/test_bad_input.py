@@ -4,7 +4,7 @@ import os
 
 import numpy as np
 import pytest
-from clihelpers import assert_one_line_error, run_cli, run_cli_here
+from clihelpers import assert_one_line_error, run_cli
 
 from studies.cli import build_parser
 
@@ -190,12 +190,12 @@ CASES = {
 
 
 @pytest.mark.parametrize("name", list(CASES))
-def test_bad_input(name, tmp_path):
+def test_bad_input(name, tmp_path, cli_here):
     """In this process: the error path is studies.cli.main's, whatever runs it."""
     args, needle = CASES[name]
     _inputs(tmp_path)
     before = {p for p in tmp_path.rglob("*")}
-    r = run_cli_here(*args, cwd=tmp_path)
+    r = cli_here(*args, cwd=tmp_path)
     assert_one_line_error(r, needle)
     left = {p for p in tmp_path.rglob("*")} - before
     assert not [p for p in left if p.is_file()], left
