@@ -146,7 +146,8 @@ class HarmonicBalance:
             raise ValueError("harmonic balance needs a pumped plate (Γ > 0)")
         self.plate = plate
         self.basis = b = HarmonicBasis(0.5 * mod.gamma_rad_per_us, tuple(harmonics), samples)
-        self.n = plate.mass.shape[0]
+        ops = plate.operators
+        self.n = ops.mass.shape[0]
         self.size = self.n * b.size
         self._e = b.values(b.sample_times())            # (samples, size)
         self._w = b.projector()
@@ -160,9 +161,9 @@ class HarmonicBalance:
         s_cos = b.galerkin(lambda t: np.cos(phase(t))[:, None] * b.values(t))
         s_sin = b.galerkin(lambda t: -np.sin(phase(t))[:, None] * b.values(t))
         # ∂R/∂δ′ = pump x: what a continuation in δ′ borders the Jacobian with
-        self.pump = (kron(s_cos, plate.k_cos) + kron(s_sin, plate.k_sin)).tocsr()
-        self.linear = (kron(s_mass, plate.mass) + kron(s_damp, plate.damping)
-                       + kron(s_stiff, plate.k_lin0) + d * self.pump).tocsr()
+        self.pump = (kron(s_cos, ops.k_cos) + kron(s_sin, ops.k_sin)).tocsr()
+        self.linear = (kron(s_mass, ops.mass) + kron(s_damp, ops.damping)
+                       + kron(s_stiff, ops.k0) + d * self.pump).tocsr()
         self._s_stiff = _clean(s_stiff)
 
     def at(self, delta_prime: float) -> HarmonicBalance:
@@ -213,7 +214,7 @@ class HarmonicBalance:
 
     def scale(self, x: np.ndarray) -> float:
         """‖(S_K ⊗ K0) x‖: the elastic force the residual is measured against."""
-        return float(np.linalg.norm(self.plate.k_lin0 @ self.coefficients(x) @ self._s_stiff.T))
+        return float(np.linalg.norm(self.plate.operators.k0 @ self.coefficients(x) @ self._s_stiff.T))
 
     def jacobian(self, x: np.ndarray, delta_prime: float | None = None) -> LinearOperator:
         """∂R/∂x at x as an operator (exact: the condensed stretching tangent at the samples;
@@ -273,7 +274,7 @@ class HarmonicBalance:
 
     def mass_times(self, v: np.ndarray) -> np.ndarray:
         """(I ⊗ M) v, flat: u @ mass_times(v) is the kinetic inner product of u and v."""
-        return (self.plate.mass @ self.coefficients(v)).ravel(order="F")
+        return (self.plate.operators.mass @ self.coefficients(v)).ravel(order="F")
 
 
 @dataclass(frozen=True)
@@ -309,7 +310,7 @@ class HarmonicOrbit:
         return self._centroid_coefficients_nm() @ self.problem.basis.values(t).T
 
     def _centroid_coefficients_nm(self) -> np.ndarray:
-        return (self.problem.plate.probe @ self.coefficients) * NM_PER_UM
+        return (self.problem.plate.operators.probe @ self.coefficients) * NM_PER_UM
 
     def centroid_harmonics_nm(self) -> dict:
         """Amplitude |a_h + i b_h| of each kept harmonic at each region centroid (nm)."""

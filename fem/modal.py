@@ -59,8 +59,8 @@ def modal_basis(sim: Simulation, n_modes: int, use_cache: bool = True):
     matrix A, memoised on disk per mesh, material, prestress and N (A costs one in-plane
     solve per mode pair: ~N²/2)."""
     p = sim.plate
-    key = json.dumps([p.material.to_dict(), p.prestress.to_dict(), p.prestress_model, n_modes,
-                      p.dx.size], sort_keys=True)
+    key = json.dumps([p.operators.key_of("mesh", "material", "prestress", "prestress_model",
+                                         "nonlinear_order"), n_modes])
     tag = "modal-" + hashlib.sha256(key.encode()).hexdigest()[:12]
 
     def build():
@@ -85,12 +85,13 @@ class ModalModel:
         self.nonlinear = p.nonlinear if nonlinear is None else nonlinear
         phi, quartic = modal_basis(sim, n_modes, use_cache)
         self.phi = phi
-        self.k0 = phi.T @ (p.k_lin0 @ phi)
-        self.kc = phi.T @ (p.k_cos @ phi)
-        self.ks = phi.T @ (p.k_sin @ phi)
-        self.rayleigh = p.rayleigh
-        self.c = phi.T @ (p.damping @ phi)
-        self.probe = p.probe @ phi
+        ops = p.operators
+        self.k0 = phi.T @ (ops.k0 @ phi)
+        self.kc = phi.T @ (ops.k_cos @ phi)
+        self.ks = phi.T @ (ops.k_sin @ phi)
+        self.rayleigh = ops.rayleigh
+        self.c = phi.T @ (ops.damping @ phi)
+        self.probe = ops.probe @ phi
         self.delta_prime, self.gamma = p.modulation.delta_prime, p.modulation.gamma_rad_per_us
         self.pump_phase = p.modulation.phase
         self.stretch = StretchingQuartic(p, phi, quartic)
@@ -167,7 +168,7 @@ class ModalModel:
 
     def project(self, y, v):
         """Modal (q, q̇) of a free-coordinate state (M-orthogonal projection)."""
-        m = self.sim.plate.mass
+        m = self.sim.plate.operators.mass
         return self.phi.T @ (m @ y), self.phi.T @ (m @ v)
 
 

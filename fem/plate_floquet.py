@@ -39,7 +39,7 @@ def floquet_multipliers(orbit: HarmonicOrbit, phi: np.ndarray, rtol: float = 1e-
     harm = np.arange(len(spec))
 
     class Linearised:                      # q̈ + Φᵀ C Φ q̇ + K_q(t) q = 0 (the protocol's)
-        mass, damping = np.eye(m), phi.T @ (plate.damping @ phi)
+        mass, damping = np.eye(m), phi.T @ (plate.operators.damping @ phi)
 
         @staticmethod
         def tangent(q, t):

@@ -26,6 +26,7 @@ Everything runs on the free (clamped) coordinates y, w = T y.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,6 +36,7 @@ from .inplane import inplane_operators
 from dynamics.condensed import CondensedTangent
 from dynamics.linsolve import Factorized
 from .damping import RayleighDamping
+from .parametric import ParametricOperators
 from .material import Material, Prestress
 from .operators import PlateOperators, pointwise_gradients
 
@@ -128,6 +130,12 @@ class VonKarmanPlate:
         self.damping = damping.matrix(self.mass, self.k_lin0).tocsr()
         self.mass_damping = damping.mass_proportional
         self.probe = (operators.centroid_probe @ T).tocsr()
+        self.operators = ParametricOperators(
+            {"mesh": operators.trimesh.key, "material": material.to_dict(),
+             "prestress": prestress.to_dict(), "prestress_model": prestress_model,
+             "damping": dataclasses.asdict(damping), "nonlinear_order": nonlinear_order},
+            self.mass, self.damping, damping, self.k_lin0, self.k_cos, self.k_sin,
+            tuple(self.delta_k), T, self.probe)
 
     def _region_stiffness(self) -> list:
         """N0 (G_j + s G̃_j) per region: the stiffness of unit prestress factor in region j,

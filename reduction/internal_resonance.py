@@ -43,7 +43,7 @@ def a1_singlets(sim, n_modes: int = DEFAULT_MODES, window: float = 0.05):
     out = []
     for i in range(3, n_modes):
         near = [abs(w[j] - w[i]) / w[i] for j in (i - 1, i + 1) if 0 <= j < n_modes]
-        c = p.probe @ phi[:, i]
+        c = p.operators.probe @ phi[:, i]
         a1 = np.ptp(c) < 1e-6 * np.abs(c).max() and np.abs(c).max() > 0
         if a1 and min(near) > 1e-6 and abs(w[i] / (3 * sim.omega1) - 1) < window:
             out.append((i, phi[:, i]))                        # M-orthonormal
@@ -61,7 +61,8 @@ def internal_resonance(sim, psi_nm: np.ndarray, omega: float, n_modes: int = DEF
     entries = []
     # the resonators' mass in centroid-nm coordinates; z gets the same mass, so that one
     # energy gives every equation after division by it
-    m_x = float(np.mean(np.diag(psi_nm.T @ (p.mass @ psi_nm))))
+    ops = p.operators
+    m_x = float(np.mean(np.diag(psi_nm.T @ (ops.mass @ psi_nm))))
     for index, phi in a1_singlets(sim, n_modes, window):
         phi_z = phi * np.sqrt(m_x)
         quartic = StretchingQuartic(p, np.column_stack([psi_nm, phi_z]))
@@ -73,18 +74,18 @@ def internal_resonance(sim, psi_nm: np.ndarray, omega: float, n_modes: int = DEF
         # whether the two ways to 3ω add or cancel (an |·| here halved the resonance)
         f3 = 2 * np.fft.rfft(fz)[3] / len(tau)
         forcing = float(f3.real)
-        omega_z = float(np.sqrt(phi_z @ (p.k_lin0 @ phi_z) / m_x)) / w0
+        omega_z = float(np.sqrt(phi_z @ (ops.k0 @ phi_z) / m_x)) / w0
         # the pump's linear coupling: region j's modulated stiffness between φ_z and ψ_k,
         # per unit δ′ (own k = j, neighbour k ≠ j); it moves the chiral state's ω motion
         # to 3ω on the singlet (pump at 2ω) — the larger part of the resonance
-        ck = np.array([[phi_z @ (p.delta_k[j] @ psi_nm[:, k]) for k in range(3)]
+        ck = np.array([[phi_z @ (ops.region_stiffness[j] @ psi_nm[:, k]) for k in range(3)]
                        for j in range(3)]) / (m_x * w0 ** 2)
         entry = {"mode": index, "omega_ratio": omega_z, "over_3omega1": omega_z / (3 * omega),
                  "pump_own_per_delta_prime": float(np.mean(np.diag(ck))),
                  "pump_neighbour_per_delta_prime": float(np.mean(ck[~np.eye(3, dtype=bool)])),
-                 "epsilon": p.rayleigh.epsilon(omega_z * w0, w0),
+                 "epsilon": ops.rayleigh.epsilon(omega_z * w0, w0),
                  "forcing": float(forcing), "tuning": float(kzz.mean()),
-                 "centroid_weight": float((p.probe @ phi_z)[0] * NM_PER_UM),
+                 "centroid_weight": float((ops.probe @ phi_z)[0] * NM_PER_UM),
                  "units": "τ = ω0 t; x_j in nm of centroid displacement, z of the same mass"}
         entries.append(entry)
     return entries

@@ -43,24 +43,25 @@ def discrete_parameters(sim: Simulation, with_internal_resonance: bool = False,
     psi = phi @ B                                        # columns ψ_j, free coordinates
     p = sim.plate
     w0, w1 = sim.omega0, sim.omega1
-    k_psi = psi.T @ (p.k_lin0 @ psi) / w0 ** 2
-    d = [psi.T @ (p.delta_k[j] @ psi) / w0 ** 2 for j in range(n)]
+    ops = p.operators
+    k_psi = psi.T @ (ops.k0 @ psi) / w0 ** 2
+    d = [psi.T @ (ops.region_stiffness[j] @ psi) / w0 ** 2 for j in range(n)]
     delta = float(np.mean([d[j][j, j] for j in range(n)]))
     neighbour = float(np.mean([d[j][(j + 1) % n, (j + 1) % n] for j in range(n)]))
     # quartic in ψ coordinates: U_nl(x) for x = e_j, and the cross terms for scale
     stretch = StretchingQuartic(p, psi)
     cubic = np.array([stretch.force(e) for e in np.eye(n)])        # f(x = e_j)
     a_self = float(np.mean(np.diag(cubic)))
-    centroid = np.abs(np.diag(p.probe @ psi)) * NM_PER_UM   # nm of centroid motion per unit x
+    centroid = np.abs(np.diag(ops.probe @ psi)) * NM_PER_UM   # nm of centroid motion per unit x
     alpha = a_self / w0 ** 2 / float(np.mean(centroid)) ** 2
     out = {
         "omega": w1 / w0, "k": float(-np.mean(k_psi[~np.eye(n, dtype=bool)])),
         "delta_per_delta_prime": delta, "neighbour_delta_per_delta_prime": neighbour,
-        "epsilon": p.rayleigh.epsilon(w1, w0),
+        "epsilon": ops.rayleigh.epsilon(w1, w0),
         "alpha": alpha, "alpha_unit": "1/nm² of centroid displacement",
         "cubic_cross_to_self": float(np.abs(cubic - np.diag(np.diag(cubic))).max() / a_self),
         "omega0_rad_per_us": w0, "omega1_rad_per_us": w1,
-        "prestress_model": p.prestress_model,
+        "prestress_model": ops.description["prestress_model"],
     }
     if with_internal_resonance:     # an eigen study of the resonance modes: only where asked
         out["internal_resonance"] = internal_resonance(sim, psi / centroid, w1 / w0,

@@ -29,7 +29,7 @@ def _singlet_coordinates(model, coefficients, harmonic_index: int, plate) -> np.
     """|modal coordinate| (nm·µm, modes of unit ∫φ² dA) of one harmonic on each mode of
     ``model``'s basis: φᵀ M w / √(ρh)."""
     c = coefficients[:, 2 * harmonic_index: 2 * harmonic_index + 2]
-    q = model.phi.T @ (plate.mass @ c) / np.sqrt(plate.material.areal_density)
+    q = model.phi.T @ (plate.operators.mass @ c) / np.sqrt(plate.material.areal_density)
     return np.hypot(q[:, 0], q[:, 1]) * 1e3
 
 
