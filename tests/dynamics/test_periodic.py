@@ -37,6 +37,7 @@ def test_linear_forced_orbit_and_multipliers_are_exact():
     assert orbit.stable and orbit.iterations <= 3        # linear: Newton converges at once
 
 
+@pytest.mark.slow
 def test_duffing_resonance_curve_has_two_folds_and_an_unstable_middle():
     """The hardening Duffing oscillator's response to Ω: the continuation finds the two
     folds of the hysteresis loop, the middle part unstable, with real multipliers

@@ -47,6 +47,7 @@ def test_chiral_basis_phase_steps(coarse_modes, which, step):
     assert np.isclose(np.vdot(psi, r.operators.mass_matrix(r.material) @ psi).real, 1.0)
 
 
+@pytest.mark.slow
 def test_operators_are_cached_and_keyed_by_the_mesh(coarse_mesh, tmp_path, monkeypatch):
     monkeypatch.setenv("CHIRAL_PLATES_CACHE", str(tmp_path))      # a cold cache of its own
     first = plate_operators(coarse_mesh)
@@ -123,6 +124,7 @@ def test_eigen_study_on_a_slightly_asymmetric_mesh(coarse_mesh):
     assert abs(c1[1] - c1[2]) < 2e-2 * abs(c1).max() and c1[0] > 0      # symmetric member
 
 
+@pytest.mark.slow
 def test_a_corrupted_cache_entry_is_discarded_and_rebuilt(coarse_mesh, tmp_path, monkeypatch,
                                                           capsys):
     monkeypatch.setenv("CHIRAL_PLATES_CACHE", str(tmp_path))
@@ -135,6 +137,7 @@ def test_a_corrupted_cache_entry_is_discarded_and_rebuilt(coarse_mesh, tmp_path,
     assert plate_operators(coarse_mesh).from_cache                      # stored afresh
 
 
+@pytest.mark.slow
 def test_the_modal_basis_cache_is_keyed_by_the_physics(coarse_mesh, tmp_path, monkeypatch):
     """A cached modal basis is never reused for another prestress (or material)."""
     from fem.config import SimulationConfig

@@ -9,6 +9,8 @@ from fem.plate_floquet import floquet_multipliers
 from fem.steady import lifted_start
 from reduction.starts import apriori_chiral_orbit
 
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def model():

@@ -117,6 +117,7 @@ def test_modal_tangent_is_the_exact_derivative(sim):
     assert np.allclose(m.tangent(q, 0.3), m.tangent(q, 0.3).T)
 
 
+@pytest.mark.slow
 def test_full_and_modal_runs_continue_each_other(sim, tmp_path):
     """A modal run continued by the full plate and that by the modal model: each starts
     at the time and state the previous one ended in (a full run ends on its step grid,

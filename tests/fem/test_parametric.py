@@ -9,6 +9,8 @@ from fem.config import SimulationConfig
 from fem.material import Material
 from fem.simulation import Simulation
 
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def plates():

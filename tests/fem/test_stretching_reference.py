@@ -82,6 +82,7 @@ def _independent_energy(coarse_mesh, plate, y, element, intorder):
     return relaxed.assemble(ib, **e0), unrelaxed.assemble(ib, **e0)
 
 
+@pytest.mark.slow
 def test_condensed_stretching_energy_of_a_mode_against_an_independent_solve(plate, coarse_mesh,
                                                                          coarse_modes):
     """Mode 0 at 2.5 nm peak: the code's condensed stretching energy equals an independent

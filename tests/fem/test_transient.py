@@ -40,6 +40,7 @@ def test_linear_mode_rings_at_its_discrete_frequency(sim):
     assert measured == pytest.approx(s.omega1, rel=2e-2)
 
 
+@pytest.mark.slow
 def test_prewarped_modes_ring_at_their_exact_frequencies(sim):
     """With the lowest modes prewarped the scheme rings mode 1 at ω1 itself, where the
     plain trapezoidal rule at 40 steps per period is 2e-3 slow."""
@@ -267,6 +268,7 @@ def test_coarse_delta_prime_01_grows_saturates_and_ends_chiral(sim, tmp_path):
     assert all(sa <= a for sa, a in zip(res["steady_amplitude_sampled_nm"], amp))
 
 
+@pytest.mark.slow
 def test_a_run_that_blows_up_ends_failed_with_its_partial_trace(sim, tmp_path):
     """A start far beyond the plate's range (0.9 µm) fails with status ``failed``; the run
     files are still written, with the samples up to the failure."""

@@ -15,6 +15,8 @@ MODE30 = {"omega_ratio": 3.0515, "epsilon": 0.0105, "forcing": -2.713e-4, "tunin
 TRUE = dict(epsilon=0.0105, delta=0.0915, omega=1.0492, alpha=1.0, length_nm=10.0,
             initial_norm=5e-4)
 
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def fitted():

@@ -119,6 +119,7 @@ def test_prediction_from_a_fit_hits_the_new_simulation(synthetic):
     assert predicted == pytest.approx(actual, rel=0.01)
 
 
+@pytest.mark.slow
 def test_non_chiral_start_and_noise():
     traces, truth = synthetic_traces(**TRUE, initial="single", initial_norm=2e-3, noise_nm=0.01)
     res = fit_traces(traces)
@@ -202,6 +203,7 @@ def test_fit_and_predict_cli(tmp_path, synthetic):
     assert_one_line_error(run_cli("fit", csv), "omega0")
 
 
+@pytest.mark.slow
 def test_the_global_fit_does_not_depend_on_the_traces_last_digits():
     """Traces that differ in their last digits (a run on another thread count) fit to the
     same parameters, far inside the stated errors: the fit stops at its optimum, not where

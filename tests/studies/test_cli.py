@@ -42,6 +42,7 @@ def test_bad_input_is_one_line_exit_2(args, needle, tmp_path):
     assert needle in r.stderr
 
 
+@pytest.mark.slow
 def test_mesh_command_writes_custom_mesh(tmp_path):
     out = tmp_path / "small.vtu"
     r = run("mesh", "--preset", "coarse", "--side-um", "12", "--h-bulk-um", "0.8", "-o", str(out), "--json")
@@ -69,6 +70,7 @@ def test_trimer_trajectory_contract():
     assert out["delta_phi_max"] < 1e-3
 
 
+@pytest.mark.slow
 def test_trimer_other_subcommands(tmp_path):
     out = last_json(run("trimer", "floquet", "--json"))
     assert abs(out["growth_rate_floquet"] / out["growth_rate_averaging"] - 1) < 1e-3
@@ -123,6 +125,7 @@ def test_full_plate_simulate_through_the_cli_equals_the_python_api(tmp_path):
         assert np.allclose(d["w_nm"], api.w_nm, rtol=0, atol=1e-8 * np.abs(api.w_nm).max())
 
 
+@pytest.mark.slow
 def test_a_failed_run_exits_1_with_its_files_written(tmp_path):
     r = run("simulate", "--mesh", "coarse", "--delta-prime", "0.1", "--duration-us", "0.05",
             "--initial", "ccw", "--initial-amplitude-nm", "900", "--prewarp-modes", "6", "-o",

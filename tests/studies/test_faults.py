@@ -80,6 +80,7 @@ def test_a_second_writer_of_the_same_prefix_is_refused(tmp_path):
         first.wait()
 
 
+@pytest.mark.slow
 def test_resume_without_a_checkpoint_says_so_and_a_finished_run_is_kept(tmp_path):
     short = [("0.05" if a == "1.0" else a) for a in RUN]
     r = run_cli(*short, "-o", tmp_path / "run", "--resume", "--json")

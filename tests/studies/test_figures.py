@@ -5,6 +5,7 @@ import pytest
 from studies.figures import FIGURES, figure_module, make_figure
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", [n for n in FIGURES if n != "basin_radius"])
 def test_figure_quick_draws_a_png(name, tmp_path):
     """Each figure draws (its numbers are checked by the tests below)."""

@@ -108,8 +108,8 @@ def test_tongue_writes_its_table_and_figure(tmp_path):
       "1.5", "-o", "c"], "must lie in (0, 1)"),
     (["tongue", "--model", "trimer", "--delta-prime", "0", "0.2", "2.5", "-o", "t"], "whole N"),
 ])
-def test_bad_steady_input(args, needle, tmp_path):
-    r = run_cli(*args, cwd=tmp_path)
+def test_bad_steady_input(args, needle, tmp_path, cli_here):
+    r = cli_here(*args, cwd=tmp_path)
     assert_one_line_error(r, needle)
     assert not list(tmp_path.iterdir())
 

@@ -22,6 +22,7 @@ def _growth(model, delta_prime):
     return np.log(env[1] / env[0]) / 5.5
 
 
+@pytest.mark.slow
 def test_the_tongue_threshold_is_where_linear_transients_turn_from_decay_to_growth(model):
     from studies.tongues import ModalTongue, tongue
     th = tongue(ModalTongue("coarse", 12), [1.0], [0.01, 0.1])["rows"][0]["threshold_delta_prime"]
