@@ -30,8 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 def modal_rows(args):
     from dynamics.linsolve import backend_name
-    from fem.modal import simulate_modal
-    from fem.modal import modal_model
+    from fem.modal import modal_model, simulate_modal
     from studies.families import modal_family, steady
 
     rows = []
