@@ -131,7 +131,8 @@ def test_modulated_growth_matches_modal_floquet(sim):
     the same discretisation projected on its lowest modes."""
     from fem.modal import linear_floquet_growth
     cfg, s = _with(sim, delta_prime=0.2, q_factor=100.0, nonlinear=False, initial="ccw",
-                   duration_us=2.2, steps_per_period=50, frequency_correction=True)
+                   duration_us=2.2, steps_per_period=50, frequency_correction=True,
+                   newton_tol=1e-7)      # the rate is checked to 2 %: no need of 1e-10
     r = simulate(cfg, progress=False, sim=s)
     t, w = r.time_us, np.abs(r.w_nm).max(axis=0)
     env = [w[(t >= t0) & (t < t0 + 0.2)].max() for t0 in (0.8, 2.0)]
