@@ -7,8 +7,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .readouts import periodic_maxima, phase_steps
-
 PARAMETERS = ("delta-prime", "detuning", "q-factor")
 """The continuation parameters of every orbit family: δ′ (the discrete model's δ),
 the detuning Γ/2ω1 (γ/2ω) and the quality factor Q of the pumped mode."""
@@ -47,11 +45,6 @@ class OrbitReadout:
             raise ValueError(f"amplitudes are in units of {self.length_unit}, not nm")
         return self.amplitude
 
-    @property
-    def mean_amplitude(self) -> float:
-        """The mean over the resonators, in ``length_unit``."""
-        return float(np.mean(self.amplitude))
-
     def to_dict(self) -> dict:
         """The ``steady`` JSON's read-out: ``amplitude_nm`` (a plate) or ``amplitude``."""
         key = "amplitude_nm" if self.length_unit == "nm" else "amplitude"
@@ -63,6 +56,10 @@ def read_orbit(orbit, positions, omega: float, length_unit: str,
     """:class:`OrbitReadout` of a :class:`~dynamics.periodic.PeriodicOrbit`: one period
     sampled at ``samples`` points, ``positions(states)`` the resonators' displacements
     (rows) of the sampled states (columns), ``omega`` the response frequency Γ/2."""
+    # here, not at the top: the command line reads PARAMETERS at start-up, and the
+    # read-outs bring scipy.signal (0.4 s)
+    from .readouts import periodic_maxima, phase_steps
+
     p = orbit.problem
     t = p.t0 + np.linspace(0.0, p.period, samples, endpoint=False)
     w = positions(orbit.sample(t))

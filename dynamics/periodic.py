@@ -189,7 +189,9 @@ class OrbitBranch:
                  tol: float = 1e-7, max_corrections: int = 6):
         self.problem_at, self.tol, self.max_corrections = problem_at, tol, max_corrections
         self.su, self.sp = max(state_scale, 1e-300), max(parameter_scale, 1e-300)
-        self._at, self._jacobian = None, None     # the last converged point and its ∂G/∂z − I
+        # ∂G/∂z − I of the last few converged points, by (p, state): the chord of the next
+        # corrector is the latest, and a point's multipliers need no second flow
+        self._jacobians, self._jacobian = {}, None
 
     def scales(self, u, p):
         """The fixed scales of the state and the parameter."""
@@ -204,7 +206,10 @@ class OrbitBranch:
         return r, j
 
     def _converged_at(self, u, p) -> None:
-        self._at, self._jacobian = (float(p), u.copy()), self._residual(u, p, True)[1]
+        self._jacobian = self._residual(u, p, True)[1]
+        self._jacobians[(float(p), u.tobytes())] = self._jacobian
+        while len(self._jacobians) > 3:
+            del self._jacobians[next(iter(self._jacobians))]
 
     def correct(self, u, p, du, dp, scales):
         """Chord Newton on (G(z) − z, hyperplane) from the predicted (u, p)."""
@@ -239,7 +244,10 @@ class OrbitBranch:
 
     def stability(self, u, p):
         """(stable, Floquet multipliers) from the exact Jacobian at (u, p)."""
-        if self._at is None or self._at[0] != float(p) or not np.array_equal(self._at[1], u):
-            self._converged_at(np.asarray(u, float), p)
-        mu = multipliers(self.problem_at(p), self._jacobian)
+        u = np.asarray(u, float)
+        jac = self._jacobians.get((float(p), u.tobytes()))
+        if jac is None:
+            self._converged_at(u, p)
+            jac = self._jacobian
+        mu = multipliers(self.problem_at(p), jac)
         return bool(np.abs(mu).max() < 1), mu

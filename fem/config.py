@@ -173,10 +173,6 @@ class SimulationConfig:
         """The plate's damping (:mod:`fem.damping`): α_dM = ω1/Q, β_dK as given."""
         return RayleighDamping.from_q(self.q_factor, omega1_rad_per_us, self.stiffness_damping_us)
 
-    def plate_description(self) -> dict:
-        """The :data:`PLATE_FIELDS` of this configuration."""
-        return {k: getattr(self, k) for k in PLATE_FIELDS}
-
     def key(self) -> str:
         """Hash of the inputs that determine the trace (checkpoint compatibility)."""
         d = self.to_dict()

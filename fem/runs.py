@@ -20,8 +20,8 @@ def run_plate(cfg: SimulationConfig, output=None, model: str = "fem", n_modes: i
     n_modes
         The modal model's number of modes (default :data:`fem.modal.DEFAULT_MODES`).
     resume
-        Full plate only: continue from the checkpoint (True), start afresh (False), or
-        continue where the prefix has a checkpoint (None).
+        Continue from the checkpoint (True; the full plate only), start afresh (False), or
+        continue where the prefix has a checkpoint (None: a modal run has none).
     sim
         A prepared :class:`fem.simulation.Simulation` to reuse (its operators and modes).
     """

@@ -126,7 +126,6 @@ class VonKarmanPlate:
         self.k_cos = sum(np.cos(ph[j]) * self.delta_k[j] for j in range(self.n_regions)).tocsr()
         self.k_sin = sum(np.sin(ph[j]) * self.delta_k[j] for j in range(self.n_regions)).tocsr()
         self._stretching_operators(nonlinear_order)
-        self.rayleigh = damping
         self.damping = damping.matrix(self.mass, self.k_lin0).tocsr()
         self.mass_damping = damping.mass_proportional
         self.probe = (operators.centroid_probe @ T).tocsr()

@@ -69,6 +69,12 @@ def discrete_parameters(sim: Simulation, with_internal_resonance: bool = False,
     return out
 
 
+def pumped_delta_per_delta_prime(par: dict) -> float:
+    """δ of the travelling pair per unit δ′ (eq:trimereomwithalpha): the own region's
+    modulation minus the neighbours' leak, from :func:`discrete_parameters`' ``par``."""
+    return par["delta_per_delta_prime"] - par["neighbour_delta_per_delta_prime"]
+
+
 def plate_of_run(config: dict) -> Simulation:
     """The plate a run configuration describes (its :data:`fem.config.PLATE_FIELDS`:
     mesh, material, prestress, damping), pumped at 2ω1 without the transient's frequency

@@ -10,7 +10,7 @@ from fem.steady import chiral_start, rotation_in_modes, steady_state
 from reduced.averaging import fixed_point_amplitude, fixed_point_phase
 from reduced.model import TrimerParams
 
-from .parameters import discrete_parameters
+from .parameters import discrete_parameters, pumped_delta_per_delta_prime
 
 
 def apriori_trimer(model, par: dict | None = None) -> TrimerParams:
@@ -20,8 +20,7 @@ def apriori_trimer(model, par: dict | None = None) -> TrimerParams:
     a-priori parameters (:func:`~reduction.parameters.discrete_parameters`), computed if
     not given."""
     par = discrete_parameters(model.sim) if par is None else par
-    delta = model.delta_prime * (par["delta_per_delta_prime"]
-                                 - par["neighbour_delta_per_delta_prime"])
+    delta = model.delta_prime * pumped_delta_per_delta_prime(par)
     w0, w1 = par["omega0_rad_per_us"], par["omega1_rad_per_us"]
     tp = TrimerParams.from_omega(par["omega"], epsilon=model.rayleigh.epsilon(w1, w0),
                                  delta=delta, alpha=par["alpha"])
@@ -51,7 +50,7 @@ def apriori_paper_rule(model, delta_primes, r0_nm: float, delta_prime0: float) -
     """The paper's prediction R*(δ′) = R*₀ r*(δ′)/r*(δ′₀) (eq:newFEMfp) with the a-priori
     discrete parameters of ``model``: the curve the three-oscillator model draws."""
     par = discrete_parameters(model.sim)
-    per = par["delta_per_delta_prime"] - par["neighbour_delta_per_delta_prime"]
+    per = pumped_delta_per_delta_prime(par)
 
     def r_star(d):
         return fixed_point_amplitude(TrimerParams.from_omega(

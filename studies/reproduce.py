@@ -122,7 +122,7 @@ def _simulate(model: str, modes: int, values: dict, prefix: str) -> dict:
 
     cfg = SimulationConfig.from_dict(values)
     result = run_plate(cfg, prefix, model, modes if model == "modal" else None,
-                       resume=None if model == "fem" else False, progress=False)
+                       resume=None, progress=False)
     meta = result.meta
     if meta["status"] != "completed":
         raise RuntimeError(f"run {prefix} ended '{meta['status']}': {meta['message']}")

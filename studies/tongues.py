@@ -25,7 +25,7 @@ def zero_state_threshold(model, detuning: float = 1.0, delta_prime_max: float = 
     parameters of ``model``'s plate and Q)."""
     from scipy.optimize import brentq
 
-    from reduction.parameters import discrete_parameters
+    from reduction.parameters import discrete_parameters, pumped_delta_per_delta_prime
 
     linear = model.with_pump()
     linear.nonlinear = False
@@ -34,7 +34,7 @@ def zero_state_threshold(model, detuning: float = 1.0, delta_prime_max: float = 
     g = lambda d: np.log(_max_multiplier(  # noqa: E731
         linear.with_pump(delta_prime=d, gamma_rad_per_us=2 * w1 * detuning)))
     threshold = brentq(g, 0.0, delta_prime_max, xtol=1e-6) if g(delta_prime_max) > 0 else None
-    per = par["delta_per_delta_prime"] - par["neighbour_delta_per_delta_prime"]
+    per = pumped_delta_per_delta_prime(par)
     om, eps = par["omega"], par["epsilon"]
     return {"threshold_delta_prime": threshold, "epsilon": eps,
             "discrete_threshold_delta_prime": float(2 * om * np.hypot(eps, 2 * om * (detuning - 1))

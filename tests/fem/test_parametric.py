@@ -39,5 +39,6 @@ def test_the_operators_are_the_plate_s_own(plates):
     assert np.allclose(p.linear_force(y, 0.0), ops.k0 @ y + 0.1 * (ops.k_cos @ y))
     total = sum(ops.region_stiffness)
     assert np.allclose((ops.k0 - total) @ y, p.bending @ y)      # K0 = K_b + Σ ΔK_j
-    assert ops.n_regions == 3 and ops.rayleigh == p.rayleigh
+    assert ops.n_regions == 3 and ops.rayleigh.stiffness_us == 0.0
+    assert plates["damped"].operators.rayleigh.stiffness_us == 1e-5   # the run's damping
     assert np.allclose(ops.damping @ y, ops.rayleigh.mass_per_us * (ops.mass @ y))

@@ -44,8 +44,6 @@ def test_a_run_with_another_material_gets_that_material_s_a_priori_parameters():
 
 
 def test_the_plate_description_names_every_field_that_shapes_the_plate():
-    cfg = SimulationConfig(mesh="coarse")
-    assert set(cfg.plate_description()) == set(PLATE_FIELDS)
     pumping = {"delta_prime", "duration_us", "method", "initial", "steps_per_period"}
     assert not pumping & set(PLATE_FIELDS)
     for name in ("material", "stiffness_damping_us", "q_factor", "prestress_model", "sigma0_pa"):
