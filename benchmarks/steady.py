@@ -31,13 +31,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 def modal_rows(args):
     from dynamics.linsolve import backend_name
     from fem.modal import modal_model, simulate_modal
-    from studies.families import modal_family, steady
+    from reduction.starts import modal_family
+    from studies.families import steady
 
     rows = []
     for dp in args.delta_prime:
         model = modal_model(args.mesh, dp, args.modes)
         t0 = time.perf_counter()     # the start (a-priori r*, c*) counts with the steady state
-        orbit = steady(modal_family(model, "delta-prime", "chiral"))
+        orbit = steady(modal_family(model))
         steady_s = time.perf_counter() - t0
         cfg = model.sim.cfg.replace(duration_us=args.duration_us, initial="ccw" if dp > 0.15 else "mode1")
         t0 = time.perf_counter()

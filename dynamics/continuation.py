@@ -33,7 +33,8 @@ import numpy as np
 
 class BranchProblem(Protocol):
     """What the engine needs of a branch: a corrector, the scales of its coordinates,
-    the state's inner product, and (optionally) the stability of a point."""
+    the state's inner product, (optionally) the stability of a point, and a solve at
+    fixed p for the first points."""
 
     def correct(self, u: np.ndarray, p: float, du: np.ndarray, dp: float, scales) -> tuple:
         """(u, p, iterations) of the branch point on the hyperplane through the predicted
@@ -49,6 +50,10 @@ class BranchProblem(Protocol):
 
     def stability(self, u: np.ndarray, p: float) -> tuple:
         """(stable, spectrum) of the point, or (None, None) where not computed."""
+
+    def start(self, u: np.ndarray, p: float) -> np.ndarray:
+        """The converged state at the fixed parameter p from ``u``: a branch's first
+        points (:func:`dynamics.orbit_branches.continuation`)."""
 
 
 @dataclass

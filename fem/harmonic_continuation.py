@@ -12,7 +12,9 @@ hyperplane drawn in that plane nearly contains the branch there.
 """
 from __future__ import annotations
 
-from .harmonic_balance import HarmonicBalance, HarmonicOrbit, solve_on_branch
+import numpy as np
+
+from .harmonic_balance import HarmonicBalance, HarmonicOrbit, solve_harmonic_balance, solve_on_branch
 
 
 class HarmonicBranch:
@@ -29,10 +31,15 @@ class HarmonicBranch:
     max_iterations
         Newton iterations of a corrector before its step is shortened: from a good
         predictor it converges in 2–3, and a step that stalls costs more than a short one.
+    floquet_basis
+        The M-orthonormal modes each point's Floquet multipliers are projected on, or None
+        (no stability here).
     """
 
-    def __init__(self, problem: HarmonicBalance, tol: float = 1e-9, max_iterations: int = 6):
+    def __init__(self, problem: HarmonicBalance, tol: float = 1e-9, max_iterations: int = 6,
+                 floquet_basis=None):
         self.problem, self.tol, self.max_iterations = problem, tol, max_iterations
+        self.floquet_basis = floquet_basis
         self.last: HarmonicOrbit | None = None      # the orbit the last corrector found
 
     def scales(self, u, p):
@@ -50,10 +57,22 @@ class HarmonicBranch:
         self.last = orbit
         return orbit.x, orbit.problem.delta_prime, orbit.iterations
 
+    def start(self, u, p):
+        """The orbit at δ′ = p from ``u`` (Newton–Krylov at fixed δ′), its unknowns."""
+        self.last = solve_harmonic_balance(self.problem.at(p), u, tol=self.tol)
+        return self.last.x
+
     def stability(self, u, p):
-        """Not computed here: the caller takes the Floquet multipliers of the points it
-        keeps (:func:`fem.plate_floquet.floquet_multipliers`, on its own basis)."""
-        return None, None
+        """(stable, Floquet multipliers) on ``floquet_basis``
+        (:func:`fem.plate_floquet.floquet_multipliers`); (None, None) without one, where
+        the caller takes the multipliers of the points it keeps itself."""
+        if self.floquet_basis is None:
+            return None, None
+        from .plate_floquet import floquet_multipliers
+
+        orbit = HarmonicOrbit(self.problem.at(p), u, np.nan, 0, [], 0, True, 0.0)
+        mu = floquet_multipliers(orbit, self.floquet_basis)
+        return bool(np.abs(mu).max() < 1), mu
 
 
 def orbit_pair(first: HarmonicOrbit, second: HarmonicOrbit) -> tuple:

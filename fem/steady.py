@@ -13,11 +13,13 @@ the end state of a transient (:func:`start_from_run`).
 """
 from __future__ import annotations
 
+from dataclasses import dataclass, replace
+
 import numpy as np
 from scipy.spatial import cKDTree
 
-from dynamics.orbits import OrbitReadout, check_parameter, read_orbit
-from dynamics.periodic import OrbitProblem, solve_orbit
+from dynamics.orbits import OrbitReadout, ShootingFamily, check_parameter, read_orbit
+from dynamics.periodic import OrbitProblem
 
 from .modal import ModalModel
 from .simulation import free_coordinates
@@ -80,12 +82,57 @@ def orbit_readout(orbit, model: ModalModel, samples: int = 4096) -> OrbitReadout
                       model.gamma / 2, "nm", samples)
 
 
+@dataclass(frozen=True)
+class ModalFamily(ShootingFamily):
+    """The modal model's orbits on ``branch`` along ``parameter``
+    (:class:`dynamics.orbits.OrbitFamily`), shot from ``guess`` (:func:`chiral_start`,
+    :func:`start_from_run`, or the a-priori start of ``reduction.starts.modal_family``)
+    with the orbit's phase at ``t0``. The rotation 𝓡 of a chiral family is computed
+    once (:func:`rotation_in_modes`) and kept along the parameter."""
+
+    model: ModalModel
+    guess: np.ndarray
+    parameter: str = "delta-prime"
+    branch: str = "chiral"
+    t0: float = 0.0
+    symmetry: np.ndarray | None = None
+    name = "modal"
+
+    def __post_init__(self):
+        check_parameter(self.parameter)
+        if self.branch == "chiral" and self.symmetry is None:
+            object.__setattr__(self, "symmetry", rotation_in_modes(self.model))
+
+    @property
+    def value(self) -> float:
+        """The parameter's current value."""
+        return parameter_value(self.model, self.parameter)
+
+    def with_parameter(self, value: float) -> "ModalFamily":
+        """The model with the parameter set to ``value`` (the same start and 𝓡)."""
+        return replace(self, model=with_parameter(self.model, self.parameter, value))
+
+    def problem(self) -> OrbitProblem:
+        """:func:`orbit_problem` from ``t0``."""
+        problem = orbit_problem(self.model, self.branch, self.symmetry)
+        return problem if self.t0 == 0 else replace(problem, t0=self.t0)
+
+    def start(self) -> np.ndarray:
+        """``guess``."""
+        return self.guess
+
+    def readout(self, orbit) -> OrbitReadout:
+        """:func:`orbit_readout` (with the orbit's own model)."""
+        return orbit_readout(orbit, orbit.problem.model)
+
+
 def steady_state(model: ModalModel, branch: str = "chiral", guess=None, symmetry=None) -> tuple:
     """(orbit, read-out) of the modal model's steady state on ``branch`` from ``guess``."""
     if guess is None:
         raise ValueError("give a start: chiral_start(…) or start_from_run(…)")
-    orbit = solve_orbit(orbit_problem(model, branch, symmetry), guess)
-    return orbit, orbit_readout(orbit, model)
+    family = ModalFamily(model, guess, branch=branch, symmetry=symmetry)
+    orbit = family.solve()
+    return orbit, family.readout(orbit)
 
 
 def with_parameter(model: ModalModel, name: str, value: float) -> ModalModel:

@@ -15,15 +15,15 @@ and C = 0 every x trajectory and fixed point is the trimer's (tests/reduced).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from dynamics.periodic import OrbitProblem, solve_orbit
-from dynamics.readouts import periodic_maxima
+from dynamics.orbits import OrbitReadout, ShootingFamily, check_parameter, read_orbit
+from dynamics.periodic import OrbitProblem
 
 from .model import TrimerModel, TrimerParams
-from .steady import averaged_guess, chiral_symmetry
+from .steady import averaged_guess, chiral_symmetry, parameter_value
 
 
 @dataclass(frozen=True)
@@ -147,29 +147,74 @@ def orbit_problem(params: ExtendedParams) -> OrbitProblem:
     return OrbitProblem(ExtendedModel(params), 2 * 2 * np.pi / params.trimer.gamma_value, s, 2 * n)
 
 
-def centroid_amplitude(orbit, params: ExtendedParams, samples: int = 2048) -> float:
-    """Mean over the resonators of the maximum of x_j + Σ w_z z over the period."""
-    p = orbit.problem
-    y = orbit.sample(p.t0 + np.linspace(0.0, p.period, samples, endpoint=False))
-    return float(np.mean(periodic_maxima(np.atleast_2d(params.centroid_readout(y)))))
+@dataclass(frozen=True)
+class ExtendedFamily(ShootingFamily):
+    """The extended model's chiral orbits along ``parameter``
+    (:class:`dynamics.orbits.OrbitFamily`): ``delta-prime`` scales the pump (δ and δ′
+    together, :meth:`ExtendedParams.scaled`), ``detuning`` sets γ/2ω, ``q-factor`` the
+    resonators' ω/ε (the singlets keep their damping). Read out at the centroids
+    x_j + Σ w_z z (lengths in R*)."""
+
+    params: ExtendedParams
+    parameter: str = "delta-prime"
+    guess: np.ndarray | None = None
+    name = "extended"
+
+    def __post_init__(self):
+        check_parameter(self.parameter)
+
+    @property
+    def value(self) -> float:
+        """The parameter's current value (δ′ for ``delta-prime``)."""
+        if self.parameter == "delta-prime":
+            return self.params.delta_prime
+        return parameter_value(self.params.trimer, self.parameter)
+
+    def with_parameter(self, value: float) -> "ExtendedFamily":
+        """The model with the parameter set to ``value`` (the same start)."""
+        p, t = self.params, self.params.trimer
+        if self.parameter == "delta-prime":
+            return replace(self, params=p.scaled(float(value) / p.delta_prime))
+        if self.parameter == "detuning":
+            return replace(self, params=replace(p, trimer=t.with_(gamma=2 * t.omega * float(value))))
+        return replace(self, params=replace(p, trimer=t.with_(epsilon=t.omega / float(value))))
+
+    def problem(self) -> OrbitProblem:
+        """:func:`orbit_problem`."""
+        return orbit_problem(self.params)
+
+    def start(self) -> np.ndarray:
+        """``guess``, else the trimer's averaged fixed point with the singlets at rest."""
+        if self.guess is not None:
+            return self.guess
+        n, m = self.params.trimer.n, len(self.params.singlets)
+        g = averaged_guess(self.params.trimer)
+        return np.concatenate([g[:n], np.zeros(m), g[n:], np.zeros(m)])
+
+    def readout(self, orbit, samples: int = 2048) -> OrbitReadout:
+        """The centroids x_j + Σ w_z z over one period (lengths in R*; the orbit's own
+        parameters)."""
+        params = orbit.problem.model.params
+        return read_orbit(orbit, params.centroid_readout, params.trimer.gamma_value / 2, "1",
+                          samples)
 
 
 def chiral_steady_state(params: ExtendedParams, start=None):
     """(orbit, centroid amplitude) of the chiral state, from the trimer's averaged fixed
     point (z at rest) unless ``start`` is given."""
-    n, m = params.trimer.n, len(params.singlets)
-    if start is None:
-        g = averaged_guess(params.trimer)
-        start = np.concatenate([g[:n], np.zeros(m), g[n:], np.zeros(m)])
-    orbit = solve_orbit(orbit_problem(params), start)
-    return orbit, centroid_amplitude(orbit, params)
+    family = ExtendedFamily(params, guess=start)
+    orbit = family.solve()
+    return orbit, float(np.mean(family.readout(orbit).amplitude))
 
 
 def predict_ratio(params: ExtendedParams, factor: float, steps: int = 10) -> dict:
     """R*(factor·δ′)/R*(δ′) of the chiral state, following the branch in ``steps`` equal
     steps of the pump (δ and δ′ together) from the fitted one."""
-    orbit, r0 = chiral_steady_state(params)
-    r = r0
+    family = ExtendedFamily(params)
+    orbit = family.solve()
+    r0 = r = float(np.mean(family.readout(orbit).amplitude))
     for k in range(1, steps + 1):
-        orbit, r = chiral_steady_state(params.scaled(1 + (factor - 1) * k / steps), orbit.z0)
+        step = ExtendedFamily(params.scaled(1 + (factor - 1) * k / steps))
+        orbit = step.solve(orbit.z0)
+        r = float(np.mean(step.readout(orbit).amplitude))
     return {"ratio": r / r0, "amplitude_old": r0, "amplitude_new": r, "stable": orbit.stable}

@@ -10,10 +10,12 @@ period from a transient's end. Parameters are the paper's: ``delta-prime`` is δ
 """
 from __future__ import annotations
 
+from dataclasses import dataclass, replace
+
 import numpy as np
 
-from dynamics.orbits import OrbitReadout, check_parameter, read_orbit
-from dynamics.periodic import OrbitProblem, solve_orbit
+from dynamics.orbits import OrbitReadout, ShootingFamily, check_parameter, read_orbit
+from dynamics.periodic import OrbitProblem
 
 from .averaging import fixed_point_amplitude, fixed_point_phase
 from .model import TrimerModel, TrimerParams, chiral_state
@@ -75,13 +77,60 @@ def non_chiral_start(params: TrimerParams, seed: int = 1, t_end: float = 20000.0
     return tr.y[:, -1]
 
 
+@dataclass(frozen=True)
+class TrimerFamily(ShootingFamily):
+    """The ring's orbits on ``branch`` along ``parameter`` (:class:`dynamics.orbits.OrbitFamily`).
+
+    Parameters
+    ----------
+    params
+        The ring (any N) at the family's parameter value.
+    parameter
+        One of :data:`dynamics.orbits.PARAMETERS`.
+    branch
+        ``chiral`` (shot over T/2N) or ``non-chiral`` (over T).
+    guess
+        The start; default the averaged fixed point (chiral branch only).
+    """
+
+    params: TrimerParams
+    parameter: str = "delta-prime"
+    branch: str = "chiral"
+    guess: np.ndarray | None = None
+    name = "trimer"
+
+    def __post_init__(self):
+        check_parameter(self.parameter)
+
+    @property
+    def value(self) -> float:
+        """The parameter's current value."""
+        return parameter_value(self.params, self.parameter)
+
+    def with_parameter(self, value: float) -> "TrimerFamily":
+        """The ring with the parameter set to ``value`` (the same start)."""
+        return replace(self, params=with_parameter(self.params, self.parameter, value))
+
+    def problem(self) -> OrbitProblem:
+        """The shooting problem (:func:`orbit_problem`)."""
+        return orbit_problem(self.params, self.branch)
+
+    def start(self) -> np.ndarray:
+        """``guess``, else the averaged fixed point (ValueError below threshold)."""
+        if self.guess is not None:
+            return self.guess
+        if self.branch != "chiral":
+            raise ValueError("a non-chiral orbit needs a start (a transient's end state)")
+        return averaged_guess(self.params)
+
+    def readout(self, orbit) -> OrbitReadout:
+        """:func:`orbit_readout` (with the orbit's own parameters)."""
+        return orbit_readout(orbit, orbit.problem.model.params)
+
+
 def steady_state(params: TrimerParams, branch: str = "chiral", guess=None) -> tuple:
     """(orbit, read-out) of the steady state on ``branch``, from ``guess`` (default: the
     averaged fixed point, for the chiral branch)."""
-    problem = orbit_problem(params, branch)
-    if guess is None:
-        if branch != "chiral":
-            raise ValueError("a non-chiral orbit needs a start (a transient's end state)")
-        guess = averaged_guess(params)
-    orbit = solve_orbit(problem, guess)
-    return orbit, orbit_readout(orbit, params)
+    family = TrimerFamily(params, branch=branch, guess=guess)
+    orbit = family.solve()
+    return orbit, family.readout(orbit)

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fem.steady import chiral_start, rotation_in_modes, steady_state
+from fem.steady import ModalFamily, chiral_start
 from reduced.averaging import fixed_point_amplitude, fixed_point_phase
 from reduced.model import TrimerParams
 
@@ -40,10 +40,8 @@ def apriori_chiral_start(model, par: dict | None = None) -> np.ndarray:
 
 def apriori_chiral_orbit(model, par: dict | None = None):
     """The modal model's chiral steady orbit, solved from :func:`apriori_chiral_start`
-    with the space-time symmetry (:func:`fem.steady.steady_state`)."""
-    orbit, _ = steady_state(model, "chiral", apriori_chiral_start(model, par),
-                            rotation_in_modes(model))
-    return orbit
+    with the space-time symmetry (:func:`modal_family`)."""
+    return modal_family(model, par=par).solve()
 
 
 def apriori_paper_rule(model, delta_primes, r0_nm: float, delta_prime0: float) -> np.ndarray:
@@ -56,3 +54,9 @@ def apriori_paper_rule(model, delta_primes, r0_nm: float, delta_prime0: float) -
         return fixed_point_amplitude(TrimerParams.from_omega(
             par["omega"], epsilon=par["epsilon"], delta=per * d, alpha=par["alpha"]))
     return np.array([r0_nm * r_star(d) / r_star(delta_prime0) for d in delta_primes])
+
+
+def modal_family(model, parameter: str = "delta-prime", par: dict | None = None):
+    """The modal model's chiral family along ``parameter``
+    (:class:`fem.steady.ModalFamily`), started from :func:`apriori_chiral_start`."""
+    return ModalFamily(model, apriori_chiral_start(model, par), parameter)

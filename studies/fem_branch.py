@@ -8,35 +8,24 @@ import time
 
 import numpy as np
 
-from dynamics.periodic import PeriodicOrbit
+from dynamics.orbit_branches import continuation_between
 
 from .curves import arclength, nearest_on_curve
-from .families import continuation_between, modal_family
-from .fem_steady import fem_orbit_readout
-
-def _modal_fundamental_nm(orbit, samples: int = 256) -> float:
-    """|a_1 + i b_1| of centroid 0 of a modal orbit: its ω Fourier amplitude (nm)."""
-    from fem.units import NM_PER_UM
-
-    p, model = orbit.problem, orbit.problem.model
-    t = p.t0 + np.arange(samples) * (p.period / samples)
-    w = (model.probe[0] @ orbit.sample(t)[: model.n]) * NM_PER_UM
-    return float(2 * np.abs(np.mean(w * np.exp(-2j * np.pi * np.arange(samples) / samples))))
-
 
 def _modal_reference(mesh, p_from, p_to, start, modes):
     """The modal chiral branch from ``p_from`` to ``p_to``: (model, curve, orbit_at,
     fundamentals), orbit_at(i) the modal orbit of row i, fundamentals its (δ′, nm) curve."""
     from fem.modal import modal_model
+    from reduction.starts import modal_family
 
     model = modal_model(mesh, p_from if start is None else start, modes)
-    family = modal_family(model, "delta-prime", "chiral")
+    family = modal_family(model)
     curve = continuation_between(family, p_from, p_to)
 
     def orbit_at(i):
-        return PeriodicOrbit(family.problem_at(curve["rows"][i]["parameter"]),
-                             curve["states"][i], np.array([]), 0, 0.0, 0)
-    return model, curve, orbit_at, [(r["parameter"], _modal_fundamental_nm(orbit_at(i)))
+        return family.with_parameter(curve["rows"][i]["parameter"]).orbit_of(curve["states"][i])
+    # the branches are compared by their fundamental at centroid 0
+    return model, curve, orbit_at, [(r["parameter"], family.readout(orbit_at(i)).fundamental_nm[0])
                                     for i, r in enumerate(curve["rows"])]
 
 
@@ -57,29 +46,28 @@ def _corrected_modal_point(model, harmonics, orbit_at, modal_curve, i):
                            f"δ′ = {p_m:.5f}: {exc}") from exc
 
 
-def _branch_row(orbit, model, phi, modal_rows, modal_curve, wall_s, rejected=()) -> dict:
+def _branch_row(family, orbit, modal_rows, modal_curve, wall_s, rejected=()) -> dict:
     """A full-plate branch point beside the nearest point of the modal branch; its Floquet
-    multipliers on the basis ``phi``."""
-    from fem.plate_floquet import floquet_multipliers
-
+    multipliers on the family's basis."""
     p = orbit.problem.delta_prime
-    mu = floquet_multipliers(orbit, phi)
-    read = fem_orbit_readout(orbit)
-    f = np.array(read["harmonics_nm"]["1"])
+    stable, mu = family.stability(orbit)
+    read = family.readout(orbit)
+    f = np.array(read.fundamental_nm)
     a = float(f[0])
     dist, k = nearest_on_curve((p, a), modal_curve)
     return {"parameter": p, "modal_parameter": modal_rows[k]["parameter"],
             # a chiral state has one fundamental at all three centroids: a branch that
             # has left the chiral one (at a branch point) shows here
             "centroid_fundamental_spread": float(np.ptp(f) / np.mean(f)),
-            "amplitude_nm": read["amplitude_nm"][0],
+            "amplitude_nm": read.amplitude_nm[0],
             "modal_amplitude_nm": modal_rows[k]["amplitude"][0],
             "fundamental_nm": a, "modal_fundamental_nm": modal_curve[k][1],
-            "curve_distance": dist, "stable": bool(np.abs(mu).max() < 1),
+            "curve_distance": dist, "stable": stable,
             "modal_stable": modal_rows[k]["stable"],
             "max_multiplier_abs": float(np.abs(mu).max()),
             "modal_max_multiplier_abs": modal_rows[k]["max_multiplier_abs"],
-            "third_harmonic_nm": read["harmonics_nm"].get("3", [None])[0],
+            "third_harmonic_nm": read.third_harmonic_nm[0]
+            if 3 in orbit.problem.basis.harmonics else None,
             "iterations": orbit.iterations, "residual": orbit.residual,
             "rejected_steps": len(rejected), "wall_s": wall_s}
 
@@ -112,8 +100,9 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
     """
     from dynamics.continuation import ContinuationSettings, continue_branch
     from fem.harmonic_balance import HARMONICS
-    from fem.harmonic_continuation import HarmonicBranch, orbit_pair
+    from fem.harmonic_continuation import orbit_pair
     from fem.modal import free_mode_basis
+    from fem.plate_family import PlateFamily
 
     t_wall = time.perf_counter()
     model, curve, orbit_at, modal_curve = _modal_reference(mesh, p_from, p_to, start, modes)
@@ -124,20 +113,21 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
     rows, failed, clock = [], [], [time.perf_counter()]
 
     def record(orbit, rejected=()):
-        rows.append(_branch_row(orbit, model, phi, curve["rows"], modal_curve,
+        rows.append(_branch_row(family, orbit, curve["rows"], modal_curve,
                                 time.perf_counter() - clock[0], rejected))
         clock[0] = time.perf_counter()
         if progress:
             progress(rows[-1])
 
-    ends = []
+    ends, family = [], None
     for i in (0, min(int(np.searchsorted(arc, step - 1e-12)), len(arc) - 1)):
         ends.append(_corrected_modal_point(model, kept, orbit_at, modal_curve, i))
+        family = PlateFamily(ends[-1].problem, ends[-1].x, phi)
         record(ends[-1])
     bounds = (min(p_from, p_to) * (1 - 1e-9), max(p_from, p_to) * (1 + 1e-9))
     fem_folds = []
     if bounds[0] <= ends[-1].problem.delta_prime <= bounds[1]:
-        plate = HarmonicBranch(ends[-1].problem)
+        plate = family.branch_problem()
         branch = continue_branch(plate, *orbit_pair(*ends), bounds,
                                  ContinuationSettings(step=step, max_points=20 * points + 2),
                                  progress=lambda point: record(plate.last, point.rejected))

@@ -7,22 +7,13 @@ import time
 
 import numpy as np
 
-from .families import modal_family, transient_start
+from .families import modal_family_on
+
 
 def modal_orbit(model, branch: str = "chiral"):
     """The modal model's steady orbit on ``branch`` (chiral: from the a-priori averaged fixed
     point; non-chiral: from the end of a modal transient from mode 1)."""
-    from dynamics.periodic import solve_orbit
-    from reduction.starts import apriori_chiral_orbit
-
-    if branch == "chiral":
-        return apriori_chiral_orbit(model)
-    start, t0, end = transient_start(model)
-    if end["state"] != "non-chiral":
-        raise ValueError(f"the modal transient from mode 1 ended {end['state']}: no "
-                         "non-chiral state found to start from at these parameters")
-    family = modal_family(model, "delta-prime", branch, start, t0)
-    return solve_orbit(family.problem_at(family.p0), family.start)
+    return modal_family_on(model, branch).solve()
 
 
 def _singlet_coordinates(model, coefficients, harmonic_index: int, plate) -> np.ndarray:
@@ -33,25 +24,24 @@ def _singlet_coordinates(model, coefficients, harmonic_index: int, plate) -> np.
     return np.hypot(q[:, 0], q[:, 1]) * 1e3
 
 
-def fem_orbit_readout(orbit, model=None, modal=None) -> dict:
-    """The full plate's orbit read as the modal ``steady`` reads its own (true maxima over
-    the period, phase steps), plus the transients' read-out of the same motion (refined
-    peaks of 0.01 µs samples), the amplitude of each kept harmonic at the centroids and,
-    given the modal ``model`` and its ``modal`` orbit, the 3ω content beside the modal one."""
-    from dynamics.readouts import periodic_maxima, phase_steps, steady_amplitudes
+def fem_orbit_readout(family, orbit, model=None, modal=None) -> dict:
+    """The full plate's orbit read out by its family (:meth:`fem.plate_family.PlateFamily.readout`:
+    true maxima over the period, phase steps, ω and 3ω at the centroids), plus the
+    transients' read-out of the same motion (refined peaks of 0.01 µs samples), the
+    amplitude of each kept harmonic at the centroids and, given the modal ``model`` and its
+    ``modal`` orbit, the 3ω content on the modes beside the modal one."""
+    from dynamics.readouts import steady_amplitudes
     from fem.units import NM_PER_UM
 
     p = orbit.problem
     plate, period = p.plate, p.basis.period
     t = np.linspace(0.0, period, 4096, endpoint=False)
-    w = orbit.centroid_traces_nm(t)
     tr = np.arange(0.0, 30 * period, 0.01)
-    wr = orbit.centroid_traces_nm(tr)
-    out = {"amplitude_nm": periodic_maxima(w),
-           "amplitude_nm_transient_readout": steady_amplitudes(tr, wr, fraction=1.0),
-           "phase_steps_rad": phase_steps(t, w, p.basis.omega, 1.0),
-           "harmonics": list(p.basis.harmonics),
-           "harmonics_nm": {str(h): v for h, v in orbit.centroid_harmonics_nm().items()}}
+    out = family.readout(orbit).to_dict()
+    out.update(amplitude_nm_transient_readout=steady_amplitudes(
+                   tr, orbit.centroid_traces_nm(tr), fraction=1.0),
+               harmonics=list(p.basis.harmonics),
+               harmonics_nm={str(h): v for h, v in orbit.centroid_harmonics_nm().items()})
     if model is not None and modal is not None and 3 in p.basis.harmonics:
         q = modal.sample(modal.problem.t0 + t)[: model.n]          # one flow of the modal orbit
         third = p.basis.harmonics.index(3)
@@ -79,23 +69,25 @@ def fem_steady(mesh: str, delta_prime: float, branch: str = "chiral", harmonics=
     ``steady --model fem`` JSON: started from the modal orbit (``modes`` modes,
     :data:`fem.modal.DEFAULT_MODES` by default) lifted to the mesh; Floquet multipliers of
     the plate linearised about it on the modal basis; the modal answer beside it."""
-    from fem.harmonic_balance import HARMONICS, HarmonicBalance, solve_harmonic_balance
+    from fem.harmonic_balance import HARMONICS
     from fem.modal import modal_model
-    from fem.plate_floquet import floquet_multipliers
-    from fem.steady import lifted_start, orbit_readout
+    from fem.plate_family import PlateFamily
+    from fem.steady import orbit_readout
 
     t_wall = time.perf_counter()
     model = modal_model(mesh, delta_prime, modes, q_factor, gamma_rad_per_us)
     modal = modal_orbit(model, branch)
     modal_read = orbit_readout(modal, model)
-    problem = HarmonicBalance.of_modal(model, HARMONICS if harmonics is None else harmonics)
+    family = PlateFamily.of_modal(modal, HARMONICS if harmonics is None else harmonics,
+                                  progress=progress)
+    problem = family.problem()
     t_solve = time.perf_counter()
-    orbit = solve_harmonic_balance(problem, lifted_start(problem, modal), progress=progress)
+    orbit = family.solve()
     solve_s = time.perf_counter() - t_solve
-    mu = floquet_multipliers(orbit, model.phi)
-    out = fem_orbit_readout(orbit, model, modal)
+    stable, mu = family.stability(orbit)
+    out = fem_orbit_readout(family, orbit, model, modal)
     out.update(floquet_multipliers_abs=[float(a) for a in np.abs(mu[:6])],
-               stable=bool(np.abs(mu).max() < 1), floquet_basis_modes=model.n,
+               stable=stable, floquet_basis_modes=model.n,
                period_us=problem.basis.period, iterations=orbit.iterations,
                krylov_iterations=orbit.krylov_iterations,
                preconditioners=orbit.preconditioners, residual=orbit.residual,

@@ -218,9 +218,11 @@ def modal_steady_nm(mesh: str, delta_prime: float, modes: int) -> dict:
     """The chiral steady state of the modal model (mean amplitude, stability, wall)."""
     from fem.modal import modal_model
 
-    from .families import modal_family, steady
+    from reduction.starts import modal_family
 
-    out = steady(modal_family(modal_model(mesh, delta_prime, modes), "delta-prime", "chiral"))
+    from .families import steady
+
+    out = steady(modal_family(modal_model(mesh, delta_prime, modes)))
     return {"R_star_nm": float(np.mean(out["amplitude_nm"])), "stable": out["stable"],
             "wall_s": out["wall_s"]}
 

@@ -100,18 +100,20 @@ def steady_case(case: dict, folder) -> dict:
     """A periodic steady state (``steady`` JSON, lists flattened by the table)."""
     from fem.modal import modal_model
 
-    from .families import modal_family, steady, trimer_family
+    from reduced.steady import TrimerFamily
+
+    from .families import modal_family_on, steady
 
     branch = case.get("branch", "chiral")
     if case.get("model", "modal") == "trimer":
         _unknown(case, TRIMER_FIELDS + ("model", "branch"))
-        out = steady(trimer_family(_trimer_params(case), "delta-prime", branch))
+        out = steady(TrimerFamily(_trimer_params(case), branch=branch))
     else:
         _unknown(case, ("model", "mesh", "delta_prime", "modes", "q_factor", "gamma_rad_per_us",
                         "branch"))
         model = modal_model(case.get("mesh", "paper"), case["delta_prime"], case.get("modes"),
                             case.get("q_factor"), case.get("gamma_rad_per_us"))
-        out = steady(modal_family(model, "delta-prime", branch))
+        out = steady(modal_family_on(model, branch))
     return {k: v for k, v in out.items() if k not in ("rhs_evaluations",)}
 
 

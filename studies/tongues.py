@@ -63,15 +63,15 @@ class ModalTongue:
     def chiral_orbit(self, detuning: float, delta_prime: float, start=None):
         """(orbit, amplitude at centroid 0 in nm) from ``start``, else the a-priori fixed
         point."""
-        from dynamics.periodic import solve_orbit
-        from fem.steady import orbit_problem, orbit_readout
+        from fem.steady import ModalFamily
         from reduction.starts import apriori_chiral_start
 
         model = self.base.with_pump(delta_prime=delta_prime,
                                     gamma_rad_per_us=2 * self.base.sim.omega1 * detuning)
         z = apriori_chiral_start(model, self.par) if start is None else start
-        orbit = solve_orbit(orbit_problem(model, "chiral", self.symmetry), z, max_iterations=12)
-        return orbit, orbit_readout(orbit, model).amplitude_nm[0]
+        family = ModalFamily(model, z, symmetry=self.symmetry)
+        orbit = family.solve(max_iterations=12)
+        return orbit, family.readout(orbit).amplitude_nm[0]
 
 
 class TrimerTongue:
@@ -97,13 +97,11 @@ class TrimerTongue:
 
     def chiral_orbit(self, detuning: float, delta: float, start=None):
         """(orbit, amplitude of x_0) from ``start``, else the averaged fixed point."""
-        from dynamics.periodic import solve_orbit
-        from reduced import steady as rs
+        from reduced.steady import TrimerFamily
 
-        at = self._at(detuning, delta)
-        orbit = solve_orbit(rs.orbit_problem(at), rs.averaged_guess(at) if start is None
-                            else start)
-        return orbit, rs.orbit_readout(orbit, at).amplitude[0]
+        family = TrimerFamily(self._at(detuning, delta), guess=start)
+        orbit = family.solve()
+        return orbit, family.readout(orbit).amplitude[0]
 
 
 def tongue(side, detunings, delta_primes, progress=None) -> dict:

@@ -95,18 +95,16 @@ def register(sub) -> None:
 
 
 def _family(args, parameter: str, branch: str, p0: float):
+    """The orbit family (:class:`dynamics.orbits.OrbitFamily`) the arguments name."""
     from fem.modal import modal_model
-    from studies import families as ss
+    from studies.families import modal_family_on
 
     if args.model == "trimer":
-        from reduced.steady import with_parameter
+        from reduced.steady import TrimerFamily, non_chiral_start, with_parameter
         params = with_parameter(trimer_params(args), parameter, p0) if parameter else \
             trimer_params(args)
-        guess = None
-        if branch == "non-chiral":
-            from reduced.steady import non_chiral_start
-            guess = non_chiral_start(params)
-        return ss.trimer_family(params, parameter or "delta-prime", branch, guess)
+        guess = non_chiral_start(params) if branch == "non-chiral" else None
+        return TrimerFamily(params, parameter or "delta-prime", branch, guess)
     delta_prime = p0 if parameter == "delta-prime" else args.delta_prime
     if delta_prime is None:
         raise UsageError("--delta-prime is required for --model modal")
@@ -114,13 +112,7 @@ def _family(args, parameter: str, branch: str, p0: float):
     if parameter and parameter != "delta-prime":
         from fem.steady import with_parameter
         model = with_parameter(model, parameter, p0)
-    if branch == "chiral":
-        return ss.modal_family(model, parameter or "delta-prime", branch)
-    start, t0, end = ss.transient_start(model)
-    if end["state"] != "non-chiral":
-        raise UsageError(f"the transient from mode 1 ended {end['state']}: no non-chiral state "
-                         f"found to start from at these parameters")
-    return ss.modal_family(model, parameter or "delta-prime", branch, start, t0)
+    return modal_family_on(model, branch, parameter or "delta-prime")
 
 
 def run_steady(args) -> int:
@@ -181,7 +173,8 @@ def _run_fem_steady(args) -> int:
 def _branch_curve(args, branch: str, start: float) -> dict:
     """One branch from ``start`` to both ends (and, for the modal chiral branch in δ′,
     the paper's rule drawn from its δ′ = 0.1 point): run in a worker process each."""
-    from studies.families import continuation_between, paper_rule_reference
+    from dynamics.orbit_branches import continuation_between
+    from studies.families import paper_rule_reference
 
     family = _family(args, args.parameter, branch, start)
     curve = continuation_between(family, args.p_from, args.p_to)

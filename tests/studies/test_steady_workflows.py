@@ -41,10 +41,11 @@ def test_transients_stay_on_stable_parts_of_the_resonance_loop_and_leave_its_mid
     from scipy.integrate import solve_ivp
 
     from dynamics.continuation import ContinuationSettings
-    from studies.families import continuation, modal_family
+    from reduction.starts import modal_family
+    from dynamics.orbit_branches import continuation
     m = modal_model("coarse", 0.19)
     # steps of 0.08: the turn control still puts 51 points round the loop (folds as with 0.04)
-    curve = continuation(modal_family(m, "delta-prime", "chiral"), 0.23,
+    curve = continuation(modal_family(m), 0.23,
                          ContinuationSettings(step=0.08), bounds=(0.15, 0.23))
     rows, states = curve["rows"], curve["states"]
     assert len(curve["folds"]) == 2 and not all(r["stable"] for r in rows)
