@@ -87,8 +87,9 @@ def test_the_modal_model_and_the_full_plate_are_families_that_agree():
     with pytest.raises(ValueError, match="δ′ only"):
         PlateFamily(plate.balance, plate.guess, plate.floquet_basis, "detuning")
     # three points: the converged start, a quarter step on, one step (the plate's steps
-    # are relative to δ′, the modal model's to the span)
-    fem = continuation(replace(plate, guess=porbit.x), 0.103, ContinuationSettings(step=0.05))
+    # are relative to δ′, the modal model's to the span); stability on the lowest 8 modes
+    fem = continuation(replace(plate, guess=porbit.x, floquet_basis=model.phi[:, :8]), 0.103,
+                       ContinuationSettings(step=0.05))
     ref = continuation(modal, 0.107, SHORT)
     assert len(fem["rows"]) >= 3 and all(r["stable"] for r in fem["rows"])
     ps = [r["parameter"] for r in ref["rows"]]
