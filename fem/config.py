@@ -72,6 +72,9 @@ class SimulationConfig:
     material
         :class:`fem.material.Material` fields, or the name of a preset of
         :data:`fem.material.MATERIALS` (stored as its fields).
+    device
+        The device file the run was described by (``--device``, :mod:`fem.device`),
+        recorded whole; the fields above are what the run uses.
     """
 
     mesh: str = "paper"
@@ -99,6 +102,7 @@ class SimulationConfig:
     nonlinear: bool = True
     sigma0_pa: float = 1e7
     material: dict | str = field(default_factory=lambda: Material().to_dict())
+    device: dict | None = None
 
     def __post_init__(self):
         if isinstance(self.material, str):      # a preset, recorded by its values
@@ -177,4 +181,5 @@ class SimulationConfig:
         """Hash of the inputs that determine the trace (checkpoint compatibility)."""
         d = self.to_dict()
         d.pop("checkpoint_interval_us")
+        d.pop("device")           # a record: the fields it set are in d
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]

@@ -15,6 +15,7 @@ import numpy as np
 from meshes import MeshSpec, generate_mesh
 
 from .eigen import eigen_study
+from .material import Material, Prestress
 
 SIZE_FIELDS = ("h_bulk_um", "h_edge_um", "h_corner_um")
 
@@ -50,6 +51,7 @@ class ConvergenceTable:
     order: np.ndarray          # (n_modes,)
     extrapolated: np.ndarray   # (n_modes,), rad/µs
     ratio: float
+    pumped: int = 1            # the pumped doublet's first mode (ω1)
 
     @property
     def relative_error(self) -> np.ndarray:
@@ -61,29 +63,33 @@ class ConvergenceTable:
         return {"scales": self.scales, "triangles": self.triangles, "dofs": self.dofs,
                 "omega_rad_per_us": self.omega.tolist(), "observed_order": self.order.tolist(),
                 "extrapolated_omega_rad_per_us": self.extrapolated.tolist(),
-                "relative_error": self.relative_error.tolist(), "refinement_ratio": self.ratio}
+                "relative_error": self.relative_error.tolist(), "refinement_ratio": self.ratio,
+                "pumped_mode": self.pumped}
 
     def markdown(self, modes=(0, 1, 3)) -> str:
-        """The table as Markdown: ω of the chosen modes and ω1/ω0 per mesh."""
+        """The table as Markdown: ω of the chosen modes and ω1/ω0 (ω1 the pumped
+        doublet's) per mesh."""
         head = ("| h scale | triangles | dofs | " + " | ".join(f"ω{i} (rad/µs)" for i in modes)
                 + " | ω1/ω0 | max rel. error |")
         rows = [head, "|" + "---|" * (len(modes) + 5)]
-        ratio10 = self.omega[:, 1] / self.omega[:, 0]
+        ratio10 = self.omega[:, self.pumped] / self.omega[:, 0]
         for k, s in enumerate(self.scales):
             err = self.relative_error[k, list(modes)].max()
             rows.append(f"| {s:.4g} | {self.triangles[k]} | {self.dofs[k]} | "
                         + " | ".join(f"{self.omega[k, i]:.6f}" for i in modes)
                         + f" | {ratio10[k]:.7f} | {err:.1e} |")
         rows.append("| extrapolated | | | " + " | ".join(f"{self.extrapolated[i]:.6f}" for i in modes)
-                    + f" | {self.extrapolated[1] / self.extrapolated[0]:.7f} | |")
+                    + f" | {self.extrapolated[self.pumped] / self.extrapolated[0]:.7f} | |")
         rows.append("| observed order | | | " + " | ".join(f"{self.order[i]:.2f}" for i in modes)
                     + " | | |")
         return "\n".join(rows)
 
 
 def convergence_study(base: MeshSpec, scales=(2.0, 1.414, 1.0, 0.707, 0.5), n: int = 4,
-                      progress=None) -> ConvergenceTable:
-    """Frequencies on the sequence of meshes ``scaled_spec(base, s)`` for ``s`` in ``scales``.
+                      progress=None, material: Material = Material(),
+                      prestress: Prestress = Prestress()) -> ConvergenceTable:
+    """Frequencies on the sequence of meshes ``scaled_spec(base, s)`` for ``s`` in ``scales``
+    (the plate of ``material`` and ``prestress``).
 
     ``scales`` must be a geometric sequence (constant ratio) for the observed order.
     """
@@ -96,7 +102,7 @@ def convergence_study(base: MeshSpec, scales=(2.0, 1.414, 1.0, 0.707, 0.5), n: i
     omegas, tris, dofs = [], [], []
     for s in scales:
         tm = generate_mesh(scaled_spec(base, s))
-        res = eigen_study(tm, n=n)
+        res = eigen_study(tm, n=n, material=material, prestress=prestress)
         omegas.append(res.omega_rad_per_us)
         tris.append(tm.n_triangles)
         dofs.append(res.operators.n_dofs)
@@ -107,4 +113,5 @@ def convergence_study(base: MeshSpec, scales=(2.0, 1.414, 1.0, 0.707, 0.5), n: i
     order = np.array([observed_order(*omega[-3:, i], r) for i in range(omega.shape[1])])
     extrap = np.array([richardson(omega[-2, i], omega[-1, i], r, order[i])
                        for i in range(omega.shape[1])])
-    return ConvergenceTable(scales, tris, dofs, omega, order, extrap, r)
+    pumped = res.pumped[0] if res.pumped is not None else 1
+    return ConvergenceTable(scales, tris, dofs, omega, order, extrap, r, pumped)

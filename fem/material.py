@@ -67,9 +67,17 @@ class Material:
 
 
 MATERIALS = {
-    "graphene": Material(),      # the paper's Table tab:parameters
+    # the paper's Table tab:parameters
+    "graphene": Material(),
+    # stoichiometric LPCVD silicon nitride, a 50 nm membrane (docs/devices.md: sources)
+    "sin": Material(thickness_nm=50.0, youngs_modulus_pa=250e9, poisson_ratio=0.23,
+                    density_kg_per_m3=3000.0),
+    # a MoS2 monolayer: E of Bertolazzi et al. (2011) at its 0.65 nm thickness
+    "mos2": Material(thickness_nm=0.65, youngs_modulus_pa=270e9, poisson_ratio=0.25,
+                     density_kg_per_m3=5060.0),
 }
-"""Material presets by name: a run's ``material`` may name one (a new preset is one entry)."""
+"""Material presets by name: a run's ``material`` may name one (a new preset is one entry;
+docs/devices.md gives each one's sources)."""
 
 
 def material_preset(name: str) -> Material:

@@ -243,11 +243,13 @@ def _run_modal(cfg, paths, n_modes, sim, rtol, use_cache) -> RunResult:
 
 
 def modal_model(mesh: str, delta_prime: float, modes: int | None = None,
-                q_factor: float | None = None, gamma_rad_per_us: float | None = None
-                ) -> ModalModel:
+                q_factor: float | None = None, gamma_rad_per_us: float | None = None,
+                plate: dict | None = None) -> ModalModel:
     """The modal model of ``mesh`` at δ′ (:data:`DEFAULT_MODES` modes unless given),
-    pumped at 2ω1 unless ``gamma_rad_per_us`` is given; Q = 100 unless given."""
-    values = {"mesh": mesh, "delta_prime": delta_prime, "prewarp_modes": 0,
+    pumped at 2ω1 unless ``gamma_rad_per_us`` is given; Q = 100 unless given; ``plate``:
+    further :class:`SimulationConfig` fields of the plate (``material``, ``sigma0_pa``,
+    ``prestress_model``, ``stiffness_damping_us``: a device's, :mod:`fem.device`)."""
+    values = {**(plate or {}), "mesh": mesh, "delta_prime": delta_prime, "prewarp_modes": 0,
               "frequency_correction": False}
     if q_factor is not None:
         values["q_factor"] = q_factor

@@ -37,9 +37,10 @@ def free_coordinates(clamp, fields: np.ndarray) -> np.ndarray:
     return out.reshape((clamp.shape[1],) + fields.shape[1:])
 
 
-def modes_needed(cfg: SimulationConfig) -> int:
-    """Eigenmodes a run needs: six, or one more than it prewarps (never cut a pair)."""
-    return max(6, cfg.prewarp_modes + 1)
+def modes_needed(cfg: SimulationConfig, n_regions: int = 3) -> int:
+    """Eigenmodes a run needs: six, the ring's lowest band of N modes and one more (the
+    pumped doublet lies in it), or one more than it prewarps (never cut a pair)."""
+    return max(6, n_regions + 1, cfg.prewarp_modes + 1)
 
 
 def pump_frequency(cfg: SimulationConfig, integrator, omega1: float, dt: float) -> float:
@@ -67,12 +68,13 @@ class Simulation:
         self.trimesh = operators.trimesh if operators is not None else load_mesh(cfg.mesh)
         self.ops = operators or plate_operators(self.trimesh)
         self.material, self.prestress = cfg.material_object(), Prestress(cfg.sigma0_pa)
-        if modes is None or modes.modes.shape[1] < modes_needed(cfg):
-            modes = eigen_study(self.trimesh, n=modes_needed(cfg), material=self.material,
+        needed = modes_needed(cfg, self.trimesh.n_regions)
+        if modes is None or modes.modes.shape[1] < needed:
+            modes = eigen_study(self.trimesh, n=needed, material=self.material,
                                 prestress=self.prestress, operators=self.ops)
         self.modes = modes
-        w = self.modes.omega_rad_per_us
-        self.omega0, self.omega1 = float(w[0]), float(w[1])
+        # ω1: the pumped doublet's frequency (ValueError with the reason for an even ring)
+        self.omega0, self.omega1 = float(modes.omega_rad_per_us[0]), modes.omega_pumped
         self.dt = 2 * np.pi / self.omega1 / cfg.steps_per_period
         self.integrator = make_integrator(cfg.method, cfg.rho_inf, cfg.newmark_beta,
                                           cfg.newmark_gamma)
@@ -130,9 +132,10 @@ class Simulation:
             if i >= m.modes.shape[1]:
                 raise ValueError(f"initial '{name}': only modes 0–{m.modes.shape[1] - 1} computed")
             w = m.modes[:, i].copy()
-            if i in (1, 2) and cfg.initial_rotation_deg:
+            pair = m.pumped_pair
+            if i in pair and cfg.initial_rotation_deg:
                 a = np.deg2rad(cfg.initial_rotation_deg)
-                other = m.modes[:, 3 - i]
+                other = m.modes[:, pair[0] + pair[1] - i]
                 w = np.cos(a) * w + np.sin(a) * other
             v = np.zeros_like(w)
         elif name.startswith("random") and name[6:].isdigit():
@@ -158,7 +161,8 @@ class Simulation:
             return self.previous.a
         if self.cfg.initial not in ("ccw", "cw") and not self.cfg.initial.startswith("mode"):
             return None
-        i = 1 if self.cfg.initial in ("ccw", "cw") else int(self.cfg.initial[4:])
+        i = self.modes.pumped_pair[0] if self.cfg.initial in ("ccw", "cw") \
+            else int(self.cfg.initial[4:])
         lam = self.modes.omega_rad_per_us[i] ** 2
         if self.correction is not None and i < len(self.correction.c):
             lam /= 1 - self.correction.c[i]       # φ_i's inertia is (1 − c_i) M φ_i

@@ -35,6 +35,7 @@ from scipy import sparse
 from .inplane import inplane_operators
 from dynamics.condensed import CondensedTangent
 from dynamics.linsolve import Factorized
+from dynamics.ring import pump_phases
 from .damping import RayleighDamping
 from .parametric import ParametricOperators
 from .material import Material, Prestress
@@ -43,7 +44,7 @@ from .operators import PlateOperators, pointwise_gradients
 
 @dataclass(frozen=True)
 class Modulation:
-    """N0_j(t) = hσ0 [1 + δ′ cos(Γ t + φ + 2πj/3)] (eq:stressmod), Γ in rad/µs.
+    """N0_j(t) = hσ0 [1 + δ′ cos(Γ t + φ + 2πj/N)] (eq:stressmod), Γ in rad/µs.
 
     The offset φ (0 unless a run continues another) keeps the pump phase continuous
     when a continuation pumps at a different Γ.
@@ -60,8 +61,8 @@ class Modulation:
 
     @property
     def region_phases(self) -> np.ndarray:
-        """2πj/N: the phase offset of region j."""
-        return 2 * np.pi * np.arange(self.n_regions) / self.n_regions
+        """2πj/N: the phase offset of region j (:func:`dynamics.ring.pump_phases`)."""
+        return pump_phases(self.n_regions)
 
     def factors(self, t: float) -> np.ndarray:
         """1 + δ′ cos(Γt + φ + 2πj/N) for each region j."""

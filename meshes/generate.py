@@ -1,8 +1,9 @@
-"""Graded, exactly C3v-symmetric meshes of the trimer plate, generated with gmsh.
+"""Graded, exactly C_Nv-symmetric meshes of a ring plate (C3v: the trimer), generated
+with gmsh.
 
 gmsh meshes one half of region 0 (the part with x ≥ 0); the half is mirrored
-about the y axis and the resulting region rotated by ±120°. The mesh is thus
-invariant under the plate's symmetry group, so the pair of travelling modes is
+about the y axis and the resulting region rotated by 360°·j/N. The mesh is thus
+invariant under the plate's symmetry group, so every doublet of modes is
 degenerate up to round-off and the chiral basis is clean. Nodes on the mirror
 line and on the cuts coincide between copies by construction and are merged.
 
@@ -21,14 +22,14 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .geometry import GeometryError, TrimerGeometry
+from .geometry import GeometryError, RingGeometry
 
 
 @dataclass(frozen=True)
 class MeshSpec:
     """Everything that defines a mesh: geometry plus grading (lengths in µm)."""
 
-    geometry: TrimerGeometry = field(default_factory=TrimerGeometry)
+    geometry: RingGeometry = field(default_factory=RingGeometry)
     h_bulk_um: float = 0.6
     h_edge_um: float = 0.12
     edge_slope: float = 0.5
@@ -56,10 +57,10 @@ class MeshSpec:
     def estimated_triangles(self) -> float:
         """Rough triangle count (area / mean element area), for refusing absurd gradings."""
         g = self.geometry
-        perimeter = 1.5 * (g.side_um + g.hole_side_um) * 2  # outer + inner edges, both sides
+        perimeter = g.n_regions * (g.side_um + g.hole_side_um)   # outer + inner edges
         # linear growth h(d) = h_e + s d over the grading band: ∫ dd / h(d)² per unit length
         band = (1 / self.h_edge_um - 1 / self.h_bulk_um) / self.edge_slope
-        corner = (3 * 2 * np.pi * np.log(self.h_bulk_um / self.h_corner_um)
+        corner = (g.n_regions * 2 * np.pi * np.log(self.h_bulk_um / self.h_corner_um)
                   / self.corner_slope ** 2)
         n = 2.3 * (g.area_um2 / self.h_bulk_um ** 2 + perimeter / 2 * band + corner)
         return float(n)
@@ -72,7 +73,7 @@ class MeshSpec:
     def from_dict(cls, d: dict) -> "MeshSpec":
         """From :meth:`to_dict`'s output."""
         d = dict(d)
-        d["geometry"] = TrimerGeometry(**d.get("geometry", {}))
+        d["geometry"] = RingGeometry(**d.get("geometry", {}))
         return cls(**d)
 
 
@@ -101,7 +102,7 @@ def _half_region_gmsh(spec: MeshSpec) -> tuple[np.ndarray, np.ndarray]:
     gmsh.initialize(interruptible=False)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.model.add("trimer-half-region")
+        gmsh.model.add("ring-half-region")
         geo = gmsh.model.geo
         tags = [geo.addPoint(x, y, 0.0) for x, y in (p0, h30, m30, v90)]
         inner = geo.addLine(tags[0], tags[1])
@@ -159,12 +160,13 @@ def _rotation(deg: float) -> np.ndarray:
 
 
 def symmetric_mesh_arrays(spec: MeshSpec) -> tuple[np.ndarray, np.ndarray]:
-    """Full C3v-symmetric mesh: points (n, 2) and triangles (m, 3), duplicates merged."""
+    """Full C_Nv-symmetric mesh: points (n, 2) and triangles (m, 3), duplicates merged."""
     xy, tri = _half_region_gmsh(spec)
     mirror = xy * np.array([-1.0, 1.0])
     region0 = [(xy, tri), (mirror, tri[:, ::-1])]
     pts, tris, offset = [], [], 0
-    for deg in (0.0, 120.0, 240.0):
+    n = spec.geometry.n_regions
+    for deg in (360.0 * j / n for j in range(n)):
         rot = _rotation(deg)
         for p, t in region0:
             pts.append(p @ rot.T)

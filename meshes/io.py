@@ -17,7 +17,7 @@ import numpy as np
 from runfiles import atomic_write
 
 from .generate import PRESETS, MeshSpec, symmetric_mesh_arrays
-from .geometry import GeometryError, TrimerGeometry
+from .geometry import GeometryError, RingGeometry
 
 PRESET_DIR = Path(__file__).parent / "presets"
 BOUNDARY_TAGS = {"outer": 1, "inner": 2, "interface": 3}
@@ -25,7 +25,7 @@ BOUNDARY_TAGS = {"outer": 1, "inner": 2, "interface": 3}
 
 @dataclass
 class TrimerMesh:
-    """A scikit-fem triangle mesh of the trimer plate with its region and boundary tags.
+    """A scikit-fem triangle mesh of a ring plate (the trimer) with its region and boundary tags.
 
     Attributes
     ----------
@@ -33,9 +33,9 @@ class TrimerMesh:
         ``skfem.MeshTri`` (coordinates in µm) with named boundaries ``outer``,
         ``inner`` (clamped) and ``interface`` (the cuts, interior facets).
     region
-        Region index 0, 1, 2 of every triangle.
+        Region index 0 … N−1 of every triangle.
     geometry
-        The :class:`TrimerGeometry` it was made for.
+        The :class:`RingGeometry` it was made for.
     spec
         The :class:`MeshSpec` that generated it, when known.
     name
@@ -44,7 +44,7 @@ class TrimerMesh:
 
     mesh: object
     region: np.ndarray
-    geometry: TrimerGeometry
+    geometry: RingGeometry
     spec: MeshSpec | None = None
     name: str = "custom"
     _key: str | None = field(default=None, repr=False)
@@ -61,7 +61,7 @@ class TrimerMesh:
 
     @property
     def centroids_um(self) -> np.ndarray:
-        """Region centroids (probe points), shape (3, 2), µm."""
+        """Region centroids (probe points), shape (N, 2), µm."""
         return self.geometry.region_centroids
 
     @property
@@ -85,7 +85,7 @@ class TrimerMesh:
                 "vertices": int(self.mesh.p.shape[1]), "key": self.key}
 
 
-def from_arrays(points: np.ndarray, triangles: np.ndarray, geometry: TrimerGeometry,
+def from_arrays(points: np.ndarray, triangles: np.ndarray, geometry: RingGeometry,
                 spec: MeshSpec | None = None, name: str = "custom") -> TrimerMesh:
     """Build a :class:`TrimerMesh`, tagging regions and boundaries from the geometry."""
     from skfem import MeshTri
@@ -95,12 +95,18 @@ def from_arrays(points: np.ndarray, triangles: np.ndarray, geometry: TrimerGeome
     facets = mesh.facets
     mid = mesh.p[:, facets].mean(axis=1)
     boundary = mesh.boundary_facets()
-    # outer edges: lines at distance inradius from the origin with normals at 270°, 30°, 150°
-    normals = np.array([[np.cos(np.deg2rad(a)), np.sin(np.deg2rad(a))] for a in (270, 30, 150)])
+    # outer edges: lines at distance inradius from the origin with normals on the cut
+    # angles (30°, 150°, 270° for the trimer); the hole's edges face the regions' centre
+    # angles 90° + 360°·j/N
+    def unit(angles):
+        return np.array([[np.cos(np.deg2rad(a)), np.sin(np.deg2rad(a))] for a in angles])
+    normals = unit(geometry.edge_normal_angles_deg)
+    hole_normals = unit(90 + 360 * np.arange(geometry.n_regions) / geometry.n_regions)
     dist_outer = np.min(np.abs(normals @ mid[:, boundary] - geometry.outer_inradius_um), axis=0)
     tol = 1e-6 * geometry.side_um
     outer = boundary[dist_outer < tol]
-    dist_inner = np.min(np.abs(-normals @ mid[:, boundary] - geometry.hole_inradius_um), axis=0)
+    dist_inner = np.min(np.abs(hole_normals @ mid[:, boundary] - geometry.hole_inradius_um),
+                        axis=0)
     inner = boundary[dist_inner < tol]
     if len(outer) + len(inner) != len(boundary):
         raise GeometryError("mesh boundary does not match the plate geometry "
@@ -184,11 +190,11 @@ def load_mesh(source: str | Path = "paper") -> TrimerMesh:
     if triangles is None:
         raise GeometryError(f"{path} holds no triangles")
     sidecar = path.with_suffix(".json")
-    geometry, spec = TrimerGeometry(), None
+    geometry, spec = RingGeometry(), None
     if sidecar.exists():
         try:
             meta = json.loads(sidecar.read_text())
-            geometry = TrimerGeometry(**meta["geometry"])
+            geometry = RingGeometry(**meta["geometry"])
             spec = MeshSpec.from_dict(meta["spec"]) if meta.get("spec") else None
         except (ValueError, KeyError, TypeError, UnicodeDecodeError) as exc:
             raise GeometryError(f"mesh sidecar {sidecar} is not readable: {type(exc).__name__} "

@@ -14,6 +14,8 @@ from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
+from dynamics.ring import phase_step, pump_phases, pumped_doublet
+
 
 @dataclass(frozen=True)
 class TrimerParams:
@@ -59,17 +61,14 @@ class TrimerParams:
 
     @property
     def mode_number(self) -> int:
-        """m = (N − 1)/2: the travelling mode A_j ∝ e^{−2πimj/N} the modulation pumps.
-
-        The pump term A_j* e^{iβ_j} turns e^{−2πimj/N} into e^{2πi(m+1)j/N}, so it
-        couples a mode to itself only when 2m + 1 ≡ 0 (mod N): m = (N − 1)/2.
-        """
-        return (self.n - 1) // 2
+        """m = (N − 1)/2: the travelling mode A_j ∝ e^{−2πimj/N} the modulation pumps
+        (:func:`dynamics.ring.pumped_doublet`)."""
+        return pumped_doublet(self.n)
 
     @property
     def phase_step(self) -> float:
         """Phase step −2πm/N of the amplified mode from oscillator j to j+1 (−2π/3 for N = 3)."""
-        return -2 * np.pi * self.mode_number / self.n
+        return phase_step(self.n)
 
     @property
     def omega(self) -> float:
@@ -90,14 +89,14 @@ class TrimerParams:
 
     @property
     def betas(self) -> np.ndarray:
-        """Modulation phases β_j = 2πj/N (eq:betas)."""
-        return 2 * np.pi * np.arange(self.n) / self.n
+        """Modulation phases β_j = 2πj/N (eq:betas, :func:`dynamics.ring.pump_phases`)."""
+        return pump_phases(self.n)
 
     @staticmethod
     def coupling_for(omega: float, n: int = 3) -> float:
         """The k at which the amplified travelling mode of a ring of ``n`` has frequency
         ``omega`` (in units of Ω): ω² = 1 + 4k sin²(πm/N), i.e. k = (ω² − 1)/3 for the trimer."""
-        m = (n - 1) // 2
+        m = pumped_doublet(n)
         if n == 3:
             return (omega ** 2 - 1) / 3
         return (omega ** 2 - 1) / (4 * np.sin(np.pi * m / n) ** 2)

@@ -13,7 +13,7 @@ import sys
 import traceback
 
 from .commands import register_all
-from .commands.common import Parser, UsageError
+from .commands.common import Parser, UsageError, apply_device
 
 USER_ERRORS = (UsageError, ValueError, OSError)
 """ValueError covers every validation in the packages (bad parameters, GeometryError,
@@ -47,6 +47,7 @@ def main(argv=None) -> int:
     debug = args.debug or os.environ.get("CHIRAL_PLATES_DEBUG", "") not in ("", "0")
     name = f"chiral-plates {args.command}"
     try:
+        apply_device(args)
         return args.func(args)
     except KeyboardInterrupt:
         print(f"{name}: interrupted", file=sys.stderr)

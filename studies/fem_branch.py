@@ -12,13 +12,13 @@ from dynamics.orbit_branches import continuation_between
 
 from .curves import arclength, nearest_on_curve
 
-def _modal_reference(mesh, p_from, p_to, start, modes):
+def _modal_reference(mesh, p_from, p_to, start, modes, plate=None):
     """The modal chiral branch from ``p_from`` to ``p_to``: (model, curve, orbit_at,
     fundamentals), orbit_at(i) the modal orbit of row i, fundamentals its (δ′, nm) curve."""
     from fem.modal import modal_model
     from reduction.starts import modal_family
 
-    model = modal_model(mesh, p_from if start is None else start, modes)
+    model = modal_model(mesh, p_from if start is None else start, modes, plate=plate)
     family = modal_family(model)
     curve = continuation_between(family, p_from, p_to)
 
@@ -81,7 +81,8 @@ FLOQUET_MODES = 80
 
 def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None = None,
                      points: int = 11, harmonics=None, modes: int | None = None,
-                     progress=None, floquet_modes: int = FLOQUET_MODES) -> dict:
+                     progress=None, floquet_modes: int = FLOQUET_MODES,
+                     plate: dict | None = None) -> dict:
     """The full plate's chiral branch in δ′ by harmonic balance, followed by the one
     continuation engine (:func:`dynamics.continuation.continue_branch` on
     :class:`fem.harmonic_continuation.HarmonicBranch`), beside the modal model's branch
@@ -105,7 +106,8 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
     from fem.plate_family import PlateFamily
 
     t_wall = time.perf_counter()
-    model, curve, orbit_at, modal_curve = _modal_reference(mesh, p_from, p_to, start, modes)
+    model, curve, orbit_at, modal_curve = _modal_reference(mesh, p_from, p_to, start, modes,
+                                                           plate)
     phi = model.phi if floquet_modes <= model.n else free_mode_basis(model.sim, floquet_modes)
     arc = arclength(modal_curve)
     step = arc[-1] / max(points - 1, 1)

@@ -64,18 +64,19 @@ def fem_orbit_readout(family, orbit, model=None, modal=None) -> dict:
 
 def fem_steady(mesh: str, delta_prime: float, branch: str = "chiral", harmonics=None,
                q_factor: float | None = None, gamma_rad_per_us: float | None = None,
-               modes: int | None = None, progress=None) -> dict:
+               modes: int | None = None, progress=None, plate: dict | None = None) -> dict:
     """The full plate's steady state by harmonic balance (docs/steady_fem.md), as the
     ``steady --model fem`` JSON: started from the modal orbit (``modes`` modes,
     :data:`fem.modal.DEFAULT_MODES` by default) lifted to the mesh; Floquet multipliers of
-    the plate linearised about it on the modal basis; the modal answer beside it."""
+    the plate linearised about it on the modal basis; the modal answer beside it. ``plate``:
+    the plate's further fields (a device's, :func:`fem.modal.modal_model`)."""
     from fem.harmonic_balance import HARMONICS
     from fem.modal import modal_model
     from fem.plate_family import PlateFamily
     from fem.steady import orbit_readout
 
     t_wall = time.perf_counter()
-    model = modal_model(mesh, delta_prime, modes, q_factor, gamma_rad_per_us)
+    model = modal_model(mesh, delta_prime, modes, q_factor, gamma_rad_per_us, plate=plate)
     modal = modal_orbit(model, branch)
     modal_read = orbit_readout(modal, model)
     family = PlateFamily.of_modal(modal, HARMONICS if harmonics is None else harmonics,

@@ -46,12 +46,12 @@ class ModalTongue:
     multipliers), the a-priori discrete boundary, and its chiral orbits by shooting
     (amplitudes in centroid nm)."""
 
-    def __init__(self, mesh: str, modes: int | None = None):
+    def __init__(self, mesh: str, modes: int | None = None, plate: dict | None = None):
         from fem.modal import modal_model
         from fem.steady import rotation_in_modes
         from reduction.parameters import discrete_parameters
 
-        self.base = modal_model(mesh, 0.1, modes)
+        self.base = modal_model(mesh, 0.1, modes, plate=plate)
         self.par = discrete_parameters(self.base.sim)
         self.symmetry = rotation_in_modes(self.base)
 

@@ -114,3 +114,50 @@ def check_outputs(*files, folders=()) -> None:
     for d in folders:
         if d is not None:
             check_output_dir(d)
+
+
+# --- the device file ---------------------------------------------------------------------
+ARG_OF_FIELD = {"prestress_model": "prestress"}
+"""A run field → its flag's attribute, where they differ."""
+PLATE_ONLY = ("material", "sigma0_pa", "prestress_model", "stiffness_damping_us")
+"""The device's plate fields that a command without flags for them takes as ``args.plate``."""
+DEFAULTS = {"mesh": "paper"}
+"""Defaults of flags a device may set: applied after it (a flag left unset is None)."""
+
+
+def add_device(p) -> None:
+    """The ``--device FILE`` flag (fem.device; flags given beside it override it)."""
+    p.add_argument("--device", help="device file (TOML: [geometry] [material] [prestress] "
+                                    "[damping] [pump], docs/devices.md); flags override it")
+
+
+def apply_device(args) -> None:
+    """Fill the flags left unset from ``--device``, and set ``args.plate``: the plate fields
+    (material, σ0, prestress model, β_dK, the device record) for the model builders. The
+    material flags given override the device's material field by field."""
+    plate, fields, applied = {}, {}, set()
+    if getattr(args, "device", None):
+        from fem.device import Device
+
+        device = Device.read(args.device)
+        for name, value in device.config_fields().items():
+            arg = ARG_OF_FIELD.get(name, name)
+            if hasattr(args, arg) and getattr(args, arg) is None:
+                setattr(args, arg, value)
+                applied.add(arg)
+            if name in PLATE_ONLY + ("device",):
+                plate[name] = value
+            else:
+                fields[name] = value
+        plate["material"] = {**plate["material"], **given(args, MATERIAL_FIELDS)}
+        for name in ("sigma0_pa", "stiffness_damping_us"):
+            if getattr(args, name, None) is not None:
+                plate[name] = getattr(args, name)
+        if getattr(args, "prestress", None) is not None:
+            plate["prestress_model"] = args.prestress
+    for name, value in DEFAULTS.items():
+        if hasattr(args, name) and getattr(args, name) is None:
+            setattr(args, name, value)
+    # the device's own run fields, and the flags it filled (``simulate`` puts --config
+    # between the two)
+    args.plate, args.device_fields, args.device_set = plate, fields, applied

@@ -1,4 +1,4 @@
-"""``chiral-plates mesh``: graded, C3v-symmetric trimer meshes with gmsh."""
+"""``chiral-plates mesh``: graded, C_Nv-symmetric ring meshes (the trimer: N = 3) with gmsh."""
 from __future__ import annotations
 
 import dataclasses
@@ -12,12 +12,15 @@ SPEC_FIELDS = ("h_bulk_um", "h_edge_um", "edge_slope", "h_corner_um", "corner_sl
 def register(sub) -> None:
     """Add the ``mesh`` parser."""
     m = sub.add_parser("mesh", help="generate meshes with gmsh (presets or custom)",
-                       description="Generate a graded, C3v-symmetric trimer mesh with gmsh.")
+                       description="Generate a graded, C_Nv-symmetric mesh of a ring of N "
+                                   "plate resonators (the trimer: N = 3) with gmsh.")
     m.add_argument("--all-presets", action="store_true",
                    help="regenerate the committed presets under meshes/presets/")
     m.add_argument("--preset", choices=["coarse", "paper", "fine"],
                    help="start from a preset's grading")
-    m.add_argument("--side-um", type=POSITIVE, help="outer triangle side (µm), default 16.5")
+    m.add_argument("--resonators", type=int, metavar="N",
+                   help="number of resonators N ≥ 3 (the outer N-gon's corners), default 3")
+    m.add_argument("--side-um", type=POSITIVE, help="outer N-gon side (µm), default 16.5")
     m.add_argument("--hole-side-um", type=POSITIVE, help="hole side (µm), default 3")
     m.add_argument("--h-bulk-um", type=POSITIVE, help="element size away from edges (µm)")
     m.add_argument("--h-edge-um", type=POSITIVE, help="element size at the clamped edges (µm)")
@@ -31,12 +34,12 @@ def register(sub) -> None:
 
 def spec_from_args(args):
     """The MeshSpec of the flags, on top of ``--preset`` (or the defaults)."""
-    from meshes import PRESETS, MeshSpec, TrimerGeometry
+    from meshes import PRESETS, MeshSpec
 
     base = PRESETS[args.preset] if args.preset else MeshSpec()
-    geometry = TrimerGeometry(args.side_um if args.side_um is not None else base.geometry.side_um,
-                              args.hole_side_um if args.hole_side_um is not None
-                              else base.geometry.hole_side_um)
+    given = {k: getattr(args, k) for k in ("side_um", "hole_side_um", "resonators")
+             if getattr(args, k) is not None}
+    geometry = dataclasses.replace(base.geometry, **given)
     fields = {k: getattr(args, k) for k in SPEC_FIELDS if getattr(args, k) is not None}
     return dataclasses.replace(base, geometry=geometry, **fields)
 

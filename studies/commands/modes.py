@@ -3,15 +3,16 @@ from __future__ import annotations
 
 import time
 
-from .common import (MATERIAL_FIELDS, POSITIVE, UsageError, add_json, add_material_flags,
-                     check_outputs, emit, given, number)
+from .common import (MATERIAL_FIELDS, POSITIVE, UsageError, add_device, add_json,
+                     add_material_flags, check_outputs, emit, given, number)
 
 
 def register(sub) -> None:
     """Add the ``modes`` parser."""
     e = sub.add_parser("modes", help="prestressed eigenfrequency study",
                        description="Lowest eigenmodes of the clamped, prestressed plate.")
-    e.add_argument("--mesh", default="paper", help="coarse, paper, fine, or a mesh file")
+    e.add_argument("--mesh", default=None, help="coarse, paper (default), fine, or a mesh file")
+    add_device(e)
     e.add_argument("--n", type=number(int, lo=3, hi=500), default=6,
                    help="number of modes (default 6)")
     add_material_flags(e)
@@ -26,11 +27,19 @@ def register(sub) -> None:
 
 
 def _convergence(args, t0) -> int:
+    from fem import Material, Prestress
     from fem.convergence import convergence_study
+    from fem.device import Device
     from meshes import PRESETS
 
-    base = PRESETS[args.mesh] if args.mesh in PRESETS else PRESETS["paper"]
+    if args.device:
+        base = Device.read(args.device).spec
+    else:
+        base = PRESETS[args.mesh] if args.mesh in PRESETS else PRESETS["paper"]
     table = convergence_study(base, scales=args.scales, n=max(args.n, 4),
+                              material=Material(**args.plate.get("material",
+                                                                 given(args, MATERIAL_FIELDS))),
+                              prestress=Prestress(**given(args, ("sigma0_pa",))),
                               progress=None if args.json else
                               lambda s, n, w: print(f"  scale {s:.4g}: {n} triangles, "
                                                     f"ω0 = {w[0]:.6f} rad/µs", flush=True))
@@ -51,7 +60,7 @@ def run(args) -> int:
     t0 = time.perf_counter()
     if args.convergence:
         return _convergence(args, t0)
-    material = Material(**given(args, MATERIAL_FIELDS))
+    material = Material(**args.plate.get("material", given(args, MATERIAL_FIELDS)))
     prestress = Prestress(**given(args, ("sigma0_pa",)))
     tm = load_mesh(args.mesh)
     result = eigen_study(tm, n=args.n, material=material, prestress=prestress)
@@ -68,8 +77,14 @@ def run(args) -> int:
              " i   omega (rad/us)    f (MHz)"]
     lines += [f"{i:2d}   {w:14.6f}  {f:10.6f}" for i, (w, f) in
               enumerate(zip(result.omega_rad_per_us, result.f_MHz))]
-    lines.append(f"omega1/omega0 = {payload['omega1_over_omega0']:.7f}, "
-                 f"degenerate split (w2-w1)/w1 = {result.degenerate_split:.2e}")
+    lines.append(f"C_N labels m: {list(result.labels)}")
+    if result.pumped is not None:
+        i, j = result.pumped
+        lines.append(f"pumped doublet m = {result.labels[i]}: modes {i}, {j}; omega1/omega0 = "
+                     f"{payload['omega1_over_omega0']:.7f}, degenerate split = "
+                     f"{result.degenerate_split:.2e}")
+    else:
+        lines.append(f"no pumped doublet: an even ring (N = {result.n_regions})")
     lines += [f"wrote {f}" for f in files]
     emit(payload, args.json, "\n".join(lines))
     return 0

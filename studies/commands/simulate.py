@@ -7,7 +7,7 @@ the dataclass owns every default.
 from __future__ import annotations
 
 
-from .common import UsageError, add_json, emit, number
+from .common import UsageError, add_device, add_json, emit, number
 
 # flag → config field, where the flag is not the field's own name
 ALIASES = {"prestress": "prestress_model"}
@@ -45,6 +45,7 @@ def register(sub) -> None:
                         description="Von Kármán plate pumped by the travelling-wave prestress "
                                     "modulation; centroid traces to RUN.npz/.csv/.json.")
     sm.add_argument("--config", help="TOML file with any configuration field (or flag name)")
+    add_device(sm)
     add_dataclass_flags(sm, SimulationConfig, FLAGS, FLAGS)
     sm.add_argument("--prestress", choices=PRESTRESS_MODELS, help="prestress model "
                     f"(default {SimulationConfig.prestress_model})")
@@ -67,7 +68,8 @@ def register(sub) -> None:
                         help="a-priori discrete-trimer parameters from the FEM operators",
                         description="ω, k, δ per unit δ′, ε and α of the discrete trimer, from "
                                     "localised coordinates of the three lowest modes.")
-    mp.add_argument("--mesh", default="paper", help="coarse, paper, fine, or a mesh file")
+    mp.add_argument("--mesh", default=None, help="coarse, paper (default), fine, or a mesh file")
+    add_device(mp)
     mp.add_argument("--q-factor", type=number(lo=0, lo_open=True), default=None,
                     help=f"Q at ω1 (default {SimulationConfig.q_factor})")
     mp.add_argument("--prestress", choices=PRESTRESS_MODELS, default=None,
@@ -96,10 +98,11 @@ def simulation_config(args):
     """A SimulationConfig from --config TOML (every field) overridden by flags."""
     from fem.config import SimulationConfig
 
-    values = _read_toml(args.config) if args.config else {}
+    values = {**args.device_fields, **args.plate,
+              **(_read_toml(args.config) if args.config else {})}
     for flag in list(FLAGS) + ["method", "prestress"]:
         v = getattr(args, flag, None)
-        if v is not None:
+        if v is not None and flag not in args.device_set:
             values[ALIASES.get(flag, flag)] = v
     if args.no_frequency_correction:
         values["frequency_correction"] = False
@@ -145,7 +148,8 @@ def run_modal_parameters(args) -> int:
     from reduction.parameters import discrete_parameters
     from fem.simulation import Simulation
 
-    values = {"mesh": args.mesh, "frequency_correction": False, "prewarp_modes": 0}
+    values = {**args.plate, "mesh": args.mesh, "frequency_correction": False,
+              "prewarp_modes": 0}
     if args.q_factor is not None:
         values["q_factor"] = args.q_factor
     if args.prestress is not None:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from dynamics.orbits import PARAMETERS
 
-from .common import POSITIVE, UsageError, check_outputs, emit, number
+from .common import POSITIVE, UsageError, add_device, check_outputs, emit, number
 from .trimer import add_trimer_params, trimer_params
 
 BRANCHES = ("chiral", "non-chiral")
@@ -25,8 +25,9 @@ def _model_flags(p, with_delta_prime: bool = True) -> None:
     p.add_argument("--model", choices=["trimer", "modal", "fem"], required=True,
                    help="trimer: the discrete model; modal: the modal plate model; fem: the "
                         "full plate by harmonic balance")
-    p.add_argument("--mesh", default="paper",
-                   help="modal, fem: coarse, paper, fine, or a mesh file")
+    p.add_argument("--mesh", default=None,
+                   help="modal, fem: coarse, paper (default), fine, or a mesh file")
+    add_device(p)
     p.add_argument("--harmonics", type=_odd_harmonic, nargs="+", default=None,
                    help="fem: odd harmonics of Γ/2 kept (default 1 3 5 7 9)")
     p.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
@@ -83,7 +84,9 @@ def register(sub) -> None:
                                    "Floquet), the discrete model's boundary, and the chiral "
                                    "steady amplitude inside.")
     t.add_argument("--model", choices=["trimer", "modal"], required=True)
-    t.add_argument("--mesh", default="paper")
+    t.add_argument("--mesh", default=None, help="modal: coarse, paper (default), fine, or a "
+                                                "mesh file")
+    add_device(t)
     t.add_argument("--modes", type=number(int, lo=3, hi=200), default=None)
     t.add_argument("--detuning", type=number(), nargs=3, metavar=("LO", "HI", "N"),
                    default=[0.99, 1.01, 11], help="Γ/2ω1 from LO to HI in N values")
@@ -108,7 +111,8 @@ def _family(args, parameter: str, branch: str, p0: float):
     delta_prime = p0 if parameter == "delta-prime" else args.delta_prime
     if delta_prime is None:
         raise UsageError("--delta-prime is required for --model modal")
-    model = modal_model(args.mesh, delta_prime, args.modes, args.q_factor, args.gamma_rad_per_us)
+    model = modal_model(args.mesh, delta_prime, args.modes, args.q_factor, args.gamma_rad_per_us,
+                        plate=args.plate)
     if parameter and parameter != "delta-prime":
         from fem.steady import with_parameter
         model = with_parameter(model, parameter, p0)
@@ -155,7 +159,7 @@ def _run_fem_steady(args) -> int:
             print(f"  Newton {it}: relative residual {residual:.2e} ({krylov} GMRES "
                   "iterations)", file=sys.stderr, flush=True)
     out = fem_steady(args.mesh, args.delta_prime, args.branch, args.harmonics, args.q_factor,
-                     args.gamma_rad_per_us, args.modes, progress)
+                     args.gamma_rad_per_us, args.modes, progress, plate=args.plate)
     orbit = out.pop("_orbit")
     if args.output is not None:
         out["files"] = write_orbit_run(args.output, orbit, out)
@@ -248,7 +252,7 @@ def _run_fem_continuation(args, paths, start) -> int:
                   file=sys.stderr, flush=True)
     result = fem_continuation(args.mesh, args.p_from, args.p_to, start, args.points,
                               args.harmonics, args.modes, progress,
-                              args.floquet_modes or FLOQUET_MODES)
+                              args.floquet_modes or FLOQUET_MODES, plate=args.plate)
     write_fem_curve_csv(paths[0], result)
     plot_fem_continuation(paths[1], result, args.mesh)
     rows = result["rows"]           # never empty: fem_continuation raises when it cannot start
@@ -284,7 +288,7 @@ def run_tongue(args) -> int:
     det = np.linspace(args.detuning[0], args.detuning[1], int(args.detuning[2]))
     dps = np.linspace(args.delta_prime[0], args.delta_prime[1], int(args.delta_prime[2]))
     side = TrimerTongue(trimer_params(args)) if args.model == "trimer" else \
-        ModalTongue(args.mesh, args.modes)
+        ModalTongue(args.mesh, args.modes, plate=args.plate)
     result = tongue(side, det, dps)
     write_tongue_csv(paths[0], result)
     plot_tongue(paths[1], result, args.model)
