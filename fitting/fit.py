@@ -39,6 +39,7 @@ class FitResult:
     source: str = ""
     source_config: dict | None = None
     extended: GlobalFit | None = None
+    resonators: int = 3
 
     @property
     def omega(self) -> float:
@@ -55,6 +56,7 @@ class FitResult:
                "peak_us": self.windows_us.peak,
                "omega0_rad_per_us": self.omega0_rad_per_us,
                "omega1_rad_per_us": self.omega1_rad_per_us,
+               "resonators": int(self.resonators),
                "windowed_details": w.to_dict(),
                "units": "α in units of 1/R_star_nm², time in 1/ω0",
                "source": {"path": self.source, "config": self.source_config}}
@@ -120,10 +122,11 @@ def fit_traces(traces: CentroidTraces, windows: dict | None = None, global_fit: 
 
     def overlay(values):
         p = TrimerParams.from_omega(omega, epsilon=values["epsilon"], delta=values["delta"],
-                                    alpha=values["alpha"])
+                                    alpha=values["alpha"], n=len(x))
         return 2 * np.abs(integrate_reduced(p, a0, tau)) * r_star
 
     windowed_curve = overlay({"alpha": wf.alpha, "delta": wf.delta, "epsilon": wf.epsilon})
     best = overlay(trimer.values) if trimer else windowed_curve
     return FitResult(wf, win, r_star, w0, traces.omega1_rad_per_us, trimer, reduced, grid_us,
-                     env_nm, t, best, windowed_curve, traces.source, traces.config, extended)
+                     env_nm, t, best, windowed_curve, traces.source, traces.config, extended,
+                     len(x))

@@ -201,7 +201,7 @@ def fit_reduced(tau, x, omega: float, start: dict, grid, env) -> GlobalFit:
     def residual(theta):
         count[0] += 1
         alpha, delta, eps, log_s = theta
-        p = TrimerParams.from_omega(omega, epsilon=eps, delta=delta, alpha=alpha)
+        p = TrimerParams.from_omega(omega, epsilon=eps, delta=delta, alpha=alpha, n=len(x))
         amp = 2 * np.abs(integrate_reduced(p, a0 * np.exp(log_s), np.concatenate([[0.0], grid])))
         return amp[1:] - env
 

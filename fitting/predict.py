@@ -15,9 +15,11 @@ PARAMETERS = ("alpha", "delta", "epsilon", "omega")
 
 
 def trimer_of(params: dict) -> TrimerParams:
-    """The resonant trimer of fitted ``alpha``, ``delta``, ``epsilon`` and ``omega``."""
+    """The resonant ring (``resonators``, 3 unless given) of fitted ``alpha``, ``delta``,
+    ``epsilon`` and ``omega``."""
     return TrimerParams.from_omega(params["omega"], epsilon=params["epsilon"],
-                                   delta=params["delta"], alpha=params["alpha"])
+                                   delta=params["delta"], alpha=params["alpha"],
+                                   n=int(params.get("resonators", 3)))
 
 
 def fit_parameters(fit: dict, use: str = "global") -> dict:
@@ -31,12 +33,16 @@ def fit_parameters(fit: dict, use: str = "global") -> dict:
     else:
         params = {k: fit[k] for k in ("alpha", "delta", "epsilon")}
     params["omega"] = fit["omega"]
+    params["resonators"] = int(fit.get("resonators", 3))
     return params
 
 
 def scaled_parameters(params: dict, ratios: dict) -> dict:
     """Discrete parameters scaled by the simulation-parameter ratios (α′₁/α′₀, …)."""
-    return {k: params[k] * ratios.get(k, 1.0) for k in PARAMETERS}
+    out = {k: params[k] * ratios.get(k, 1.0) for k in PARAMETERS}
+    if "resonators" in params:
+        out["resonators"] = params["resonators"]
+    return out
 
 
 def predict_steady_amplitude(r_star_nm: float, params: dict, ratios: dict) -> dict:

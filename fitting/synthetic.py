@@ -1,4 +1,5 @@
-"""Traces of a known discrete trimer, dressed as a plate run (nm, µs, 0.01 µs sampling).
+"""Traces of a known discrete ring (the trimer unless ``resonators`` says), dressed as a
+plate run (nm, µs, 0.01 µs sampling).
 
 For testing the fit: the truth is known exactly. Dimensionless time τ = ω0 t; a
 dimensionless length 1 is ``length_nm`` nanometres, so α in units of 1/R*² is
@@ -21,11 +22,12 @@ from .traces import CentroidTraces
 def synthetic_traces(epsilon=0.0105, delta=0.085, omega=1.0492, alpha=1.0,
                      omega0_rad_per_us=52.12, length_nm=10.0, duration_us=30.0,
                      dt_us=0.01, initial="floquet", initial_norm=1e-3, noise_nm=0.0, seed=0,
-                     internal_resonance=(), delta_prime=0.1):
-    """(CentroidTraces, truth dict) from eq:trimereomwithalpha at the k of ω, γ = 2ω (or
-    the extended model with the singlets of ``internal_resonance`` at the run's
-    ``delta_prime``)."""
-    p = TrimerParams.from_omega(omega, epsilon=epsilon, delta=delta, alpha=alpha)
+                     internal_resonance=(), delta_prime=0.1, resonators=3):
+    """(CentroidTraces, truth dict) from eq:trimereomwithalpha on a ring of ``resonators``
+    at the k of ω, γ = 2ω (or the extended model with the singlets of
+    ``internal_resonance`` at the run's ``delta_prime``)."""
+    n = resonators
+    p = TrimerParams.from_omega(omega, epsilon=epsilon, delta=delta, alpha=alpha, n=n)
     model = p
     if internal_resonance:
         from reduced.extended import ExtendedParams, Singlet
@@ -37,13 +39,13 @@ def synthetic_traces(epsilon=0.0105, delta=0.085, omega=1.0492, alpha=1.0,
     if initial == "floquet":
         y0 = amplified_mode(p, initial_norm)
     else:  # a single oscillator displaced: a start that is not the chiral mode
-        y0 = np.zeros(6)
+        y0 = np.zeros(2 * n)
         y0[0] = initial_norm
     rest = np.zeros(len(internal_resonance))
-    y0 = np.concatenate([y0[:3], rest, y0[3:], rest])
+    y0 = np.concatenate([y0[:n], rest, y0[n:], rest])
     res = integrate_ensemble(y0[None], model, (0.0, tau[-1]), tau, rtol=1e-9, atol=1e-12)
     readout = getattr(model, "centroid_readout", None)
-    w = (readout(res.y[0]) if readout else res.y[0, :3]) * length_nm
+    w = (readout(res.y[0]) if readout else res.y[0, :n]) * length_nm
     if noise_nm:
         w = w + np.random.default_rng(seed).normal(0.0, noise_nm, w.shape)
     traces = CentroidTraces(t_us, w, omega0_rad_per_us, omega * omega0_rad_per_us, "synthetic")

@@ -15,32 +15,32 @@ from fem.quartic import StretchingQuartic
 from fem.simulation import Simulation
 from fem.units import NM_PER_UM
 
+from reduced.model import TrimerParams
+
 from .internal_resonance import internal_resonance
 
 
 def discrete_parameters(sim: Simulation, with_internal_resonance: bool = False,
                         resonance_modes: int = DEFAULT_MODES) -> dict:
-    """A-priori parameters of the discrete trimer (eq:trimereomwithalpha) from the FEM operators.
+    """A-priori parameters of the discrete ring (eq:trimereomwithalpha) from the FEM
+    operators.
 
-    Localised resonator coordinates from the three lowest modes (in-phase φ0, and the
-    pair φ1 symmetric / φ2 antisymmetric about region 0's axis),
-    ψ_j = [φ0 + √2 (cos(2πj/3) φ1 + sin(2πj/3) φ2)]/√3, M-orthonormal. In them
-    K = ω0²[(1 + 2k) I − k (J − I)] exactly, so Ω = ω0 (the time unit), ω = ω1/ω0 and k is
-    the off-diagonal of K/ω0²; the prestress modulation of region j gives
-    δ = (ψ_jᵀ ΔK_j ψ_j)/ω0² per unit δ′; ε = α_dM/ω0; and α = A_jjjj/ω0² from the
-    stretching quartic, with lengths measured as centroid displacement (1/nm²).
-    ``with_internal_resonance`` adds ``internal_resonance``: the A1 singlets near 3ω1
-    among the lowest ``resonance_modes`` (:mod:`fem.internal_resonance`).
+    Localised resonator coordinates from the ring's lowest band of N modes (the in-phase
+    φ0 and the doublets m = 1 … (N − 1)/2, each rotated to φ_m,s symmetric / φ_m,a
+    antisymmetric about region 0's axis),
+    ψ_j = [φ0 + √2 Σ_m (cos(2πmj/N) φ_m,s + sin(2πmj/N) φ_m,a)]/√N, M-orthonormal (for the
+    trimer K = ω0²[(1 + 2k) I − k (J − I)] in them exactly). Ω = ω0 (the time unit),
+    ω = ω1/ω0 of the pumped doublet and k from it by the ring formula
+    (:meth:`reduced.model.TrimerParams.coupling_for`; for the trimer the off-diagonal of
+    K/ω0²); the prestress modulation of region j gives δ = (ψ_jᵀ ΔK_j ψ_j)/ω0² per unit δ′
+    on its own resonator and the leak onto its neighbours; ε = α_dM/ω0; and
+    α = A_jjjj/ω0² from the stretching quartic, with lengths measured as centroid
+    displacement (1/nm²). ``with_internal_resonance`` adds ``internal_resonance``: the A1
+    singlets near 3ω1 among the lowest ``resonance_modes`` (:mod:`fem.internal_resonance`).
     """
     n = sim.trimesh.n_regions
-    if n != 3:
-        raise ValueError(f"the localised basis is built from one travelling pair: a trimer, "
-                         f"not {n} regions")
     model = ModalModel(sim, n)
-    phi = model.phi
-    th = 2 * np.pi * np.arange(n) / n
-    B = np.vstack([np.ones(n), np.sqrt(2) * np.cos(th), np.sqrt(2) * np.sin(th)]) / np.sqrt(n)
-    psi = phi @ B                                        # columns ψ_j, free coordinates
+    psi = model.phi @ _localising(sim, n)                # columns ψ_j, free coordinates
     p = sim.plate
     w0, w1 = sim.omega0, sim.omega1
     ops = p.operators
@@ -48,15 +48,28 @@ def discrete_parameters(sim: Simulation, with_internal_resonance: bool = False,
     d = [psi.T @ (ops.region_stiffness[j] @ psi) / w0 ** 2 for j in range(n)]
     delta = float(np.mean([d[j][j, j] for j in range(n)]))
     neighbour = float(np.mean([d[j][(j + 1) % n, (j + 1) % n] for j in range(n)]))
+    # the pump's coupling of the doublet m to itself, δ = |(1/N) Σ_j e^{iβ_j} vᵀ D_j v|
+    # with v_l = e^{2πiml/N}: the whole D_j, off-diagonal leaks included (a local pump δ
+    # on each resonator gives δ)
+    v = np.exp(2j * np.pi * ((n - 1) // 2) * np.arange(n) / n)
+    pumped = float(abs(np.mean([np.exp(2j * np.pi * j / n) * (v @ d[j] @ v)
+                                for j in range(n)])))
     # quartic in ψ coordinates: U_nl(x) for x = e_j, and the cross terms for scale
     stretch = StretchingQuartic(p, psi)
     cubic = np.array([stretch.force(e) for e in np.eye(n)])        # f(x = e_j)
     a_self = float(np.mean(np.diag(cubic)))
     centroid = np.abs(np.diag(ops.probe @ psi)) * NM_PER_UM   # nm of centroid motion per unit x
     alpha = a_self / w0 ** 2 / float(np.mean(centroid)) ** 2
+    nearest = float(-np.mean([k_psi[j, (j + 1) % n] for j in range(n)]))
     out = {
-        "omega": w1 / w0, "k": float(-np.mean(k_psi[~np.eye(n, dtype=bool)])),
+        "omega": w1 / w0, "resonators": n,
+        # the trimer's K/ω0² is exactly of the ring's form; a larger ring's band has
+        # longer-range couplings too: k is the one that puts the pumped doublet at ω1
+        "k": float(-np.mean(k_psi[~np.eye(n, dtype=bool)])) if n == 3
+        else float(TrimerParams.coupling_for(w1 / w0, n)),
+        "nearest_neighbour_k": nearest,
         "delta_per_delta_prime": delta, "neighbour_delta_per_delta_prime": neighbour,
+        "pumped_delta_per_delta_prime": pumped,
         "epsilon": ops.rayleigh.epsilon(w1, w0),
         "alpha": alpha, "alpha_unit": "1/nm² of centroid displacement",
         "cubic_cross_to_self": float(np.abs(cubic - np.diag(np.diag(cubic))).max() / a_self),
@@ -70,9 +83,36 @@ def discrete_parameters(sim: Simulation, with_internal_resonance: bool = False,
 
 
 def pumped_delta_per_delta_prime(par: dict) -> float:
-    """δ of the travelling pair per unit δ′ (eq:trimereomwithalpha): the own region's
-    modulation minus the neighbours' leak, from :func:`discrete_parameters`' ``par``."""
-    return par["delta_per_delta_prime"] - par["neighbour_delta_per_delta_prime"]
+    """δ of the pumped doublet per unit δ′ (eq:trimereomwithalpha), from
+    :func:`discrete_parameters`' ``par``: for the trimer the own region's modulation minus
+    the neighbours' leak (as the paper), for a larger ring the projection of the whole
+    modulation on its pumped doublet (``pumped_delta_per_delta_prime``)."""
+    own, leak = par["delta_per_delta_prime"], par["neighbour_delta_per_delta_prime"]
+    return own - leak if int(par.get("resonators", 3)) == 3 else par["pumped_delta_per_delta_prime"]
+
+
+def _localising(sim: Simulation, n: int) -> np.ndarray:
+    """B with ψ = Φ B: the lowest band's modes (in-phase, then each doublet m rotated
+    symmetric/antisymmetric about region 0's axis) to the N localised coordinates.
+    ValueError where the lowest N modes are not that band (labels 0, 1, 1, 2, 2, …)."""
+    from fem.eigen import canonical_pair
+
+    labels = list(sim.modes.labels[:n])
+    band = [0] + [m for m in range(1, n // 2 + 1) for _ in range(2)][: n - 1]
+    if labels != band:
+        raise ValueError(f"the lowest {n} modes are not the ring's band (C_N labels {labels}, "
+                         f"expected {band}): no localised resonator coordinates")
+    th = 2 * np.pi * np.arange(n) / n
+    rows, rot = [np.ones(n)], np.eye(n)
+    probe = sim.ops.centroid_probe @ sim.modes.modes[:, :n]
+    for m in range(1, n // 2 + 1):
+        i = 2 * m - 1
+        if n > 3:     # the trimer's one doublet is the pumped one, already canonical
+            pair = probe[:, i:i + 2]
+            rotated, _ = canonical_pair(pair, np.eye(n), m)
+            rot[i:i + 2, i:i + 2] = np.linalg.lstsq(pair, rotated, rcond=None)[0]
+        rows += [np.sqrt(2) * np.cos(m * th), np.sqrt(2) * np.sin(m * th)]
+    return rot @ np.vstack(rows) / np.sqrt(n)
 
 
 def plate_of_run(config: dict) -> Simulation:

@@ -23,7 +23,8 @@ def apriori_trimer(model, par: dict | None = None) -> TrimerParams:
     delta = model.delta_prime * pumped_delta_per_delta_prime(par)
     w0, w1 = par["omega0_rad_per_us"], par["omega1_rad_per_us"]
     tp = TrimerParams.from_omega(par["omega"], epsilon=model.rayleigh.epsilon(w1, w0),
-                                 delta=delta, alpha=par["alpha"])
+                                 delta=delta, alpha=par["alpha"],
+                                 n=int(par.get("resonators", 3)))
     return tp.with_(gamma=tp.omega * model.gamma / w1)
 
 
@@ -52,7 +53,8 @@ def apriori_paper_rule(model, delta_primes, r0_nm: float, delta_prime0: float) -
 
     def r_star(d):
         return fixed_point_amplitude(TrimerParams.from_omega(
-            par["omega"], epsilon=par["epsilon"], delta=per * d, alpha=par["alpha"]))
+            par["omega"], epsilon=par["epsilon"], delta=per * d, alpha=par["alpha"],
+            n=int(par.get("resonators", 3))))
     return np.array([r0_nm * r_star(d) / r_star(delta_prime0) for d in delta_primes])
 
 

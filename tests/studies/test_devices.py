@@ -1,0 +1,70 @@
+"""Device files (fem/device.py, ``--device``): the example devices describe what they
+say, the paper's trimer device is today's defaults, flags override a device, and a bad
+device file is a one-line error with exit code 2."""
+import json
+from pathlib import Path
+
+import pytest
+
+from fem.config import SimulationConfig
+from fem.device import Device
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "devices"
+
+
+def test_the_paper_device_is_todays_defaults():
+    d = Device.read(EXAMPLES / "trimer-paper.toml")
+    assert d.preset() == "paper" and d.mesh() == "paper"
+    fields = d.config_fields()
+    cfg, default = SimulationConfig.from_dict(fields), SimulationConfig()
+    assert cfg.device["name"] == "trimer-paper"
+    assert cfg.key() == default.key()            # the record is not part of the physics
+    for name in ("mesh", "material", "sigma0_pa", "prestress_model", "q_factor", "delta_prime"):
+        assert getattr(cfg, name) == getattr(default, name), name
+
+
+def test_the_example_devices_parse():
+    ring5 = Device.read(EXAMPLES / "ring5.toml")
+    g = ring5.spec.geometry
+    assert (g.resonators, g.side_um, g.hole_side_um) == (5, 11.0, 4.0)
+    assert ring5.preset() is None and ring5.fields["q_factor"] == 100.0
+    sin = Device.read(EXAMPLES / "sin-trimer.toml")
+    assert sin.material.thickness_nm == 50.0 and sin.fields["sigma0_pa"] > 1e8
+
+
+@pytest.mark.parametrize("body, message", [
+    ("[geometry]\nsides = 3\n", "unknown key 'sides' in [geometry]"),
+    ("[geometri]\n", "unknown section or key 'geometri'"),
+    ("[geometry]\nresonators = 2\n", "N >= 3"),
+    ("[geometry]\nside_um = 11.0\nhole_side_um = 9.0\nresonators = 5\n", "not strictly inside"),
+    ("[material]\npreset = \"gold\"\n", "unknown material preset 'gold'"),
+    ("[damping]\nq_factor = \"high\"\n", "must be a number"),
+    ("[geometry\n", "device"),
+])
+def test_a_bad_device_file_is_a_one_line_error(cli_here, tmp_path, body, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(body)
+    r = cli_here("modes", "--device", path, "--json")
+    assert r.returncode == 2 and r.stdout == ""
+    assert len(r.stderr.strip().splitlines()) == 1 and message in r.stderr, r.stderr
+
+
+def test_a_missing_device_file_is_a_one_line_error(cli_here, tmp_path):
+    r = cli_here("modes", "--device", tmp_path / "none.toml")
+    assert r.returncode == 2 and "no device file" in r.stderr
+
+
+@pytest.mark.slow
+def test_modes_of_a_device_and_flags_over_it(cli_here, tmp_path):
+    """The ring's modes through its device (coarse grading), and a flag beside the device
+    wins: --sigma0-pa lowers every frequency as √σ0 nearly does."""
+    path = tmp_path / "ring5c.toml"
+    path.write_text((EXAMPLES / "ring5.toml").read_text().replace('mesh = "paper"',
+                                                                   'mesh = "coarse"'))
+    a = json.loads(cli_here("modes", "--device", path, "--n", 6, "--json").stdout.splitlines()[-1])
+    assert a["resonators"] == 5 and a["pumped_doublet"]["modes"] == [3, 4]
+    assert a["symmetry_m"] == [0, 1, 1, 2, 2, None]
+    b = json.loads(cli_here("modes", "--device", path, "--n", 6, "--sigma0-pa", 5e6,
+                            "--json").stdout.splitlines()[-1])
+    ratio = b["omega_rad_per_us"][0] / a["omega_rad_per_us"][0]
+    assert 0.70 < ratio < 0.72                    # √(1/2) = 0.707 for a pure membrane
