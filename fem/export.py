@@ -50,8 +50,9 @@ def write_modes(result: EigenResult, path: str | Path) -> Path:
     return path
 
 
-def plot_modes(result: EigenResult, path: str | Path, modes=(0, 1, 2)) -> Path:
-    """PNG of the lowest mode shapes with the region cuts (cf. Fig. comsol(b))."""
+def plot_modes(result: EigenResult, path: str | Path, modes=None) -> Path:
+    """PNG of mode shapes with the region cuts (cf. Fig. comsol(b)): by default the
+    in-phase mode and the pumped doublet (modes 0, 1, 2 of the trimer)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -62,8 +63,11 @@ def plot_modes(result: EigenResult, path: str | Path, modes=(0, 1, 2)) -> Path:
     m = tm.mesh
     tri = Triangulation(m.p[0], m.p[1], m.t.T)
     g = tm.geometry
+    if modes is None:
+        modes = (0,) + tuple(result.pumped or (1, 2))
     panels = [(f"mode {i}", result.modes[:, i], result.omega_rad_per_us[i]) for i in modes]
-    panels.append(("ccw travelling (phase)", result.chiral_modes["ccw"], None))
+    if result.chiral_modes:
+        panels.append(("ccw travelling (phase)", result.chiral_modes["ccw"], None))
     fig, axes = plt.subplots(1, len(panels), figsize=(3.3 * len(panels), 3.4))
     for ax, (title, vec, omega) in zip(axes, panels):
         v = result.vertex_values(vec)
@@ -84,7 +88,8 @@ def plot_modes(result: EigenResult, path: str | Path, modes=(0, 1, 2)) -> Path:
         sub = f"\nω = {omega:.4f} rad/µs ({omega / (2 * np.pi):.4f} MHz)" if omega else ""
         ax.set_title(title + sub, fontsize=9)
         fig.colorbar(im, ax=ax, shrink=0.6, label=label)
-    fig.suptitle(f"trimer plate, prestressed modes ({tm.name} mesh, {tm.n_triangles} triangles)",
+    what = "trimer plate" if tm.n_regions == 3 else f"ring of {tm.n_regions} resonators"
+    fig.suptitle(f"{what}, prestressed modes ({tm.name} mesh, {tm.n_triangles} triangles)",
                  fontsize=10)
     fig.tight_layout()
     path = Path(path)

@@ -155,8 +155,8 @@ def apply_device(args) -> None:
                 plate[name] = getattr(args, name)
         if getattr(args, "prestress", None) is not None:
             plate["prestress_model"] = args.prestress
-    for name, value in DEFAULTS.items():
-        if hasattr(args, name) and getattr(args, name) is None:
+    for name, value in DEFAULTS.items():     # only the commands that take a device
+        if hasattr(args, "device") and hasattr(args, name) and getattr(args, name) is None:
             setattr(args, name, value)
     # the device's own run fields, and the flags it filled (``simulate`` puts --config
     # between the two)
