@@ -16,6 +16,25 @@ os.environ.setdefault("MKL_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 
+# The longest modules first: xdist (--dist loadscope) hands modules out in collection
+# order, and a long one collected last (tests/studies comes late alphabetically) runs alone
+# at the end while the other worker idles. Measured per module with --durations.
+LONGEST_FIRST = ("tests/studies/test_reproduce.py", "tests/fem/test_transient.py",
+                 "tests/studies/test_steady_workflows.py", "tests/studies/test_steady_cli.py",
+                 "tests/fitting/test_fitting.py", "tests/reduction/test_orbit_families.py",
+                 "tests/studies/test_sweep.py", "tests/fem/test_modal.py")
+
+
+def pytest_collection_modifyitems(session, config, items):
+    """Order the modules of :data:`LONGEST_FIRST` ahead of the rest (stable otherwise)."""
+    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
+
+    def key(item):
+        path = os.path.relpath(str(item.path), str(config.rootpath)).replace(os.sep, "/")
+        return rank.get(path, len(rank))
+    items.sort(key=key)
+
+
 @pytest.fixture(scope="session")
 def coarse_mesh():
     """The ``coarse`` preset."""
