@@ -60,14 +60,21 @@ def assemble(s, stages: dict) -> dict:
     contract keys and what report.md is written from."""
     from dynamics.linsolve import backend_name
 
+    s = stages.get("settings", s)            # with the device's pumped mode
     modes, runs, fit = stages["modes"], stages["runs"], stages["fit"]
     predicted, uncertainty = stages["predicted"], stages["uncertainty"]
     f = fit["fit"]
     r_star = {k: run_amplitude_nm(v) for k, v in runs.items()}
     ref = _chiral_reference(runs, s.predicted_keys)
     preds = {k: predicted[k] for k in ("paper_rule", "paper_rule_windowed", "extended", "modal")}
-    errors = {k: (v / r_star[ref] - 1 if ref else None) for k, v in preds.items()}
-    return {
+    errors = {k: (v / r_star[ref] - 1 if ref and v is not None else None)
+              for k, v in preds.items()}
+    device = {} if s.device is None else {
+        "device": {"name": s.device["device"].get("name"), "resonators": modes["resonators"],
+                   "pumped_doublet": modes["pumped_doublet"], "symmetry_m": modes["symmetry_m"],
+                   "file": s.device["device"]},
+        "predictors_missing": predicted.get("missing", {})}
+    return {**device,
         "model": s.model, "mesh": s.mesh, "settings": asdict(s),
         "omega_rad_per_us": modes["omega_rad_per_us"],
         "omega1_over_omega0": modes["omega1_over_omega0"], "n_triangles": modes["n_triangles"],
@@ -207,7 +214,9 @@ def markdown(r: dict) -> str:
              f"Wall time {r['wall_s']:.0f} s; sparse solver {r['sparse_solver']}.", "",
              "## The plate and its modes (Fig. comsol(a, b))", "", "![plate and modes](comsol_ab.png)", "",
              "ω (rad/µs): " + ", ".join(f"{w:.4f}" for w in r["omega_rad_per_us"]), "",
-             f"## δ′ = {d0} from mode 2 (the paper's start) and the fit (Fig. comsol(c))", "",
+             f"## δ′ = {d0} from " + ("mode 2 (the paper's start)" if fitted.endswith("/mode1")
+                                      else f"mode {fitted.split('/mode')[1]} (pumped doublet)")
+             + " and the fit (Fig. comsol(c))", "",
              "![delta' = 0.1](comsol_c.png)", "",
              f"R* = {rs[fitted]:.4f} nm ± {100 * u1:.2f} %, "
              f"end state **{r['end_state'][fitted]}**. "
@@ -218,22 +227,26 @@ def markdown(r: dict) -> str:
              f"## δ′ = {d1}: which start reached which state (Fig. comsol(d))", "",
              "![delta' = 0.2](comsol_d.png)", ""]
     for k in predicted:
-        start = "mode 2 of the paper (our mode 1)" if k.endswith("mode1") else "the ccw chiral mode"
+        start = ("the ccw chiral mode" if k.endswith("ccw") else "mode 2 of the paper (our mode 1)"
+                 if k.endswith("/mode1") else f"mode {k.split('/mode')[1]} (pumped doublet)")
         lines.append(f"* from {start}: **{r['end_state'][k]}**, amplitudes "
                      + " / ".join(f"{a:.4f}" for a in _amps(r, k)) + " nm, phase steps "
                      + " / ".join(f"{p:.3f}" for p in r["phase_steps_rad"][k]) + " rad")
     lines += ["", f"Chiral δ′ = {d1} amplitude: **{rs[ref]:.4f} nm ± {100 * u2:.2f} %** (run {ref})."
               if ref else f"No δ′ = {d1} run ended chiral.", "",
               "| predictor | R*(0.2) (nm) | error |", "|---|---|---|"]
+    missing = r.get("predictors_missing", {})
     for k, v in r[r["predicted_key"]].items():
-        lines.append(f"| {k} | {v:.4f} | {_pct(r['prediction_error_rel'][k])} |")
+        lines.append(f"| {k} | {'—' if v is None else f'{v:.4f}'} | "
+                     f"{_pct(r['prediction_error_rel'][k]) if v is not None else missing.get(k, '')} |")
     lines += ["", "paper_rule: eq:newFEMfp on the global fit (`chiral-plates predict`); "
               "paper_rule_windowed: the same on the paper's windowed fit; extended: the rule on the "
               "extended model's global fit times the plate's resonance factor, a priori from the "
               "resonators, the modes near 3ω1 and the first higher doublet (`fit --model "
               "extended`, then `predict`'s R_star_nm; docs/modal.md); modal: the modal model's "
               "own chiral steady state (shooting, docs/steady.md).",
-              "", "## Against the paper", "", *_table(r), "", "## Damping", "", *_damping(r), "",
+              *(["", "## Against the paper", "", *_table(r), "", "## Damping", "", *_damping(r)]
+                if "device" not in r else ["", "## The device", "", *_device(r)]), "",
               "## Uncertainty", "",
               "Each ± above adds in quadrature: the modal truncation measured here (" + ", ".join(
                   f"δ′ = {d}: {m['modes'][0]} → {m['modes'][1]} modes {_pct(m['relative'])}"
@@ -241,6 +254,18 @@ def markdown(r: dict) -> str:
               + "), the mesh (`paper` → `fine`, docs/modal.md) and, for the full plate, the "
               "step (docs/transient.md).", ""]
     return "\n".join(lines)
+
+
+def _device(r: dict) -> list[str]:
+    """The device section of a report on another device than the paper's."""
+    d = r["device"]
+    p = d["pumped_doublet"]
+    return [f"Device `{d['name']}`: {d['resonators']} resonators; C_N labels of the modes "
+            f"{d['symmetry_m']}; pumped doublet m = {p['m']} (modes {p['modes'][0]}, "
+            f"{p['modes'][1]}, ω1 = {p['omega_rad_per_us']:.5f} rad/µs), the runs' standing "
+            f"start mode {p['modes'][0]}. The paper's numbers are the trimer's and are not "
+            "compared here (docs/devices.md, docs/rings.md).", "",
+            "```json", json.dumps(d["file"], indent=1, ensure_ascii=False), "```"]
 
 
 def _amps(r: dict, key: str) -> list[float]:

@@ -1,7 +1,7 @@
 """The pictures of the reproduce report, laid out like the paper's Fig. comsol.
 
-(a, b): the plate with its three regions coloured by modulation phase 2πj/3 and the
-lowest three mode shapes; (c): the δ′ = 0.1 centroid traces, zoomed early and late, with
+(a, b): the plate with its N regions coloured by modulation phase 2πj/N, the in-phase
+mode and the pumped doublet; (c): the δ′ = 0.1 centroid traces, zoomed early and late, with
 the reduced-equation overlay of the fit; (d): the δ′ = 0.2 traces with the predicted
 amplitude as a thick line.
 """
@@ -18,6 +18,11 @@ from .figures.common import pyplot, save
 COLORS = ("tab:blue", "tab:green", "tab:orange")   # region j's colour in every panel
 
 
+def color(j: int):
+    """Region j's colour: the trimer's three, then matplotlib's cycle for a larger ring."""
+    return COLORS[j] if j < len(COLORS) else f"C{j % 10}"
+
+
 def plot_plate_and_modes(result, path) -> Path:
     """Fig. comsol(a, b) from an eigen study of six or more modes."""
     from matplotlib.tri import Triangulation
@@ -30,11 +35,12 @@ def plot_plate_and_modes(result, path) -> Path:
     phase = 2 * np.pi * tm.region / tm.n_regions
     axes[0].tripcolor(tri, facecolors=phase, cmap="twilight", vmin=0, vmax=2 * np.pi,
                       edgecolors="none")
-    axes[0].set_title("(a) regions: modulation phase 2πj/3", fontsize=9)
+    axes[0].set_title(f"(a) regions: modulation phase 2πj/{tm.n_regions}", fontsize=9)
     for j, c in enumerate(g.region_centroids):
         axes[0].annotate(f"j = {j}", c, ha="center", fontsize=8, color="w")
     w = result.omega_rad_per_us
-    for i, ax in enumerate(axes[1:]):
+    pair = result.pumped or (1, 2)
+    for i, ax in zip((0, *pair), axes[1:]):
         v = result.vertex_values(result.modes[:, i])
         v = v / np.abs(v).max()
         ax.tripcolor(tri, v, cmap="RdBu_r", shading="gouraud", vmin=-1, vmax=1)
@@ -44,15 +50,17 @@ def plot_plate_and_modes(result, path) -> Path:
             ax.plot([a[0], b[0]], [a[1], b[1]], "k-", lw=0.8)
         ax.set_aspect("equal")
         ax.set_axis_off()
-    fig.suptitle(f"{tm.name} mesh, {tm.n_triangles} triangles; next mode ω3 = {w[3]:.2f} rad/µs "
-                 f"(split of modes 1, 2: {abs(w[2] - w[1]) / w[1]:.1e})", fontsize=10)
+    a, b = pair
+    nxt = f"next mode ω{b + 1} = {w[b + 1]:.2f} rad/µs " if b + 1 < len(w) else ""
+    fig.suptitle(f"{tm.name} mesh, {tm.n_triangles} triangles; {nxt}"
+                 f"(split of modes {a}, {b}: {abs(w[b] - w[a]) / w[a]:.1e})", fontsize=10)
     fig.tight_layout()
     return save(fig, path)
 
 
 def _traces(ax, run, lw=0.4):
     for j, w in enumerate(run.w_nm):
-        ax.plot(run.time_us, w, color=COLORS[j], lw=lw, label=f"region {j}")
+        ax.plot(run.time_us, w, color=color(j), lw=lw, label=f"region {j}")
 
 
 def plot_comsol_c(report: dict, path) -> Path:
@@ -76,7 +84,7 @@ def plot_comsol_c(report: dict, path) -> Path:
         ax = fig.add_subplot(2, 2, 3 + k)
         sel = (t >= a) & (t <= b)
         for j, w in enumerate(run.w_nm):
-            ax.plot(t[sel], w[sel], color=COLORS[j], lw=1)
+            ax.plot(t[sel], w[sel], color=color(j), lw=1)
         ax.set_xlabel("t (µs)")
         ax.set_ylabel("w (nm)")
         ax.set_title("early" if k == 0 else "late", fontsize=9)

@@ -23,12 +23,12 @@ from __future__ import annotations
 import os
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from fem.modal import DEFAULT_MODES
-from runfiles.keyed import KeyedResult
+
+from .reproduce_runs import simulate_run, stage_store
 
 
 
@@ -48,6 +48,13 @@ class Settings:
         Length of each run (µs).
     delta_prime_from, delta_prime_to
         δ′ of the fitted run and of the predicted one (the paper: 0.1 and 0.2).
+    device
+        A device's run fields (:meth:`fem.device.Device.config_fields` less ``mesh`` and
+        ``delta_prime``: material, σ0, prestress model, damping, the device record), or
+        None for the paper's plate.
+    pumped_mode
+        The first mode of the pumped doublet, the runs' standing start (the paper's
+        "mode 2", our mode 1; mode 3 of a ring of five).
     """
 
     model: str = "modal"
@@ -56,22 +63,43 @@ class Settings:
     duration_us: float = 30.0
     delta_prime_from: float = 0.1
     delta_prime_to: float = 0.2
+    device: dict | None = None
+    pumped_mode: int = 1
+
+    @property
+    def start(self) -> str:
+        """The standing start: ``mode1`` for the trimer."""
+        return f"mode{self.pumped_mode}"
 
     def runs(self) -> dict:
-        """The three runs of Fig. comsol(c, d): key ("0.1/mode1", "0.2/mode1", "0.2/ccw")
-        → (δ′, start)."""
-        a, b = self.delta_prime_from, self.delta_prime_to
-        return {f"{a:g}/mode1": (a, "mode1"), f"{b:g}/mode1": (b, "mode1"), f"{b:g}/ccw": (b, "ccw")}
+        """The three runs of Fig. comsol(c, d): key ("0.1/mode1", "0.2/mode1", "0.2/ccw"
+        for the trimer) → (δ′, start)."""
+        a, b, m = self.delta_prime_from, self.delta_prime_to, self.start
+        return {f"{a:g}/{m}": (a, m), f"{b:g}/{m}": (b, m), f"{b:g}/ccw": (b, "ccw")}
 
     @property
     def fitted_key(self) -> str:
         """The key of the fitted run."""
-        return f"{self.delta_prime_from:g}/mode1"
+        return f"{self.delta_prime_from:g}/{self.start}"
 
     @property
     def predicted_keys(self) -> tuple[str, str]:
-        """The keys of the two runs at the predicted δ′ (mode 1 first)."""
-        return f"{self.delta_prime_to:g}/mode1", f"{self.delta_prime_to:g}/ccw"
+        """The keys of the two runs at the predicted δ′ (the standing start first)."""
+        return f"{self.delta_prime_to:g}/{self.start}", f"{self.delta_prime_to:g}/ccw"
+
+    def plate(self) -> dict:
+        """The device's plate fields for :func:`fem.modal.modal_model` (``plate=``)."""
+        keep = ("material", "sigma0_pa", "prestress_model", "stiffness_damping_us", "device")
+        return {k: v for k, v in (self.device or {}).items() if k in keep}
+
+    def q_factor(self):
+        """The device's Q, or None (the default)."""
+        return (self.device or {}).get("q_factor")
+
+    def keyed(self, inputs: dict) -> dict:
+        """A stage's inputs, with the device where there is one (the paper's keys as
+        they were)."""
+        return inputs if self.device is None else {**inputs, "device": self.device}
 
     @classmethod
     def quick(cls) -> "Settings":
@@ -79,64 +107,47 @@ class Settings:
         return cls(mesh="coarse")
 
     def run_config(self, delta_prime: float, initial: str) -> dict:
-        """The simulate configuration of one run (every other field at its default)."""
-        return {"mesh": self.mesh, "delta_prime": delta_prime, "initial": initial,
-                "duration_us": self.duration_us}
-
-
-def _stage(root, name, inputs) -> KeyedResult:
-    """A stage's store; a stage whose result gains a field bumps its ``schema`` input, so
-    an older result is recomputed rather than read."""
-    return KeyedResult(Path(root) / "stages", name, inputs)
+        """The simulate configuration of one run (every other field at its default, or
+        the device's)."""
+        return {**(self.device or {}), "mesh": self.mesh, "delta_prime": delta_prime,
+                "initial": initial, "duration_us": self.duration_us}
 
 
 # --- 1. the eigen study ------------------------------------------------------------------
 def modes_stage(s: Settings, root, progress) -> dict:
     """ω of the six lowest modes and the Fig. comsol(a, b) picture."""
-    st = _stage(root, "modes", {"mesh": s.mesh})
+    st = stage_store(root, "modes", s.keyed({"mesh": s.mesh}))
     done = st.load()
     if done is not None:
         return done
-    from fem import eigen_study
+    from fem import Material, Prestress, eigen_study
     from meshes import load_mesh
 
     from .reportfigs import plot_plate_and_modes
 
     progress("eigen study")
     tm = load_mesh(s.mesh)
-    result = eigen_study(tm, n=6)
+    plate = s.plate()
+    result = eigen_study(tm, n=max(6, tm.n_regions + 1),
+                         material=Material(**plate.get("material", {})),
+                         prestress=Prestress(plate.get("sigma0_pa", Prestress().sigma0_pa)))
     st.folder.mkdir(parents=True, exist_ok=True)
     figure = plot_plate_and_modes(result, st.folder / "comsol_ab.png")
     summary = result.summary()
-    return st.commit({"omega_rad_per_us": [float(w) for w in result.omega_rad_per_us],
-                      "omega1_over_omega0": summary["omega1_over_omega0"],
-                      "n_triangles": tm.n_triangles, "figure": str(figure)})
+    out = {"omega_rad_per_us": [float(w) for w in result.omega_rad_per_us],
+           "omega1_over_omega0": summary["omega1_over_omega0"],
+           "n_triangles": tm.n_triangles, "figure": str(figure)}
+    if s.device is not None:
+        out.update(resonators=tm.n_regions, pumped_doublet=summary["pumped_doublet"],
+                   symmetry_m=summary["symmetry_m"])
+    return st.commit(out)
 
 
 # --- 2. the runs ----------------------------------------------------------------------
-def _simulate(model: str, modes: int, values: dict, prefix: str) -> dict:
-    """One run through the engines ``simulate`` uses; its summary (the simulate JSON's
-    read-outs). The full plate resumes from its checkpoint where one exists."""
-    from fem.config import SimulationConfig
-    from fem.runs import run_plate
-
-    cfg = SimulationConfig.from_dict(values)
-    result = run_plate(cfg, prefix, model, modes if model == "modal" else None,
-                       resume=None, progress=False)
-    meta = result.meta
-    if meta["status"] != "completed":
-        raise RuntimeError(f"run {prefix} ended '{meta['status']}': {meta['message']}")
-    out = dict(meta["results"])
-    out.update(omega0_rad_per_us=meta["omega0_rad_per_us"],
-               omega1_rad_per_us=meta["omega1_rad_per_us"], wall_s=meta["wall_s"],
-               prefix=prefix)
-    return out
-
-
 def runs_stage(s: Settings, root, progress) -> dict:
     """The three runs (key → summary); finished runs are read back, not rerun."""
     runs = s.runs()
-    stages = {key: _stage(root, "run", {"model": s.model, "modes": s.modes if s.model == "modal"
+    stages = {key: stage_store(root, "run", {"model": s.model, "modes": s.modes if s.model == "modal"
                                         else None, "config": s.run_config(*runs[key])})
               for key in runs}
     results = {k: st.load() for k, st in stages.items()}
@@ -151,7 +162,7 @@ def runs_stage(s: Settings, root, progress) -> dict:
     else:
         for k, job in jobs.items():
             progress(f"run {k} ({s.model})")
-            results[k] = stages[k].commit(_simulate(*job))
+            results[k] = stages[k].commit(simulate_run(*job))
     return results
 
 
@@ -165,7 +176,7 @@ def _parallel(jobs: dict, stages: dict) -> dict:
 
     client, cluster = open_client(n_workers=max(1, min(len(jobs), os.cpu_count() or 1)))
     try:
-        futures = {client.submit(_simulate, *job, pure=False): k for k, job in jobs.items()}
+        futures = {client.submit(simulate_run, *job, pure=False): k for k, job in jobs.items()}
         return {futures[f]: stages[futures[f]].commit(f.result()) for f in as_completed(futures)}
     finally:
         client.close()
@@ -179,7 +190,7 @@ def fit_stage(s: Settings, runs: dict, root, progress) -> dict:
     prefix = runs[s.fitted_key]["prefix"]
     # schema 2: the singlets' 3ω forcing is signed (fem/internal_resonance.py), which
     # changes the extended fit; an older fit is recomputed, not read
-    st = _stage(root, "fit", {"run": prefix, "model": "extended", "schema": 2})
+    st = stage_store(root, "fit", {"run": prefix, "model": "extended", "schema": 2})
     done = st.load()
     if done is not None:
         return done
@@ -214,7 +225,8 @@ def paper_rule(fit: dict, delta_prime_to: float, which: str = "global") -> float
                                           ratios)["R_star_nm"])
 
 
-def modal_steady_nm(mesh: str, delta_prime: float, modes: int) -> dict:
+def modal_steady_nm(mesh: str, delta_prime: float, modes: int, plate: dict | None = None,
+                    q_factor: float | None = None) -> dict:
     """The chiral steady state of the modal model (mean amplitude, stability, wall)."""
     from fem.modal import modal_model
 
@@ -222,25 +234,39 @@ def modal_steady_nm(mesh: str, delta_prime: float, modes: int) -> dict:
 
     from .families import steady
 
-    out = steady(modal_family(modal_model(mesh, delta_prime, modes)))
+    out = steady(modal_family(modal_model(mesh, delta_prime, modes, q_factor, plate=plate)))
     return {"R_star_nm": float(np.mean(out["amplitude_nm"])), "stable": out["stable"],
             "wall_s": out["wall_s"]}
 
 
 def predict_stage(s: Settings, fit: dict, root, progress) -> dict:
     """Every predictor of the δ′ = 0.2 chiral amplitude (nm)."""
-    st = _stage(root, "predict", {"fit": fit["path"], "mesh": s.mesh, "modes": s.modes,
-                                  "delta_prime_to": s.delta_prime_to, "schema": 6})
+    st = stage_store(root, "predict", s.keyed({"fit": fit["path"], "mesh": s.mesh, "modes": s.modes,
+                                          "delta_prime_to": s.delta_prime_to, "schema": 6}))
     done = st.load()
     if done is not None:
         return done
     progress("predictions of the δ′ = 0.2 amplitude")
     f = fit["fit"]
-    modal = modal_steady_nm(s.mesh, s.delta_prime_to, s.modes)
-    return st.commit({"paper_rule": paper_rule(f, s.delta_prime_to, "global"),
-                      "paper_rule_windowed": paper_rule(f, s.delta_prime_to, "windowed"),
-                      "extended": extended_rule(f, s), "modal": modal["R_star_nm"],
-                      "modal_stable": modal["stable"]})
+    out, missing = {}, {}
+    predictors = {"paper_rule": lambda: paper_rule(f, s.delta_prime_to, "global"),
+                  "paper_rule_windowed": lambda: paper_rule(f, s.delta_prime_to, "windowed"),
+                  "extended": lambda: extended_rule(f, s),
+                  "modal": lambda: modal_steady_nm(s.mesh, s.delta_prime_to, s.modes, s.plate(),
+                                                   s.q_factor())}
+    for name, predict in predictors.items():
+        try:
+            value = predict()
+        except (ValueError, RuntimeError) as exc:     # one predictor without an answer
+            out[name], missing[name] = None, str(exc).splitlines()[0]
+            continue
+        if name == "modal":
+            out.update(modal=value["R_star_nm"], modal_stable=value["stable"])
+        else:
+            out[name] = value
+    if missing:
+        out["missing"] = missing
+    return st.commit(out)
 
 
 def extended_rule(fit: dict, s: Settings) -> float:
@@ -255,77 +281,36 @@ def extended_rule(fit: dict, s: Settings) -> float:
 # --- 5. what the uncertainty and the damping question rest on -------------------------
 def uncertainty_stage(s: Settings, root, progress) -> dict:
     """Modal truncation (34 against 40 modes, steady states at δ′ = 0.1 and 0.2) and the
-    damping measurements of :func:`damping_question`."""
-    st = _stage(root, "uncertainty", {"mesh": s.mesh, "modes": s.modes, "schema": 2,
-                                      "delta_prime": [s.delta_prime_from, s.delta_prime_to]})
+    damping measurements of :func:`studies.reproduce_damping.damping_question`."""
+    st = stage_store(root, "uncertainty", s.keyed({"mesh": s.mesh, "modes": s.modes, "schema": 2,
+                                              "delta_prime": [s.delta_prime_from,
+                                                              s.delta_prime_to]}))
     done = st.load()
     if done is not None:
         return done
     progress("uncertainty: modal truncation, algorithmic damping, fit bias")
-    n_more = s.modes + 6
+    plate, q = s.plate(), s.q_factor()
     truncation = {}
     for d in (s.delta_prime_from, s.delta_prime_to):
-        a, b = modal_steady_nm(s.mesh, d, s.modes), modal_steady_nm(s.mesh, d, n_more)
+        a = modal_steady_nm(s.mesh, d, s.modes, plate, q)
+        b, n_more = _more_modes(s, d, plate, q)
         truncation[f"{d:g}"] = {"modes": [s.modes, n_more], "R_star_nm": [a["R_star_nm"], b["R_star_nm"]],
                               "relative": b["R_star_nm"] / a["R_star_nm"] - 1}
+    from .reproduce_damping import damping_question
+
     return st.commit({"modal_truncation": truncation, "damping": damping_question()})
 
 
-def damping_question(q_factor: float = 100.0) -> dict:
-    """Why the paper's windowed ε (0.01318) lies 26 % above its Rayleigh damping ω/Q.
-
-    Two measurements: (1) the bias of the windowed procedure itself, on synthetic traces
-    of the discrete model whose ε is exactly ω/Q (the fit's own error); (2) the damping
-    that generalized-α adds at ω1, ε_num = 2·(−ln|λ|)/(ω0 Δt), for ρ∞ = 0.75 and 0.9
-    and a range of steps per period (an adaptive step at rtol 1e-5 is not known here:
-    the table says which step would be needed).
-    """
-    from dynamics.integrators import GeneralizedAlpha, algorithmic_damping
-    from fitting import fit_traces
-    from fitting.synthetic import synthetic_traces, true_alpha_in_r_star_units
-
-    omega = 1.0492
-    eps_rayleigh = omega / q_factor
-    traces, truth = synthetic_traces(epsilon=eps_rayleigh, delta=0.085, omega=omega)
-    fit = fit_traces(traces, global_fit=False)
-    windowed = fit.windowed.epsilon
-    bias = {"alpha": fit.windowed.alpha / true_alpha_in_r_star_units(truth, fit.R_star_nm) - 1,
-            "delta": fit.windowed.delta / truth["delta"] - 1, "epsilon": windowed / eps_rayleigh - 1}
-    rows = []
-    for rho in (0.75, 0.9):
-        for n in (5, 8, 10, 20, 50, 100):
-            dt = 2 * np.pi / omega / n            # τ units: ω0 = 1, ω1 = ω
-            rows.append({"rho_inf": rho, "steps_per_period": n,
-                         "epsilon_num": 2 * algorithmic_damping(GeneralizedAlpha(rho), omega, dt)})
-    return {"epsilon_rayleigh": eps_rayleigh, "windowed_epsilon_on_exact_model": windowed,
-            "windowed_bias_rel": bias["epsilon"], "windowed_bias": bias, "algorithmic": rows}
-
-
-COMSOL_LIKE = {"rho_inf": 0.75, "steps_per_period": 8, "prewarp_modes": 0}
-"""A generalized-α run as damped as COMSOL's could be: ρ∞ = 0.75 and a step of 8 per
-period (a coarse adaptive step; COMSOL's own steps at rtol 1e-5 are not known here)."""
-
-
-def damping_run_stage(s: Settings, root, progress) -> dict:
-    """The full plate at δ′ = 0.1 with :data:`COMSOL_LIKE` settings, fitted: does strong
-    algorithmic damping raise the fitted ε as it does the paper's?"""
-    values = {**s.run_config(s.delta_prime_from, "mode1"), **COMSOL_LIKE}
-    st = _stage(root, "damping-run", {"config": values})
-    done = st.load()
-    if done is not None:
-        return done
-    from fitting import fit_traces, load_traces
-
-    progress("full-plate run with COMSOL-like generalized-α settings")
-    st.folder.mkdir(parents=True, exist_ok=True)
-    run = _simulate("fem", s.modes, values, str(st.folder / "run"))
-    fit = fit_traces(load_traces(run["prefix"])).to_dict()
-    return st.commit({"settings": COMSOL_LIKE, "mesh": s.mesh, "R_star_nm": fit["R_star_nm"],
-                      "windowed_epsilon": fit["epsilon"],
-                      "global_epsilon": fit["global"]["epsilon"]["value"],
-                      "command": "chiral-plates simulate --mesh {} --delta-prime {} --rho-inf 0.75 "
-                                 "--steps-per-period 8 --prewarp-modes 0; chiral-plates fit"
-                      .format(s.mesh, s.delta_prime_from)})
+def _more_modes(s: Settings, delta_prime: float, plate, q) -> tuple:
+    """The steady state on six more modes than the report's (on the first count above
+    that cuts no degenerate pair): (result, modes)."""
+    for n in range(s.modes + 6, s.modes + 12):
+        try:
+            return modal_steady_nm(s.mesh, delta_prime, n, plate, q), n
+        except ValueError as exc:
+            if "degenerate pair" not in str(exc):
+                raise
+    raise ValueError(f"every count of {s.modes + 6}–{s.modes + 11} modes cuts a degenerate pair")
 
 
 # --- the workflow --------------------------------------------------------------------
@@ -334,11 +319,17 @@ def reproduce(s: Settings, root, progress=print) -> dict:
     turns into the report."""
     t0 = time.perf_counter()
     modes = modes_stage(s, root, progress)
+    if s.device is not None:         # the standing start: a mode of the pumped doublet
+        from dataclasses import replace
+
+        s = replace(s, pumped_mode=modes["pumped_doublet"]["modes"][0])
     runs = runs_stage(s, root, progress)
     fit = fit_stage(s, runs, root, progress)
     predicted = predict_stage(s, fit, root, progress)
     uncertainty = uncertainty_stage(s, root, progress)
     if s.model == "fem":
+        from .reproduce_damping import damping_run_stage
+
         uncertainty = {**uncertainty, "damping_run": damping_run_stage(s, root, progress)}
     return {"modes": modes, "runs": runs, "fit": fit, "predicted": predicted,
-            "uncertainty": uncertainty, "wall_s": time.perf_counter() - t0}
+            "uncertainty": uncertainty, "wall_s": time.perf_counter() - t0, "settings": s}

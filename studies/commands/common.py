@@ -125,10 +125,12 @@ DEFAULTS = {"mesh": "paper"}
 """Defaults of flags a device may set: applied after it (a flag left unset is None)."""
 
 
-def add_device(p) -> None:
-    """The ``--device FILE`` flag (fem.device; flags given beside it override it)."""
+def add_device(p, defaults=DEFAULTS) -> None:
+    """The ``--device FILE`` flag (fem.device; flags given beside it override it);
+    ``defaults``: the flags' defaults applied after the device (:data:`DEFAULTS`)."""
     p.add_argument("--device", help="device file (TOML: [geometry] [material] [prestress] "
                                     "[damping] [pump], docs/devices.md); flags override it")
+    p.set_defaults(device_defaults=dict(defaults))
 
 
 def apply_device(args) -> None:
@@ -155,8 +157,8 @@ def apply_device(args) -> None:
                 plate[name] = getattr(args, name)
         if getattr(args, "prestress", None) is not None:
             plate["prestress_model"] = args.prestress
-    for name, value in DEFAULTS.items():     # only the commands that take a device
-        if hasattr(args, "device") and hasattr(args, name) and getattr(args, name) is None:
+    for name, value in getattr(args, "device_defaults", {}).items():
+        if hasattr(args, name) and getattr(args, name) is None:
             setattr(args, name, value)
     # the device's own run fields, and the flags it filled (``simulate`` puts --config
     # between the two)

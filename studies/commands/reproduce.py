@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import sys
 
-from .common import UsageError, add_json, check_outputs, emit, number
+from .common import UsageError, add_device, add_json, check_outputs, emit, number
 
 
 def register(sub) -> None:
@@ -21,6 +21,7 @@ def register(sub) -> None:
                                                 "(default paper; --quick: coarse)")
     r.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
                    help="modes of the modal model (default 34)")
+    add_device(r, defaults={})
     r.add_argument("--quick", action="store_true",
                    help="the coarse mesh: the whole workflow in about a minute")
     r.add_argument("-o", "--output", default="paper-report", help="OUT folder (default paper-report)")
@@ -37,7 +38,11 @@ def run(args) -> int:
 
     s = Settings.quick() if args.quick else Settings()
     s = replace(s, model=args.model)
-    if args.mesh:
+    if args.device:
+        keep = {k: v for k, v in {**args.device_fields, **args.plate}.items()
+                if k not in ("mesh", "delta_prime")}
+        s = replace(s, device=keep, mesh=args.mesh)   # the device's mesh unless --mesh
+    elif args.mesh:
         s = replace(s, mesh=args.mesh)
     if args.modes:
         s = replace(s, modes=args.modes)
