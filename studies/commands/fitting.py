@@ -154,8 +154,13 @@ def run_predict(args) -> int:
         if set(ratios) != {"delta"}:
             raise UsageError("the extended model predicts a change of δ′ only")
         from reduction.prediction import extended_prediction
-        out.update(extended_prediction(fit, ratios["delta"]), model="extended")
+        try:
+            out.update(extended_prediction(fit, ratios["delta"]), model="extended")
+        except (ValueError, RuntimeError) as exc:   # the others still answer
+            out["missing"] = {"extended": str(exc).splitlines()[0]}
+    missing = "".join(f"; no {k} prediction: {why}" for k, why in out.get("missing", {}).items())
     emit(out, args.json, f"predicted steady amplitude R* = {out['R_star_nm']:.6g} nm "
                          f"({out['model']} model; the paper's rule: "
-                         f"{out['R_star_nm_paper_rule']:.6g} nm; from {fit['R_star_nm']:.6g} nm)")
+                         f"{out['R_star_nm_paper_rule']:.6g} nm; from {fit['R_star_nm']:.6g} nm)"
+                         + missing)
     return 0

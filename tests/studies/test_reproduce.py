@@ -106,7 +106,10 @@ def test_the_extended_prediction_is_within_0p2_percent(quick, tmp_path):
                                           "companions": [3, 4]}
     # the trimer and its singlets alone carry the four-mode resonance, stronger than the plate's
     assert pred["R_star_nm_singlets"] < pred["R_star_nm"]
-    # past the loop's fold the branch the factor follows has ended: a one-line error
+    # past the loop's fold the branch the factor follows has ended: the paper's rule still
+    # answers, and the extended prediction is named missing with its reason
     past = run_cli("predict", tmp_path / "fit.json", "--delta-prime-to", "0.25", "--json")
-    assert past.returncode == 2 and "ends before" in past.stderr
-    assert len(past.stderr.strip().splitlines()) == 1
+    assert past.returncode == 0, past.stderr
+    answer = last_json(past)
+    assert answer["model"] == "trimer" and "ends before" in answer["missing"]["extended"]
+    assert answer["R_star_nm"] == answer["R_star_nm_paper_rule"]
