@@ -55,6 +55,9 @@ class Settings:
     pumped_mode
         The first mode of the pumped doublet, the runs' standing start (the paper's
         "mode 2", our mode 1; mode 3 of a ring of five).
+    output_interval_us
+        The runs' trace sampling where the default 0.01 µs would take fewer samples a
+        period than the paper's ~11.5 (a stiffer membrane: :func:`trace_interval_us`).
     """
 
     model: str = "modal"
@@ -65,6 +68,7 @@ class Settings:
     delta_prime_to: float = 0.2
     device: dict | None = None
     pumped_mode: int = 1
+    output_interval_us: float | None = None
 
     @property
     def start(self) -> str:
@@ -109,8 +113,18 @@ class Settings:
     def run_config(self, delta_prime: float, initial: str) -> dict:
         """The simulate configuration of one run (every other field at its default, or
         the device's)."""
-        return {**(self.device or {}), "mesh": self.mesh, "delta_prime": delta_prime,
-                "initial": initial, "duration_us": self.duration_us}
+        out = {**(self.device or {}), "mesh": self.mesh, "delta_prime": delta_prime,
+               "initial": initial, "duration_us": self.duration_us}
+        if self.output_interval_us is not None:
+            out["output_interval_us"] = self.output_interval_us
+        return out
+
+
+def trace_interval_us(omega1_rad_per_us: float) -> float | None:
+    """None (the default 0.01 µs) where that samples the period 2π/ω1 at least 8.5 times
+    (the paper's trimer: 11.5), else a period over 12 (3 significant digits)."""
+    period = 2 * np.pi / omega1_rad_per_us
+    return None if period >= 0.085 else float(f"{period / 12:.3g}")
 
 
 # --- 1. the eigen study ------------------------------------------------------------------
@@ -322,7 +336,9 @@ def reproduce(s: Settings, root, progress=print) -> dict:
     if s.device is not None:         # the standing start: a mode of the pumped doublet
         from dataclasses import replace
 
-        s = replace(s, pumped_mode=modes["pumped_doublet"]["modes"][0])
+        pumped = modes["pumped_doublet"]
+        s = replace(s, pumped_mode=pumped["modes"][0],
+                    output_interval_us=trace_interval_us(pumped["omega_rad_per_us"]))
     runs = runs_stage(s, root, progress)
     fit = fit_stage(s, runs, root, progress)
     predicted = predict_stage(s, fit, root, progress)

@@ -97,12 +97,20 @@ def register(sub) -> None:
     t.set_defaults(func=run_tongue)
 
 
+def _no_device(args) -> None:
+    """A device describes a plate: the discrete model takes its own flags."""
+    if getattr(args, "device", None):
+        raise UsageError("--device describes a plate: use --model modal or fem (the discrete "
+                         "trimer takes --epsilon, --delta, --k, …)")
+
+
 def _family(args, parameter: str, branch: str, p0: float):
     """The orbit family (:class:`dynamics.orbits.OrbitFamily`) the arguments name."""
     from fem.modal import modal_model
     from studies.families import modal_family_on
 
     if args.model == "trimer":
+        _no_device(args)
         from reduced.steady import TrimerFamily, non_chiral_start, with_parameter
         params = with_parameter(trimer_params(args), parameter, p0) if parameter else \
             trimer_params(args)
@@ -280,6 +288,8 @@ def run_tongue(args) -> int:
 
     paths = Path(f"{args.output}.csv"), Path(f"{args.output}.png")
     check_outputs(*paths)
+    if args.model == "trimer":
+        _no_device(args)
     for name, (lo, hi, n), (a, b) in (("detuning", args.detuning, (0.5, 1.5)),
                                       ("delta-prime", args.delta_prime, (0.0, 1.0))):
         if not (a <= lo < hi < b and n == int(n) and 2 <= n <= 200):

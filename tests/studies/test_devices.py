@@ -68,3 +68,9 @@ def test_modes_of_a_device_and_flags_over_it(cli_here, tmp_path):
                             "--json").stdout.splitlines()[-1])
     ratio = b["omega_rad_per_us"][0] / a["omega_rad_per_us"][0]
     assert 0.70 < ratio < 0.72                    # √(1/2) = 0.707 for a pure membrane
+
+
+def test_a_device_with_the_discrete_model_is_refused(cli_here):
+    r = cli_here("steady", "--model", "trimer", "--device", EXAMPLES / "ring5.toml", "--json")
+    assert r.returncode == 2 and "describes a plate" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
