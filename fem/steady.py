@@ -16,24 +16,19 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from dynamics.orbits import OrbitReadout, ShootingFamily, check_parameter, read_orbit
 from dynamics.periodic import OrbitProblem
 
+from .eigen import rotation_permutation
 from .modal import ModalModel
 from .simulation import free_coordinates
 from .units import NM_PER_UM
 
+
 def rotation_in_modes(model: ModalModel) -> np.ndarray:
     """𝓡 in the modal coordinates of ``model`` ((𝓡w)(x) = w(R x), R = +2π/N)."""
-    tm = model.sim.trimesh
-    a = 2 * np.pi / tm.n_regions
-    rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
-    p = tm.mesh.p
-    dist, perm = cKDTree(p.T).query((rot @ p).T)
-    if dist.max() > 1e-9 * tm.geometry.side_um:
-        raise ValueError("the mesh is not symmetric under the rotation by one region")
+    perm = rotation_permutation(model.sim.trimesh)
     v = model.sim.ops.clamp[model.sim.ops.vertex_dofs] @ model.phi
     r_q = np.linalg.lstsq(v, v[perm], rcond=None)[0]
     miss = np.abs(v @ r_q - v[perm]).max() / np.abs(v).max()
