@@ -44,8 +44,9 @@ def continuation(family, p_end: float, settings=CONTINUATION, bounds=None) -> di
     t_wall = time.perf_counter()
     p0 = family.value
     lo, hi = bounds if bounds is not None else (min(p0, p_end), max(p0, p_end))
-    orbits = family.branch_problem(float(np.abs(family.start()).max()), hi - lo)
-    z0 = orbits.start(family.start(), p0)
+    start = family.start()
+    orbits = family.branch_problem(float(np.abs(start).max()), hi - lo)
+    z0 = orbits.start(start, p0)
     # the second point a quarter step on at fixed p: the first secant
     p1 = p0 + np.sign(p_end - p0) * 0.25 * settings.step * (hi - lo)
     z1 = orbits.start(z0, p1)

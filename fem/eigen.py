@@ -174,6 +174,15 @@ def rotation_permutation(trimesh: TrimerMesh) -> np.ndarray:
     return perm
 
 
+def rotation_in_span(vertex_values: np.ndarray, perm: np.ndarray) -> tuple:
+    """(R, misfit): the matrix of the rotation 𝓡 on the span of the columns of
+    ``vertex_values`` (V R ≈ V[π], least squares) and how far that span is from closed
+    under it (max |V R − V[π]| over max |V|)."""
+    v = vertex_values
+    r = np.linalg.lstsq(v, v[perm], rcond=None)[0]
+    return r, float(np.abs(v @ r - v[perm]).max() / np.abs(v).max())
+
+
 DEGENERATE = 1e-7
 """Relative frequency gap below which modes form one cluster (a doublet is degenerate to
 ~1e-12 on the exactly symmetric meshes; distinct modes lie ≥ 1e-4 apart)."""
@@ -190,9 +199,8 @@ def symmetry_labels(vertex_values: np.ndarray, omega: np.ndarray, perm: np.ndarr
         j = i + 1
         while j < n and omega[j] - omega[j - 1] < DEGENERATE * omega[j - 1]:
             j += 1
-        v = vertex_values[:, i:j]
-        r = np.linalg.lstsq(v, v[perm], rcond=None)[0]
-        if np.abs(v @ r - v[perm]).max() > 1e-6 * np.abs(v).max():
+        r, misfit = rotation_in_span(vertex_values[:, i:j], perm)
+        if misfit > 1e-6:
             labels += [None] * (j - i)
         else:
             angles = np.abs(np.angle(np.linalg.eigvals(r)))

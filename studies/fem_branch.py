@@ -101,7 +101,7 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
     """
     from dynamics.continuation import ContinuationSettings, continue_branch
     from fem.harmonic_balance import HARMONICS
-    from fem.harmonic_continuation import orbit_pair
+    from fem.harmonic_continuation import HarmonicBranch, orbit_pair
     from fem.modal import free_mode_basis
     from fem.plate_family import PlateFamily
 
@@ -115,21 +115,22 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
     rows, failed, clock = [], [], [time.perf_counter()]
 
     def record(orbit, rejected=()):
+        family = PlateFamily(orbit.problem, orbit.x, phi)     # its read-out and Floquet
         rows.append(_branch_row(family, orbit, curve["rows"], modal_curve,
                                 time.perf_counter() - clock[0], rejected))
         clock[0] = time.perf_counter()
         if progress:
             progress(rows[-1])
 
-    ends, family = [], None
+    ends = []
     for i in (0, min(int(np.searchsorted(arc, step - 1e-12)), len(arc) - 1)):
         ends.append(_corrected_modal_point(model, kept, orbit_at, modal_curve, i))
-        family = PlateFamily(ends[-1].problem, ends[-1].x, phi)
         record(ends[-1])
     bounds = (min(p_from, p_to) * (1 - 1e-9), max(p_from, p_to) * (1 + 1e-9))
     fem_folds = []
     if bounds[0] <= ends[-1].problem.delta_prime <= bounds[1]:
-        plate = family.branch_problem()
+        # no Floquet inside the engine: record takes each kept point's multipliers once
+        plate = HarmonicBranch(ends[-1].problem)
         branch = continue_branch(plate, *orbit_pair(*ends), bounds,
                                  ContinuationSettings(step=step, max_points=20 * points + 2),
                                  progress=lambda point: record(plate.last, point.rejected))
