@@ -6,6 +6,10 @@ MMD_AT_PLUS_A ordering, which is ~1000× slower to factor on these matrices).
 """
 from __future__ import annotations
 
+import glob
+import os
+import sys
+
 import numpy as np
 from scipy import sparse
 from scipy.sparse.linalg import splu
@@ -22,6 +26,27 @@ def backend_name() -> str:
     except ImportError:
         return "superlu"
     return "pardiso"
+
+
+def _pardiso_solver(pypardiso):
+    """A new PyPardisoSolver. Without ``PYPARDISO_MKL_RT`` pypardiso finds MKL by a
+    recursive glob of the Python prefix on every construction (0.7–0.8 s here, and a
+    plate builds three solvers): MKL is looked for once where its wheel puts it
+    (``<prefix>/lib``) and the library found is named in the environment, so every later
+    solver, and child processes, load it directly."""
+    if "PYPARDISO_MKL_RT" not in os.environ:
+        found = sorted(glob.glob(os.path.join(sys.prefix, "lib", "*mkl_rt*")), key=len)
+        if found:
+            os.environ["PYPARDISO_MKL_RT"] = found[0]
+    try:
+        solver = pypardiso.PyPardisoSolver()
+    except OSError:          # the hint did not load: let pypardiso search as it does
+        os.environ.pop("PYPARDISO_MKL_RT", None)
+        solver = pypardiso.PyPardisoSolver()
+    name = getattr(solver.libmkl, "_name", None)
+    if name:
+        os.environ.setdefault("PYPARDISO_MKL_RT", name)
+    return solver
 
 
 class Factorized:
@@ -43,7 +68,7 @@ class Factorized:
             try:
                 import pypardiso
 
-                self._solver = pypardiso.PyPardisoSolver()
+                self._solver = _pardiso_solver(pypardiso)
                 self._solver.set_matrix_type(2 if symmetric else 11)
                 self._matrix = sparse.triu(matrix, format="csr") if symmetric else matrix.copy()
                 self._matrix.sort_indices()

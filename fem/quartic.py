@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy import sparse
-from scipy.linalg.blas import dspmv
+from scipy.linalg.blas import dsymv
 
 
 class StretchingQuartic:
@@ -24,8 +24,11 @@ class StretchingQuartic:
         self.weight = np.array([1.0 if l == m else 2.0 for l, m in self.pairs])
         self._left, self._right = np.array(self.pairs).T
         self._rows = np.arange(len(self.pairs))
-        # A is symmetric: packed storage halves the memory the hot matrix-vector product reads
-        self._packed = np.ascontiguousarray(self.matrix[np.tril_indices(len(self.pairs))])
+        # A is symmetric, so its C-ordered array read as Fortran (the transpose, no copy)
+        # is A for BLAS: dsymv on it is 2.2× faster than the packed dspmv (30 against
+        # 68 µs a force on `coarse`'s 34 modes; benchmarks/modal_force.py)
+        self.matrix = np.ascontiguousarray(self.matrix)
+        self._blas = self.matrix.T
         self.n = n
 
     @staticmethod
@@ -70,14 +73,14 @@ class StretchingQuartic:
 
     def force(self, q) -> np.ndarray:
         """∂U_nl/∂q = 2 Σ A[(k,m),(n,p)] q_m q_n q_p."""
-        s = dspmv(len(self.pairs), 1.0, self._packed, self.pair_products(q))
+        s = dsymv(1.0, self._blas, self.pair_products(q))
         return 2 * (s[self.index] @ q)
 
     def jacobian(self, q) -> np.ndarray:
         """∂f_nl/∂q = Dᵀ A D + 2 S, with D = ∂(pair products)/∂q (two entries a row, so
         sparse: the product costs 2P² rather than P²N) and S[k, m] = (A pp)_{(k,m)}."""
         pp = self.pair_products(q)
-        s = dspmv(len(self.pairs), 1.0, self._packed, pp)
+        s = dsymv(1.0, self._blas, pp)
         d = sparse.csr_matrix((np.concatenate([self.weight * q[self._right],
                                                self.weight * q[self._left]]),
                                (np.tile(self._rows, 2),

@@ -1,0 +1,59 @@
+"""The modal model's hot path: one stretching force ∂U_nl/∂q (fem/quartic.py), the
+symmetric dsymv on the full quartic against the packed dspmv it replaced, on the same
+quartic and the same q in the same run; both forces agree to round-off. One JSON line last.
+
+    python benchmarks/modal_force.py [--mesh coarse] [--modes 34]
+"""
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+
+def per_call_us(f, calls: int) -> float:
+    """Wall time of one call of ``f`` (µs), best of three batches."""
+    f()
+    best = np.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            f()
+        best = min(best, (time.perf_counter() - t0) / calls)
+    return best * 1e6
+
+
+def main():
+    from scipy.linalg.blas import dspmv
+
+    from fem.modal import DEFAULT_MODES, modal_model
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--mesh", default="coarse")
+    ap.add_argument("--modes", type=int, default=DEFAULT_MODES)
+    ap.add_argument("--calls", type=int, default=3000)
+    args = ap.parse_args()
+    quartic = modal_model(args.mesh, 0.1, args.modes).stretch
+    q = np.random.default_rng(0).standard_normal(quartic.n) * 1e-3
+    packed = quartic.matrix[np.tril_indices(len(quartic.pairs))]
+
+    def packed_force():
+        s = dspmv(len(quartic.pairs), 1.0, packed, quartic.pair_products(q))
+        return 2 * (s[quartic.index] @ q)
+
+    new_us = per_call_us(lambda: quartic.force(q), args.calls)
+    old_us = per_call_us(packed_force, args.calls)
+    f_new, f_old = quartic.force(q), packed_force()
+    out = {"benchmark": "modal_force", "mesh": args.mesh, "modes": quartic.n,
+           "pairs": len(quartic.pairs), "dsymv_us": round(new_us, 1),
+           "packed_dspmv_us": round(old_us, 1), "speedup": round(old_us / new_us, 2),
+           "max_rel_difference": float(np.abs(f_new - f_old).max() / np.abs(f_old).max())}
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
