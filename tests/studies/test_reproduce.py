@@ -2,6 +2,7 @@
 modal runs), its stage cache, and report.json against the standalone commands."""
 import json
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -43,22 +44,37 @@ def test_report_has_every_contract_key_and_the_paper_states(quick):
     assert "| ε, windowed | 0.01318 |" in md and "comsol_d.png" in md and " ± " in md
 
 
-def test_report_equals_the_standalone_commands(quick, tmp_path):
-    out, report, _ = quick
+@pytest.fixture(scope="module")
+def standalone(quick, tmp_path_factory):
+    """``fit --model extended`` of the quick report's δ′ = 0.1 run and ``predict`` of
+    δ′ = 0.2 from it, as a user runs them: their folder, the fit and the prediction."""
+    _, report, _ = quick
+    out = tmp_path_factory.mktemp("standalone")
+    fit = last_json(run_cli("fit", report["files"]["runs"]["0.1/mode1"], "--model", "extended",
+                            "-o", out / "fit.json", "--json"))
+    pred = last_json(run_cli("predict", out / "fit.json", "--delta-prime-to", "0.2", "--json"))
+    return out, fit, pred
+
+
+def test_report_equals_the_standalone_commands(quick, standalone, tmp_path):
+    _, report, _ = quick
+    _, fit, pred = standalone
     r = last_json(run_cli("simulate", "--model", "modal", "--mesh", "coarse", "--delta-prime", "0.2",
                           "--initial", "ccw", "--duration-us", "30", "-o", tmp_path / "ccw",
                           "--quiet", "--json"))
     assert np.mean(r["steady_amplitude_nm"]) == pytest.approx(report["R_star_nm"]["0.2/ccw"], rel=1e-12)
     assert r["end_state"]["state"] == report["end_state"]["0.2/ccw"]
-    fit = last_json(run_cli("fit", report["files"]["runs"]["0.1/mode1"], "-o", tmp_path / "fit.json",
-                            "--json"))
     for k in ("alpha", "delta", "epsilon", "omega"):
         assert fit[k] == pytest.approx(report["fit"][k], rel=1e-12)
-    assert fit["global"]["epsilon"]["value"] == pytest.approx(
-        report["fit"]["global"]["epsilon"]["value"], rel=1e-12)
-    pred = last_json(run_cli("predict", tmp_path / "fit.json", "--delta-prime-to", "0.2", "--json"))
-    assert pred["R_star_nm"] == pytest.approx(report["predicted_R_star_nm_0.2"]["paper_rule"],
-                                              rel=1e-12)
+    own = json.loads(Path(report["files"]["fit"]).read_text())     # reproduce's fit.json
+    for which in ("global", "global_extended"):
+        for k in ("alpha", "delta", "epsilon"):
+            assert fit[which][k]["value"] == pytest.approx(own[which][k]["value"],
+                                                           rel=1e-12), (which, k)
+    assert pred["R_star_nm_paper_rule"] == pytest.approx(
+        report["predicted_R_star_nm_0.2"]["paper_rule"], rel=1e-12)
+    assert pred["R_star_nm"] == pytest.approx(report["predicted_R_star_nm_0.2"]["extended"],
+                                              rel=1e-9)
 
 
 def test_a_second_run_computes_nothing(quick):
@@ -86,19 +102,15 @@ def test_a_changed_delta_prime_recomputes_only_what_depends_on_it(quick):
     assert report["R_star_nm"]["0.15/ccw"] < first["R_star_nm"]["0.2/ccw"]
 
 
-def test_the_extended_prediction_is_within_0p2_percent(quick, tmp_path):
+def test_the_extended_prediction_is_within_0p2_percent(quick, standalone):
     """``fit --model extended`` and ``predict`` on the quick report's δ′ = 0.1 run: within
     0.2 % of the modal model's own δ′ = 0.2 steady state, where the paper's rule is 2.5 %
     off (docs/modal.md: +0.01 % on coarse, −0.02 % on paper)."""
     _, report, _ = quick
-    fit = last_json(run_cli("fit", report["files"]["runs"]["0.1/mode1"], "--model", "extended",
-                            "-o", tmp_path / "fit.json", "--json"))
+    folder, fit, pred = standalone
     assert fit["model"] == "extended"
     assert [e["mode"] for e in fit["extended"]["internal_resonance"]] == [30, 33]
-    pred = last_json(run_cli("predict", tmp_path / "fit.json", "--delta-prime-to", "0.2", "--json"))
     assert pred["model"] == "extended" and pred["stable"]
-    assert pred["R_star_nm"] == pytest.approx(report["predicted_R_star_nm_0.2"]["extended"],
-                                              rel=1e-9)
     truth = report["predicted_R_star_nm_0.2"]["modal"]
     assert abs(pred["R_star_nm"] / truth - 1) < 2e-3
     assert abs(pred["R_star_nm_paper_rule"] / truth - 1) > 2e-2
@@ -108,7 +120,7 @@ def test_the_extended_prediction_is_within_0p2_percent(quick, tmp_path):
     assert pred["R_star_nm_singlets"] < pred["R_star_nm"]
     # past the loop's fold the branch the factor follows has ended: the paper's rule still
     # answers, and the extended prediction is named missing with its reason
-    past = run_cli("predict", tmp_path / "fit.json", "--delta-prime-to", "0.25", "--json")
+    past = run_cli("predict", folder / "fit.json", "--delta-prime-to", "0.25", "--json")
     assert past.returncode == 0, past.stderr
     answer = last_json(past)
     assert answer["model"] == "trimer" and "ends before" in answer["missing"]["extended"]
