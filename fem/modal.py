@@ -182,12 +182,17 @@ def linear_floquet_growth(sim: Simulation, n_modes: int = 6) -> float:
 
 def modal_simulation(cfg: SimulationConfig, sim: Simulation | None = None) -> Simulation:
     """The Simulation a modal run uses: Γ = 2ω1 unless given (the modal model has no
-    time-step frequency error), no prewarping; ``sim``'s modes and operators reused."""
+    time-step frequency error), no prewarping; ``sim``'s operators reused where its mesh
+    is the run's, and its eigen study where its membrane and prestress are too (a sweep
+    over σ0 or the material on one mesh gets each case's own modes)."""
     cfg_pump = cfg if cfg.gamma_rad_per_us is not None else \
         cfg.replace(frequency_correction=False, prewarp_modes=0)
     if sim is None or sim.cfg != cfg_pump:   # a prepared run may pump at a corrected Γ
-        sim = Simulation(cfg_pump, modes=sim.modes if sim else None,
-                         operators=sim.ops if sim else None)
+        mesh = sim is not None and sim.cfg.mesh == cfg.mesh
+        modes = mesh and (sim.cfg.material_object(), sim.cfg.sigma0_pa) == \
+            (cfg.material_object(), cfg.sigma0_pa)
+        sim = Simulation(cfg_pump, modes=sim.modes if modes else None,
+                         operators=sim.ops if mesh else None)
     return sim
 
 

@@ -155,3 +155,18 @@ def test_end_states_are_classified_by_what_the_run_did(sim, delta_prime, initial
     assert (end["state"], end["direction"]) == expected
     if end["state"] == "non-chiral":
         assert end["delta_phi_max_rad"] > 1.0 and max(end["amplitude"]) > 1.1 * min(end["amplitude"])
+
+
+def test_a_prepared_plate_of_another_membrane_lends_its_operators_not_its_modes(sim):
+    """modal_simulation reuses a prepared Simulation's operators on the same mesh, and its
+    eigen study only for the same membrane and σ0: a sweep over σ0 on one mesh gets each
+    case's own ω1 (reusing the modes gave the first case's)."""
+    from fem.modal import modal_simulation
+
+    stiffer = dataclasses.replace(sim.cfg, sigma0_pa=2 * sim.cfg.sigma0_pa)
+    lent = modal_simulation(stiffer, sim)
+    assert lent.ops is sim.ops
+    assert lent.omega1 == pytest.approx(Simulation(stiffer, operators=sim.ops).omega1, rel=1e-12)
+    assert lent.omega1 > 1.3 * sim.omega1                   # ω ∝ √σ0 for a membrane
+    same = modal_simulation(dataclasses.replace(sim.cfg, delta_prime=0.2), sim)
+    assert same.modes is sim.modes
