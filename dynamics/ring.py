@@ -30,3 +30,12 @@ def pumped_doublet(n: int) -> int:
 def phase_step(n: int) -> float:
     """−2πm/N: the amplified travelling mode's phase step from resonator j to j+1."""
     return -2 * np.pi * pumped_doublet(n) / n
+
+
+def third_harmonic_label(n: int) -> int:
+    """The C_N label of what the chiral state drives at 3ω: |1 − m| = (N − 3)/2.
+
+    The cubic route (A_j³ ∝ e^{−2πi·3mj/N}) and the pump's (A_j e^{iβ_j} at Γ + ω,
+    e^{2πi(1 − m)j/N}) land in the same class, since 2m + 1 ≡ 0: label 0 (the fully
+    symmetric singlets) for the trimer, the doublets m = 1 for N = 5, m = 2 for N = 7."""
+    return pumped_doublet(n) - 1

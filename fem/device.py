@@ -45,6 +45,10 @@ SECTIONS = {
 }
 """The sections of a device file and their keys: anything else is refused."""
 
+PLATE_ONLY = ("material", "sigma0_pa", "prestress_model", "stiffness_damping_us", "device")
+"""The run fields that describe the plate itself, beside its mesh, Q and pump: what the
+model builders take as ``plate=`` (:func:`fem.modal.modal_model`)."""
+
 GRADING = ("h_bulk_um", "h_edge_um", "edge_slope", "h_corner_um", "corner_slope")
 
 
@@ -135,6 +139,12 @@ class Device:
         :attr:`fields`, and the device itself (``device``)."""
         return {"mesh": self.mesh(), "material": self.material.to_dict(), **self.fields,
                 "device": {"name": self.name, **self.source}}
+
+
+def plate_part(fields: dict) -> tuple[dict, dict]:
+    """(the rest, the plate's own fields :data:`PLATE_ONLY`) of run ``fields``."""
+    plate = {k: v for k, v in fields.items() if k in PLATE_ONLY}
+    return {k: v for k, v in fields.items() if k not in PLATE_ONLY}, plate
 
 
 def _spec(geometry: dict, name: str) -> MeshSpec:

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from dynamics.ring import third_harmonic_label
 from fem.eigen import eigen_study
 from fem.modal import DEFAULT_MODES
 from fem.quartic import StretchingQuartic
@@ -34,14 +35,18 @@ from fem.units import NM_PER_UM
 
 
 def a1_singlets(sim, n_modes: int = DEFAULT_MODES, window: float = 0.05):
-    """(index, free-coordinate mode) of the A1 singlets within ``window`` of 3ω1."""
+    """(index, free-coordinate mode) of the A1 singlets within ``window`` of 3ω1; none on
+    a ring whose chiral state drives doublets at 3ω (N ≥ 5, :func:`internal_resonance`)."""
+    n = sim.trimesh.n_regions
+    if third_harmonic_label(n) != 0:
+        return []
     p = sim.plate
     modes = eigen_study(sim.trimesh, n=n_modes, material=p.material,
                         prestress=sim.modes.prestress, operators=sim.ops)
     phi = sim.free_modes(n_modes, modes)
     w = modes.omega_rad_per_us
     out = []
-    for i in range(3, n_modes):
+    for i in range(n, n_modes):
         near = [abs(w[j] - w[i]) / w[i] for j in (i - 1, i + 1) if 0 <= j < n_modes]
         c = p.operators.probe @ phi[:, i]
         a1 = np.ptp(c) < 1e-6 * np.abs(c).max() and np.abs(c).max() > 0
@@ -53,7 +58,14 @@ def a1_singlets(sim, n_modes: int = DEFAULT_MODES, window: float = 0.05):
 def internal_resonance(sim, psi_nm: np.ndarray, omega: float, n_modes: int = DEFAULT_MODES,
                        window: float = 0.05) -> list[dict]:
     """One entry per A1 singlet near 3ω1 (see the module docstring). ``psi_nm``: the three
-    localised resonator coordinates scaled to centroid nm; ``omega`` = ω1/ω0."""
+    localised resonator coordinates scaled to centroid nm; ``omega`` = ω1/ω0.
+
+    Only the trimer has such singlets: on a ring of N ≥ 5 the chiral state's third
+    harmonic lies in the doublets of label (N − 3)/2
+    (:func:`dynamics.ring.third_harmonic_label`), which one coordinate z cannot carry, so
+    the list is empty there and the extended prediction's resonance factor
+    (reduction/resonance_factor.py), which takes every mode near 3ω1 whatever its label,
+    carries the resonance alone."""
     p = sim.plate
     w0 = sim.omega0
     tau = np.linspace(0.0, 2 * np.pi / omega, 64, endpoint=False)

@@ -24,11 +24,11 @@ from .starts import apriori_chiral_start
 
 
 def degenerate_groups(model, tol: float = 1e-6) -> list[list[int]]:
-    """The modes of a modal model above the resonators' three, in groups of equal
-    frequency (singlets and degenerate pairs)."""
+    """The modes of a modal model above the ring's band (its N resonators' modes), in
+    groups of equal frequency (singlets and degenerate pairs)."""
     w = np.sqrt(np.diag(model.k0))
     groups = []
-    for i in range(3, model.n):
+    for i in range(model.sim.trimesh.n_regions, model.n):
         if groups and abs(w[i] - w[groups[-1][-1]]) < tol * w[i]:
             groups[-1].append(i)
         else:
@@ -39,7 +39,8 @@ def degenerate_groups(model, tol: float = 1e-6) -> list[list[int]]:
 def resonant_block(model, window: float = 0.05) -> dict:
     """The modes that carry the 1:3 resonance of ``model``'s plate (indices into its basis).
 
-    * ``resonators``: modes 0–2, the trimer's (the localised ψ_j span them);
+    * ``resonators``: the ring's band, modes 0 … N − 1 (the localised ψ_j span them;
+      0–2 for the trimer);
     * ``resonant``: every mode within ``window`` of 3ω1, A1 singlets and E doublets alike
       (on ``paper``: 30, 31–32, 33), whole degenerate groups;
     * ``companions``: the lowest doublet above the resonators (3–4, at 1.38ω1 on
@@ -52,7 +53,7 @@ def resonant_block(model, window: float = 0.05) -> dict:
     w = np.sqrt(np.diag(model.k0)) / (3 * model.sim.omega1)
     resonant = [i for g in groups if any(abs(w[i] - 1) < window for i in g) for i in g]
     below = [g for g in groups if len(g) == 2 and g[0] not in resonant and w[g[0]] < 1]
-    return {"resonators": [0, 1, 2], "resonant": resonant,
+    return {"resonators": list(range(model.sim.trimesh.n_regions)), "resonant": resonant,
             "companions": below[0] if (resonant and below) else []}
 
 

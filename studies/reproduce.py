@@ -93,8 +93,9 @@ class Settings:
 
     def plate(self) -> dict:
         """The device's plate fields for :func:`fem.modal.modal_model` (``plate=``)."""
-        keep = ("material", "sigma0_pa", "prestress_model", "stiffness_damping_us", "device")
-        return {k: v for k, v in (self.device or {}).items() if k in keep}
+        from fem.device import plate_part
+
+        return plate_part(self.device or {})[1]
 
     def q_factor(self):
         """The device's Q, or None (the default)."""

@@ -15,6 +15,10 @@ command's JSON for the same inputs (tests/studies/test_sweep.py):
 * ``threshold``: the zero state's parametric threshold δ′ of the modal model at
   ``q_factor`` and ``detuning`` (linear Floquet, bisection), beside the discrete model's
   δ > 2ω√(ε² + Δγ²) with its a-priori parameters at that Q.
+
+The plate kinds (``simulate``, ``steady`` of the modal model, ``threshold``) take
+``device``: a device file (docs/devices.md, a path as the command line takes it), whose
+fields the case's own override, as flags override ``--device``.
 """
 from __future__ import annotations
 
@@ -67,6 +71,19 @@ def trimer_basin_case(case: dict, folder) -> dict:
             "wall_s": time.perf_counter() - t0}
 
 
+def _with_device(case: dict) -> tuple[dict, dict]:
+    """(case, plate): the case's fields over its ``device`` file's, and the plate's own
+    description apart (:func:`fem.device.plate_part`: material, σ0, prestress model,
+    β_dK, the device record), for the model builders' ``plate=``."""
+    from fem.device import Device, plate_part
+
+    own = {k: v for k, v in case.items() if k != "device"}
+    device = Device.read(case["device"]).config_fields() if "device" in case else {}
+    rest, plate = plate_part(device)
+    own_rest, own_plate = plate_part(own)
+    return {**rest, **own_rest}, {**plate, **own_plate}
+
+
 _PREPARED: dict = {}   # per worker process: the last Simulation of each mesh (modes, operators)
 
 
@@ -74,7 +91,8 @@ def simulate_case(case: dict, folder) -> dict:
     """A plate run (full or modal) into the case folder; the simulate JSON's read-outs."""
     from fem.config import SimulationConfig
 
-    values = {k: v for k, v in case.items() if k not in ("model", "modes")}
+    fields, plate = _with_device(case)
+    values = {k: v for k, v in {**fields, **plate}.items() if k not in ("model", "modes")}
     cfg = SimulationConfig.from_dict(values)
     prefix = str(folder / "run")
     from fem.runs import run_plate
@@ -110,9 +128,10 @@ def steady_case(case: dict, folder) -> dict:
         out = steady(TrimerFamily(_trimer_params(case), branch=branch))
     else:
         _unknown(case, ("model", "mesh", "delta_prime", "modes", "q_factor", "gamma_rad_per_us",
-                        "branch"))
+                        "branch", "device"))
+        case, plate = _with_device(case)
         model = modal_model(case.get("mesh", "paper"), case["delta_prime"], case.get("modes"),
-                            case.get("q_factor"), case.get("gamma_rad_per_us"))
+                            case.get("q_factor"), case.get("gamma_rad_per_us"), plate)
         out = steady(modal_family_on(model, branch))
     return {k: v for k, v in out.items() if k not in ("rhs_evaluations",)}
 
@@ -123,9 +142,11 @@ def threshold_case(case: dict, folder) -> dict:
 
     from .tongues import zero_state_threshold
 
-    _unknown(case, ("mesh", "modes", "q_factor", "detuning", "delta_prime_max"))
+    _unknown(case, ("mesh", "modes", "q_factor", "detuning", "delta_prime_max", "device"))
     t0 = time.perf_counter()
-    model = modal_model(case.get("mesh", "paper"), 0.1, case.get("modes"), case["q_factor"])
+    case, plate = _with_device(case)
+    model = modal_model(case.get("mesh", "paper"), 0.1, case.get("modes"), case["q_factor"],
+                        plate=plate)
     out = zero_state_threshold(model, case.get("detuning", 1.0), case.get("delta_prime_max", 0.5))
     out["wall_s"] = time.perf_counter() - t0
     return out

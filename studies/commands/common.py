@@ -119,8 +119,6 @@ def check_outputs(*files, folders=()) -> None:
 # --- the device file ---------------------------------------------------------------------
 ARG_OF_FIELD = {"prestress_model": "prestress"}
 """A run field → its flag's attribute, where they differ."""
-PLATE_ONLY = ("material", "sigma0_pa", "prestress_model", "stiffness_damping_us")
-"""The device's plate fields that a command without flags for them takes as ``args.plate``."""
 DEFAULTS = {"mesh": "paper"}
 """Defaults of flags a device may set: applied after it (a flag left unset is None)."""
 
@@ -139,7 +137,7 @@ def apply_device(args) -> None:
     material flags given override the device's material field by field."""
     plate, fields, applied = {}, {}, set()
     if getattr(args, "device", None):
-        from fem.device import Device
+        from fem.device import PLATE_ONLY, Device
 
         device = Device.read(args.device)
         for name, value in device.config_fields().items():
@@ -147,7 +145,7 @@ def apply_device(args) -> None:
             if hasattr(args, arg) and getattr(args, arg) is None:
                 setattr(args, arg, value)
                 applied.add(arg)
-            if name in PLATE_ONLY + ("device",):
+            if name in PLATE_ONLY:
                 plate[name] = value
             else:
                 fields[name] = value

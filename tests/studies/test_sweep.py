@@ -113,3 +113,26 @@ def test_a_predictor_without_an_answer_is_null_in_the_plot_summary():
     summary = _by_grid(np.array([0.1, 0.25]), np.array([2.54, np.nan]))
     assert summary == {"0.1": 2.54, "0.25": None}
     assert json.loads(json.dumps(summary, allow_nan=False)) == summary
+
+
+@pytest.mark.slow
+def test_a_case_naming_a_device_runs_that_device_and_its_own_fields_override_it(tmp_path):
+    """``device`` in a plate case: the device file's membrane and σ0 reach the run (ω1 of a
+    fresh eigen study of that plate), and a field of the case overrides the device's."""
+    from fem.config import SimulationConfig
+    from fem.simulation import Simulation
+    from studies.sweepcases import simulate_case
+
+    device = tmp_path / "sin-coarse.toml"
+    device.write_text('name = "sin-coarse"\n[geometry]\nmesh = "coarse"\n[material]\n'
+                      'preset = "sin"\n[prestress]\nsigma0_pa = 1e9\n[damping]\nq_factor = 100.0\n')
+    case = {"device": str(device), "model": "modal", "modes": 6, "duration_us": 0.2,
+            "delta_prime": 0.1}
+    (tmp_path / "a").mkdir()
+    row = simulate_case(case, tmp_path / "a")
+    (tmp_path / "b").mkdir()
+    halved = simulate_case({**case, "sigma0_pa": 0.5e9}, tmp_path / "b")
+    for got, sigma0 in ((row, 1e9), (halved, 0.5e9)):
+        cfg = SimulationConfig(mesh="coarse", material="sin", sigma0_pa=sigma0)
+        assert got["omega1_rad_per_us"] == pytest.approx(Simulation(cfg).omega1, rel=1e-12)
+    assert halved["omega1_rad_per_us"] < 0.75 * row["omega1_rad_per_us"]      # ω ∝ √σ0
