@@ -10,6 +10,7 @@ the table is rewritten as each task finishes, so Ctrl-C leaves a table a re-run 
 """
 from __future__ import annotations
 
+import hashlib
 import logging
 import os
 import time
@@ -40,8 +41,21 @@ class SweepResult:
 
 
 def case_store(out, kind: str, case: dict) -> KeyedResult:
-    """Where one case's result and files live."""
-    return KeyedResult(Path(out) / "cases", "case", {"kind": kind, "case": case})
+    """Where one case's result and files live. A field naming a file (a device file, a
+    mesh) is keyed by the file's contents too: an edited file is a new case."""
+    inputs = {"kind": kind, "case": case}
+    files = _file_digests(case)
+    return KeyedResult(Path(out) / "cases", "case", {**inputs, "files": files} if files else inputs)
+
+
+def _file_digests(case: dict) -> dict:
+    """SHA-256 of each file a string field of ``case`` names (relative to the working
+    directory, as the commands take paths)."""
+    out = {}
+    for name, value in case.items():
+        if isinstance(value, str) and len(value) < 4096 and os.path.isfile(value):
+            out[name] = hashlib.sha256(Path(value).read_bytes()).hexdigest()
+    return out
 
 
 def run_batch(runner, kind: str, out: str, batch: list) -> list:

@@ -136,3 +136,19 @@ def test_a_case_naming_a_device_runs_that_device_and_its_own_fields_override_it(
         cfg = SimulationConfig(mesh="coarse", material="sin", sigma0_pa=sigma0)
         assert got["omega1_rad_per_us"] == pytest.approx(Simulation(cfg).omega1, rel=1e-12)
     assert halved["omega1_rad_per_us"] < 0.75 * row["omega1_rad_per_us"]      # ω ∝ √σ0
+
+
+def test_a_case_is_keyed_by_the_contents_of_the_files_it_names(tmp_path, monkeypatch):
+    """Editing a device file a sweep names makes its cases new (keyed by the contents);
+    a case naming no file keeps its key."""
+    from sweeps.run import case_store
+
+    monkeypatch.chdir(tmp_path)
+    Path("d.toml").write_text('name = "a"\n')
+    first = case_store(tmp_path, "steady", {"device": "d.toml", "delta_prime": 0.1}).key
+    Path("d.toml").write_text('name = "b"\n')
+    assert case_store(tmp_path, "steady", {"device": "d.toml", "delta_prime": 0.1}).key != first
+    plain = {"mesh": "paper", "delta_prime": 0.1}
+    from runfiles.keyed import KeyedResult
+    assert case_store(tmp_path, "steady", plain).key == KeyedResult(
+        tmp_path / "cases", "case", {"kind": "steady", "case": plain}).key
