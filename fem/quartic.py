@@ -25,8 +25,9 @@ class StretchingQuartic:
         self._left, self._right = np.array(self.pairs).T
         self._rows = np.arange(len(self.pairs))
         # A is symmetric, so its C-ordered array read as Fortran (the transpose, no copy)
-        # is A for BLAS: dsymv on it is 2.2× faster than the packed dspmv (30 against
-        # 68 µs a force on `coarse`'s 34 modes; benchmarks/modal_force.py)
+        # is A for BLAS: dsymv on it beats the packed dspmv 1.5× on one BLAS thread (48
+        # against 69 µs a force on `coarse`'s 34 modes), 2× on two
+        # (benchmarks/modal_force.py)
         self.matrix = np.ascontiguousarray(self.matrix)
         self._blas = self.matrix.T
         self.n = n
