@@ -158,6 +158,10 @@ class OrbitFamily(Protocol):
         this family's branch, with a ``start(u, p)`` that converges a first point."""
 
 
+ZERO_STATE = 1e-6
+"""A solved orbit whose state is this small against its start's is the zero state."""
+
+
 class ShootingFamily:
     """What a family solved by shooting (:mod:`dynamics.periodic`) shares; a concrete
     family adds ``name``, ``parameter``, ``value``, ``with_parameter``, ``problem``,
@@ -168,7 +172,16 @@ class ShootingFamily:
         from .periodic import solve_orbit
 
         bound = {} if max_iterations is None else {"max_iterations": max_iterations}
-        return solve_orbit(self.problem(), self.start() if start is None else start, **bound)
+        start = self.start() if start is None else start
+        orbit = solve_orbit(self.problem(), start, **bound)
+        # the zero state solves every pumped family's equations: never report it as the
+        # orbit asked for (far off resonance Newton falls to it from any start)
+        if np.linalg.norm(orbit.z0) <= ZERO_STATE * np.linalg.norm(start):
+            raise ValueError(f"the {self.name} orbit solver converged to the zero state "
+                             f"(|state| {np.linalg.norm(orbit.z0):.2g} from a start of "
+                             f"{np.linalg.norm(start):.2g}): no such orbit at these parameters "
+                             "(below the parametric threshold or off resonance)")
+        return orbit
 
     def orbit_of(self, u):
         """The orbit through the state ``u`` at t0 (no multipliers, no iterations)."""

@@ -171,6 +171,9 @@ CASES = {
     "steady below threshold": (["steady", "--model", "modal", "--mesh", "coarse",
                                 "--delta-prime", "0.001"], "below the parametric threshold"),
     "steady bad branch": (["steady", "--model", "trimer", "--branch", "sideways"], "invalid choice"),
+    # far off resonance Newton falls to the zero state: refused, not called chiral
+    "steady zero state": (["steady", "--model", "trimer", "--gamma", "50"],
+                          "converged to the zero state"),
     "continuation empty range": (["continuation", "--model", "trimer", "--parameter", "delta-prime",
                                   "--from", "0.1", "--to", "0.1", "-o", "c"], "must differ"),
     "continuation start outside": (["continuation", "--model", "trimer", "--parameter", "detuning",
