@@ -10,10 +10,10 @@ three files). This package imports numpy (and meshio/h5py for field series) only
 from .atomic import atomic_write
 from .config import config_from_dict
 from .errors import OutputLocationError, RunFileError
-from .lock import RunLock
+from .lock import FolderLock, RunLock
 from .paths import RunPaths, check_output_dir, check_output_file
 from .run import EndState, RunRecord, read_end_state, read_run, write_run
 
 __all__ = ["atomic_write", "config_from_dict", "RunFileError", "OutputLocationError",
-           "RunLock", "RunPaths", "check_output_dir", "check_output_file", "EndState", "RunRecord",
+           "FolderLock", "RunLock", "RunPaths", "check_output_dir", "check_output_file", "EndState", "RunRecord",
            "read_end_state", "read_run", "write_run"]

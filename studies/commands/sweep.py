@@ -44,6 +44,7 @@ def _plot(out: Path, spec, png=None) -> tuple[str | None, dict]:
 
 def run(args) -> int:
     """Run the sweep, write the table (and the picture)."""
+    from runfiles import FolderLock
     from studies.sweepcases import RUNNERS
     from sweeps import load_spec, run_sweep
 
@@ -55,13 +56,14 @@ def run(args) -> int:
         raise UsageError("--workers sizes the local cluster; a --scheduler has its own workers")
     check_outputs(folders=[out])
     out.mkdir(parents=True, exist_ok=True)
-    if Path(args.spec).resolve() != (out / "spec.toml").resolve():
-        shutil.copyfile(args.spec, out / "spec.toml")
-    try:
-        result = run_sweep(spec, RUNNERS[spec.kind], out, args.scheduler, args.workers,
-                           progress=not (args.quiet or args.json))
-    except OSError as exc:             # no scheduler at that address
-        raise UsageError(f"--scheduler {args.scheduler}: {exc}") from None
+    with FolderLock(out):              # a second sweep on this OUT is refused, not interleaved
+        if Path(args.spec).resolve() != (out / "spec.toml").resolve():
+            shutil.copyfile(args.spec, out / "spec.toml")
+        try:
+            result = run_sweep(spec, RUNNERS[spec.kind], out, args.scheduler, args.workers,
+                               progress=not (args.quiet or args.json))
+        except OSError as exc:             # no scheduler at that address
+            raise UsageError(f"--scheduler {args.scheduler}: {exc}") from None
     png, summary = _plot(out, spec)
     payload = {"cases": len(result.rows), "computed": result.computed, "reused": result.reused,
                "failed": result.failed, "files": result.files + ([png] if png else []),

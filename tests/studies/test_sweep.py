@@ -152,3 +152,23 @@ def test_a_case_is_keyed_by_the_contents_of_the_files_it_names(tmp_path, monkeyp
     from runfiles.keyed import KeyedResult
     assert case_store(tmp_path, "steady", plain).key == KeyedResult(
         tmp_path / "cases", "case", {"kind": "steady", "case": plain}).key
+
+
+def test_a_second_sweep_on_an_out_in_use_is_refused_in_one_line(scheduler, tmp_path):
+    """While a sweep holds OUT (its lock), another sweep on OUT exits 2 in one line and
+    writes nothing there; once OUT is free the same command computes every case."""
+    from clihelpers import assert_one_line_error
+
+    from runfiles import FolderLock
+
+    spec = spec_file(tmp_path, 'kind = "trimer"\n[fixed]\nepsilon = 0.01\nt_end = 200.0\n'
+                               '[grid]\ndelta = [0.1, 0.2]\n')
+    out = tmp_path / "out"
+    with FolderLock(out):
+        r = run_cli("sweep", spec, "-o", out, "--scheduler", scheduler, "--json")
+        assert_one_line_error(r, "another sweep")
+        assert sorted(p.name for p in out.iterdir()) == [".lock"]
+    done = last_json(run_cli("sweep", spec, "-o", out, "--scheduler", scheduler, "--json"))
+    assert done["computed"] == 2 and done["failed"] == 0
+    rows = list(csv.DictReader(open(out / "table.csv")))
+    assert [r["status"] for r in rows] == ["done", "done"] and not (out / ".lock").exists()
