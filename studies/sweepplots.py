@@ -207,12 +207,18 @@ def plot_table(rows: list[dict], plot: dict, path) -> dict:
     kind = plot.get("kind")
     if kind not in KINDS:
         raise ValueError(f"[plot] kind must be one of {', '.join(KINDS)}, got {kind!r}")
+    ok = [r for r in rows if r.get("status") != "error"] if kind != "basin" else rows
+    if not ok:
+        raise ValueError("the table has no finished case to plot")
+    for axis in ("x", "y", "color"):      # a column the picture needs and the table lacks
+        if axis in plot and plot[axis] not in ok[0]:
+            raise ValueError(f"[plot] {axis} = {plot[axis]!r} names no column of the table "
+                             f"(columns: {', '.join(sorted(ok[0]))})")
     plt = pyplot()
     fig = plt.figure(figsize=(11 if kind == "basin" else 8, 5))
 
     def ax_of(n):
         return [fig.add_subplot(1, n, i + 1) for i in range(n)]
-    ok = [r for r in rows if r.get("status") != "error"] if kind != "basin" else rows
     summary = KINDS[kind](ok, ax_of, plot)
     if plot.get("title"):
         fig.suptitle(plot["title"], fontsize=10)

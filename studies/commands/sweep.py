@@ -49,9 +49,9 @@ def run(args) -> int:
     from sweeps import load_spec, run_sweep
 
     spec = load_spec(args.spec, kinds=list(RUNNERS))
-    out = Path(args.output or Path(args.spec).with_suffix(""))
-    if not str(out).strip():
+    if args.output is not None and not str(args.output).strip():
         raise UsageError("-o: the output folder is empty")
+    out = Path(args.output or Path(args.spec).with_suffix(""))
     if args.scheduler and args.workers:
         raise UsageError("--workers sizes the local cluster; a --scheduler has its own workers")
     check_outputs(folders=[out])

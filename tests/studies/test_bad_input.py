@@ -38,6 +38,13 @@ def _inputs(d):
     (d / "typed.toml").write_text('delta_prime = 0.1\nduration_us = 0.05\nnonlinear = "no"\n')
     (d / "steps.toml").write_text('delta_prime = 0.1\nduration_us = 0.05\nsteps_per_period = 50.5\n')
     (d / "unknown.toml").write_text('delta_prime = 0.1\nduration_us = 0.05\ncolour = "red"\n')
+    sweep = 'kind = "trimer"\n[fixed]\nepsilon = 0.01\n[plot]\nkind = "xy"\nx = "delta"\n'
+    (d / "sweep.toml").write_text(sweep + 'y = "steady_amplitude_0"\n')
+    for name, y, table in (("empty", "steady_amplitude_0", "case,status,delta\n"),
+                           ("nocolumn", "nope", "case,status,delta\n0,done,0.1\n")):
+        (d / name).mkdir()
+        (d / name / "spec.toml").write_text(sweep + f'y = "{y}"\n')
+        (d / name / "table.csv").write_text(table)
 
 
 CASES = {
@@ -189,6 +196,9 @@ CASES = {
     "sweep spec not TOML": (["sweep", "afile"], "afile"),
     "sweep spec not a sweep": (["sweep", "unknown.toml"], "unknown key(s)"),
     "sweep-plot not a sweep": (["sweep-plot", "adir"], "not a sweep folder"),
+    "sweep-plot of an empty table": (["sweep-plot", "empty"], "no finished case"),
+    "sweep-plot of a missing column": (["sweep-plot", "nocolumn"], "names no column"),
+    "sweep -o empty": (["sweep", "sweep.toml", "-o", ""], "output folder is empty"),
 }
 
 
