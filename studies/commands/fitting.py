@@ -126,6 +126,11 @@ def _ratios(args, fit) -> dict:
         if (a is None) != (b is None):
             raise UsageError(f"give both --{name}-prime-from and --{name}-prime-to")
         if a is not None:
+            if not (a > 0 and b > 0):
+                raise UsageError(
+                    f"δ′ must be positive on both sides (the fitted run's δ′ = {a:g}: a run "
+                    "without the pump has no δ′ to scale)" if name == "delta" else
+                    f"--{name}-prime-from and --{name}-prime-to must be positive")
             if name == "delta" and not (a < 1 and b < 1):
                 raise UsageError("δ′ must lie below 1 (at δ′ ≥ 1 the prestress of a region "
                                  "reaches zero or goes negative)")
@@ -150,7 +155,12 @@ def run_predict(args) -> int:
     out = predict_steady_amplitude(fit["R_star_nm"], params, ratios)
     out.update(ratios=ratios, R_star0_nm=fit["R_star_nm"], fit_used=args.use, model="trimer",
                R_star_nm_paper_rule=out["R_star_nm"])
-    if fit.get("model") == "extended":
+    if fit.get("model") == "extended" and args.use == "windowed":
+        # the extended prediction scales the global fit: with --use windowed it is not
+        # what was asked for, so the windowed rule answers and the extended one is named
+        out["missing"] = {"extended": "the extended prediction scales the global fit "
+                                      "(--use global)"}
+    elif fit.get("model") == "extended":
         if set(ratios) != {"delta"}:
             raise UsageError("the extended model predicts a change of δ′ only")
         from reduction.prediction import extended_prediction

@@ -1,5 +1,6 @@
 """Bad input, as a new user types it: every case ends in one line on stderr, exit code 2,
 no traceback, and no output file left behind. Grouped by class (docs/reliability.md)."""
+import json
 import os
 
 import numpy as np
@@ -39,6 +40,9 @@ def _inputs(d):
     (d / "steps.toml").write_text('delta_prime = 0.1\nduration_us = 0.05\nsteps_per_period = 50.5\n')
     (d / "unknown.toml").write_text('delta_prime = 0.1\nduration_us = 0.05\ncolour = "red"\n')
     sweep = 'kind = "trimer"\n[fixed]\nepsilon = 0.01\n[plot]\nkind = "xy"\nx = "delta"\n'
+    fit = {"alpha": 0.05, "delta": 0.09, "epsilon": 0.0105, "omega": 1.05, "R_star_nm": 2.5,
+           "source": {"config": {"delta_prime": 0.0}}}
+    (d / "unpumped_fit.json").write_text(json.dumps(fit))
     (d / "sweep.toml").write_text(sweep + 'y = "steady_amplitude_0"\n')
     for name, y, table in (("empty", "steady_amplitude_0", "case,status,delta\n"),
                            ("nocolumn", "nope", "case,status,delta\n0,done,0.1\n")):
@@ -199,6 +203,8 @@ CASES = {
     "sweep-plot of an empty table": (["sweep-plot", "empty"], "no finished case"),
     "sweep-plot of a missing column": (["sweep-plot", "nocolumn"], "names no column"),
     "sweep -o empty": (["sweep", "sweep.toml", "-o", ""], "output folder is empty"),
+    "predict from an unpumped run": (["predict", "unpumped_fit.json", "--delta-prime-to", "0.2",
+                                      "--use", "windowed"], "no δ′ to scale"),
 }
 
 

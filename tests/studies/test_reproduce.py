@@ -125,3 +125,9 @@ def test_the_extended_prediction_is_within_0p2_percent(quick, standalone):
     answer = last_json(past)
     assert answer["model"] == "trimer" and "ends before" in answer["missing"]["extended"]
     assert answer["R_star_nm"] == answer["R_star_nm_paper_rule"]
+    # --use windowed asks for the windowed rule: that answers, under its own label
+    windowed = last_json(run_cli("predict", folder / "fit.json", "--delta-prime-to", "0.2",
+                                 "--use", "windowed", "--json"))
+    assert windowed["model"] == "trimer" and "global fit" in windowed["missing"]["extended"]
+    assert windowed["R_star_nm"] == pytest.approx(
+        report["predicted_R_star_nm_0.2"]["paper_rule_windowed"], rel=1e-12)
