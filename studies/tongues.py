@@ -137,3 +137,21 @@ def tongue(side, detunings, delta_primes, progress=None) -> dict:
             progress(det, threshold)
     return {"delta_prime": [float(d) for d in delta_primes], "rows": rows,
             "wall_s": time.perf_counter() - t_wall}
+
+
+def threshold_at(rows: list[dict], detuning: float = 1.0):
+    """The threshold δ′ of :func:`tongue`'s ``rows`` at Γ/2ω1 = ``detuning``: the row's own
+    where the grid has it, else linear between the two rows around it; None where the
+    grid does not reach it or a neighbour has no threshold."""
+    d = np.array([r["detuning"] for r in rows])
+    t = np.array([np.nan if r["threshold_delta_prime"] is None else r["threshold_delta_prime"]
+                  for r in rows], float)
+    exact = np.flatnonzero(np.abs(d - detuning) <= 1e-12 * abs(detuning))
+    if exact.size:
+        value = t[exact[0]]
+    elif d.min() < detuning < d.max():
+        order = np.argsort(d)
+        value = np.interp(detuning, d[order], t[order])
+    else:
+        return None
+    return float(value) if np.isfinite(value) else None

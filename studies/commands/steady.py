@@ -284,7 +284,7 @@ def run_tongue(args) -> int:
     import numpy as np
 
     from studies.steadyplots import plot_tongue, write_tongue_csv
-    from studies.tongues import ModalTongue, TrimerTongue, tongue
+    from studies.tongues import ModalTongue, TrimerTongue, threshold_at, tongue
 
     paths = Path(f"{args.output}.csv"), Path(f"{args.output}.png")
     check_outputs(*paths)
@@ -302,11 +302,11 @@ def run_tongue(args) -> int:
     result = tongue(side, det, dps)
     write_tongue_csv(paths[0], result)
     plot_tongue(paths[1], result, args.model)
-    centre = min(result["rows"], key=lambda r: abs(r["detuning"] - 1.0))
+    at_resonance = threshold_at(result["rows"], 1.0)
     out = {"files": [str(p) for p in paths], "wall_s": result["wall_s"],
-           "threshold_at_resonance": centre["threshold_delta_prime"],
+           "threshold_at_resonance": at_resonance,
            "rows": [{k: r[k] for k in ("detuning", "threshold_delta_prime",
                                        "discrete_threshold_delta_prime")} for r in result["rows"]]}
-    emit(out, args.json, f"threshold at Γ/2ω1 = {centre['detuning']:.4g}: "
-                         f"{centre['threshold_delta_prime']}\nwrote {paths[0]}, {paths[1]}")
+    emit(out, args.json, f"threshold at Γ/2ω1 = 1: {at_resonance}"
+                         f"\nwrote {paths[0]}, {paths[1]}")
     return 0

@@ -124,3 +124,16 @@ def test_curve_distance_and_folds_of_a_sampled_branch():
     assert curve_distance((0.2, 3.0), branch) == pytest.approx(0.0, abs=1e-15)
     dist, k = nearest_on_curve((0.2 * 1.01, 3.0), branch)   # 1 % past the fold in δ′
     assert dist == pytest.approx(0.01 / 1.01, rel=1e-9) and k == 20
+
+
+def test_the_threshold_at_resonance_is_read_at_one_not_at_the_nearest_row():
+    """``threshold_at_resonance`` is the tongue at Γ/2ω1 = 1: the row there, else linear
+    between the rows around 1 (it was the nearest row's, 0.99's on a grid without 1.0),
+    else None."""
+    from studies.tongues import threshold_at
+
+    rows = [{"detuning": d, "threshold_delta_prime": t}
+            for d, t in ((0.98, 0.3), (0.99, 0.2), (1.01, 0.1), (1.02, None))]
+    assert threshold_at(rows) == pytest.approx(0.15)
+    assert threshold_at(rows, 0.99) == 0.2
+    assert threshold_at(rows, 1.015) is None and threshold_at(rows, 1.1) is None
