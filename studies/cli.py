@@ -13,7 +13,7 @@ import sys
 import traceback
 
 from .commands import register_all
-from .commands.common import Parser, UsageError, apply_device
+from .commands.common import Parser, UsageError, apply_device, given_flags
 
 USER_ERRORS = (UsageError, ValueError, OSError)
 """ValueError covers every validation in the packages (bad parameters, GeometryError,
@@ -44,6 +44,7 @@ def main(argv=None) -> int:
     """Run one command; returns its exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.given = given_flags(parser, argv)
     debug = args.debug or os.environ.get("CHIRAL_PLATES_DEBUG", "") not in ("", "0")
     name = f"chiral-plates {args.command}"
     try:

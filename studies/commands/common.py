@@ -116,6 +116,28 @@ def check_outputs(*files, folders=()) -> None:
             check_output_dir(d)
 
 
+def given_flags(parser: argparse.ArgumentParser, argv) -> set:
+    """The destinations of the options ``argv`` gives explicitly (abbreviations and
+    ``--flag=value`` included): ``argv`` parsed again with every default replaced by a
+    marker, so a flag typed with its default value still counts as given."""
+    unset = object()
+    parsers, saved = [parser], []
+    while parsers:
+        p = parsers.pop()
+        for action in p._actions:           # argparse keeps no public list of them
+            saved.append((action, action.default))
+            action.default = unset
+            if isinstance(action.choices, dict):             # the subcommands' parsers
+                parsers += [c for c in action.choices.values()
+                            if isinstance(c, argparse.ArgumentParser)]
+    try:
+        values = vars(parser.parse_args(argv))
+    finally:
+        for action, default in reversed(saved):
+            action.default = default
+    return {k for k, v in values.items() if v is not unset}
+
+
 # --- the device file ---------------------------------------------------------------------
 ARG_OF_FIELD = {"prestress_model": "prestress"}
 """A run field → its flag's attribute, where they differ."""

@@ -97,6 +97,27 @@ def register(sub) -> None:
     t.set_defaults(func=run_tongue)
 
 
+TRIMER_FLAGS = ("epsilon", "delta", "k", "gamma", "alpha", "n")
+"""The discrete model's flags (add_trimer_params)."""
+PLATE_FLAGS = ("mesh", "modes", "q_factor", "gamma_rad_per_us", "delta_prime", "harmonics",
+               "floquet_modes")
+"""The plate models' flags (modal, fem)."""
+
+
+def _flags_of_the_model(args, plate=PLATE_FLAGS, trimer=TRIMER_FLAGS) -> None:
+    """Refuse a flag given for another model than ``--model`` (it would be ignored):
+    ``plate`` are the flags the discrete model does not use, ``trimer`` those the plate
+    models do not use."""
+    given = getattr(args, "given", set())
+    unused = plate if args.model == "trimer" else trimer
+    wrong = [f for f in unused if f in given]
+    if wrong:
+        owner = "the plate models (--model modal, fem)" if args.model == "trimer" else \
+            "the discrete model (--model trimer)"
+        flags = ", ".join("--" + f.replace("_", "-") for f in wrong)
+        raise UsageError(f"{flags}: a flag of {owner}, unused by --model {args.model}")
+
+
 def _no_device(args) -> None:
     """A device describes a plate: the discrete model takes its own flags."""
     if getattr(args, "device", None):
@@ -131,6 +152,7 @@ def run_steady(args) -> int:
     """One steady state."""
     from studies.families import steady
 
+    _flags_of_the_model(args)
     if args.model == "fem":
         return _run_fem_steady(args)
     if args.harmonics is not None or args.output is not None:
@@ -204,6 +226,7 @@ def run_continuation(args) -> int:
     from studies.families import follow_branches
     from studies.steadyplots import plot_continuation, write_curve_csv
 
+    _flags_of_the_model(args)
     paths = Path(f"{args.output}.csv"), Path(f"{args.output}.png")
     check_outputs(*paths)
     start = args.p_from if args.start is None else args.start
@@ -286,6 +309,12 @@ def run_tongue(args) -> int:
     from studies.steadyplots import plot_tongue, write_tongue_csv
     from studies.tongues import ModalTongue, TrimerTongue, threshold_at, tongue
 
+    # the tongue sweeps Γ/2ω1 and δ′ (the trimer's δ) itself; --delta-prime is its grid
+    _flags_of_the_model(args, plate=("mesh", "modes"), trimer=TRIMER_FLAGS)
+    swept = [f for f in ("delta", "gamma") if f in getattr(args, "given", set())]
+    if args.model == "trimer" and swept:
+        raise UsageError(f"{', '.join('--' + f for f in swept)}: the tongue sweeps δ and γ "
+                         "itself (--delta-prime LO HI N, --detuning LO HI N)")
     paths = Path(f"{args.output}.csv"), Path(f"{args.output}.png")
     check_outputs(*paths)
     if args.model == "trimer":

@@ -182,6 +182,16 @@ CASES = {
     "steady below threshold": (["steady", "--model", "modal", "--mesh", "coarse",
                                 "--delta-prime", "0.001"], "below the parametric threshold"),
     "steady bad branch": (["steady", "--model", "trimer", "--branch", "sideways"], "invalid choice"),
+    # a flag of another model would be ignored: refused, naming it
+    "steady trimer with plate flags": (["steady", "--model", "trimer", "--mesh", "nope",
+                                        "--q-factor", "5"], "--mesh, --q-factor: a flag of the plate"),
+    "steady modal with trimer flags": (["steady", "--model", "modal", "--delta-prime", "0.1",
+                                        "--eps", "0.5"], "--epsilon: a flag of the discrete"),
+    "tongue trimer with --gamma": (["tongue", "--model", "trimer", "--gamma", "3", "-o", "t"],
+                                   "--gamma: the tongue sweeps"),
+    "continuation trimer with --q-factor": (["continuation", "--model", "trimer", "--parameter",
+                                             "detuning", "--from", "0.9", "--to", "1.1",
+                                             "--q-factor", "3", "-o", "c"], "--q-factor"),
     # far off resonance Newton falls to the zero state: refused, not called chiral
     "steady zero state": (["steady", "--model", "trimer", "--gamma", "50"],
                           "converged to the zero state"),
