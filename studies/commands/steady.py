@@ -2,6 +2,7 @@
 transients (docs/steady.md)."""
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
@@ -174,7 +175,6 @@ def run_steady(args) -> int:
 
 def _run_fem_steady(args) -> int:
     """The full plate's steady state by harmonic balance (docs/steady_fem.md)."""
-    import sys
 
     from studies.fem_steady import fem_steady, write_orbit_run
 
@@ -218,6 +218,15 @@ def _branch_curve(args, branch: str, start: float) -> dict:
     return curve
 
 
+def _branch_or_failure(args, branch: str, start: float) -> dict:
+    """:func:`_branch_curve`, or ``{"failed": reason}`` where the branch cannot start or
+    be followed: with ``--branch both`` the other branch is still written."""
+    try:
+        return _branch_curve(args, branch, start)
+    except (ValueError, RuntimeError) as exc:       # UsageError is a ValueError
+        return {"failed": (str(exc).strip().splitlines() or [type(exc).__name__])[0]}
+
+
 def run_continuation(args) -> int:
     """Follow one or both branches (in parallel, one process each); write CURVE.csv and
     CURVE.png."""
@@ -239,7 +248,11 @@ def run_continuation(args) -> int:
         raise UsageError("--harmonics belongs to --model fem")
     t0 = time.perf_counter()
     branches = BRANCHES if args.branch == "both" else (args.branch,)
-    curves = follow_branches(functools.partial(_branch_curve, args, start=start), branches)
+    found = follow_branches(functools.partial(_branch_or_failure, args, start=start), branches)
+    curves = {b: c for b, c in found.items() if "failed" not in c}
+    missing = {b: c["failed"] for b, c in found.items() if "failed" in c}
+    if not curves:                  # nothing to keep: the first reason, as a usage error
+        raise UsageError(f"{', '.join(missing)}: {next(iter(missing.values()))}")
     reference = curves.get("chiral", {}).get("reference")
     write_curve_csv(paths[0], curves)
     plot_continuation(paths[1], curves, args.parameter, args.model, args.transients, reference,
@@ -247,17 +260,19 @@ def run_continuation(args) -> int:
     out = {"files": [str(p) for p in paths], "wall_s": time.perf_counter() - t0,
            "branches": {b: {"points": len(c["rows"]), "folds": c["folds"],
                             "zero_state_at": c["zero_state_at"], "bifurcations": c["bifurcations"],
-                            "stop_reason": c["stop_reason"]} for b, c in curves.items()}}
+                            "stop_reason": c["stop_reason"]} for b, c in curves.items()},
+           "missing": missing}
+    for b, reason in missing.items():   # the branch found is written; say what was not
+        print(f"chiral-plates continuation: {b} branch not followed: {reason}", file=sys.stderr)
     emit(out, args.json, "\n".join(
         f"{b}: {len(c['rows'])} points, folds at {[round(f, 5) for f in c['folds']]}"
         + (f", meets the zero state at {c['zero_state_at']:.6g}" if c["zero_state_at"] else "")
         for b, c in curves.items()) + f"\nwrote {paths[0]}, {paths[1]}")
-    return 0
+    return 1 if missing else 0
 
 
 def _run_fem_continuation(args, paths, start) -> int:
     """The full plate's chiral branch in δ′ by harmonic balance, beside the modal one."""
-    import sys
 
     from studies.steadyplots import plot_fem_continuation, write_fem_curve_csv
     from studies.fem_branch import FLOQUET_MODES, fem_continuation

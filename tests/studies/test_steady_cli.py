@@ -1,5 +1,6 @@
 """``steady``, ``continuation`` and ``tongue`` as a user runs them (their JSON/CSV contracts)."""
 import csv
+import json
 
 import numpy as np
 import pytest
@@ -137,3 +138,19 @@ def test_the_threshold_at_resonance_is_read_at_one_not_at_the_nearest_row():
     assert threshold_at(rows) == pytest.approx(0.15)
     assert threshold_at(rows, 0.99) == 0.2
     assert threshold_at(rows, 1.015) is None and threshold_at(rows, 1.1) is None
+
+
+@pytest.mark.slow
+def test_both_branches_keep_the_one_found_when_the_other_cannot_start(tmp_path):
+    """At δ′ 0.05–0.1 the trimer has no non-chiral state to start from: ``--branch both``
+    writes the chiral branch, names the missing one with its reason and exits 1 (it
+    exited 2 and threw the chiral branch away)."""
+    r = run_cli("continuation", "--model", "trimer", "--parameter", "delta-prime", "--from",
+                "0.05", "--to", "0.1", "--branch", "both", "-o", tmp_path / "c", "--json")
+    assert r.returncode == 1, r.stderr
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert set(out["branches"]) == {"chiral"} and out["branches"]["chiral"]["points"] > 2
+    assert "no non-chiral state" in out["missing"]["non-chiral"]
+    assert "non-chiral branch not followed" in r.stderr
+    rows = list(csv.DictReader(open(tmp_path / "c.csv")))
+    assert rows and {row["branch"] for row in rows} == {"chiral"}
