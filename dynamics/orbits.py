@@ -158,6 +158,10 @@ class OrbitFamily(Protocol):
         this family's branch, with a ``start(u, p)`` that converges a first point."""
 
 
+MARGINAL = 1e-8
+"""Floquet multipliers within this of the unit circle are marginal: the orbit solvers'
+monodromy is accurate to ~1e-10, so a verdict inside it would be round-off's."""
+
 ZERO_STATE = 1e-6
 """A solved orbit whose state is this small against its start's is the zero state."""
 

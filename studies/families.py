@@ -11,6 +11,8 @@ import time
 
 import numpy as np
 
+from dynamics.orbits import MARGINAL
+
 
 def transient_start(model, duration_us: float = 30.0, initial: str = "mode1"):
     """(start state, t0, end class) from a modal transient of ``model``'s pump."""
@@ -49,8 +51,12 @@ def steady(family) -> dict:
     orbit = family.solve()
     stable, mu = family.stability(orbit)
     out = family.readout(orbit).to_dict()
+    # |μ| within the monodromy's accuracy of 1 (an undamped model): marginal, no verdict
+    marginal = len(mu) > 0 and abs(float(np.abs(mu).max()) - 1) <= MARGINAL
     out.update(floquet_multipliers_abs=[float(a) for a in np.abs(mu[:6])],
-               stable=stable, period_us=orbit.problem.period,
+               stable=None if marginal else stable,
+               stability="marginal" if marginal else ("stable" if stable else "unstable"),
+               period_us=orbit.problem.period,
                iterations=orbit.iterations, residual=orbit.residual,
                rhs_evaluations=orbit.evaluations, wall_s=time.perf_counter() - t_wall)
     return out

@@ -167,7 +167,7 @@ def run_steady(args) -> int:
         out.update(mesh=args.mesh, delta_prime=args.delta_prime)
     amp = out["amplitude_nm" if args.model == "modal" else "amplitude"]
     emit(out, args.json, f"{args.branch} steady state: amplitude {amp}, "
-                         f"{'stable' if out['stable'] else 'unstable'} (max |ρ| = "
+                         f"{out['stability']} (max |ρ| = "
                          f"{out['floquet_multipliers_abs'][0]:.6f}), {out['iterations']} Newton "
                          f"iterations, {out['wall_s']:.2f} s")
     return 0

@@ -154,3 +154,13 @@ def test_both_branches_keep_the_one_found_when_the_other_cannot_start(tmp_path):
     assert "non-chiral branch not followed" in r.stderr
     rows = list(csv.DictReader(open(tmp_path / "c.csv")))
     assert rows and {row["branch"] for row in rows} == {"chiral"}
+
+
+def test_an_undamped_orbit_is_marginal_not_a_verdict_of_round_off():
+    """At ε = 0 the multipliers lie on the unit circle to the monodromy's accuracy
+    (max |ρ| = 1 + 1e-13 here): marginal, ``stable`` null, not "unstable"."""
+    out = last_json(run_cli("steady", "--model", "trimer", "--epsilon", "0", "--json"))
+    assert out["stability"] == "marginal" and out["stable"] is None
+    assert abs(out["floquet_multipliers_abs"][0] - 1) < 1e-8
+    damped = last_json(run_cli("steady", "--model", "trimer", "--json"))
+    assert damped["stability"] == "stable" and damped["stable"] is True
