@@ -15,5 +15,5 @@ from .paths import RunPaths, check_output_dir, check_output_file
 from .run import EndState, RunRecord, read_end_state, read_run, write_run
 
 __all__ = ["atomic_write", "config_from_dict", "RunFileError", "OutputLocationError",
-           "FolderLock", "RunLock", "RunPaths", "check_output_dir", "check_output_file", "EndState", "RunRecord",
-           "read_end_state", "read_run", "write_run"]
+           "FolderLock", "RunLock", "RunPaths", "check_output_dir", "check_output_file",
+           "EndState", "RunRecord", "read_end_state", "read_run", "write_run"]

@@ -33,7 +33,7 @@ def acquire(path, busy: str) -> int:
         except BlockingIOError:
             holder = os.read(fd, 32).decode(errors="replace").strip() or "?"
             os.close(fd)
-            raise OutputLocationError(busy.format(pid=holder)) from None
+            raise OutputLocationError(busy.replace("{pid}", holder)) from None
         # the holder before us may have removed the file between our open and flock
         if os.path.exists(path) and os.fstat(fd).st_ino == os.stat(path).st_ino:
             break
