@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-TRIMER_FIELDS = ("epsilon", "delta", "k", "gamma", "alpha", "n")
+from .sweepchecks import TRIMER_FIELDS, check_case
 
 
 def _trimer_params(case: dict):
@@ -35,17 +35,11 @@ def _trimer_params(case: dict):
     return TrimerParams(**{k: case[k] for k in TRIMER_FIELDS if k in case})
 
 
-def _unknown(case: dict, allowed) -> None:
-    extra = set(case) - set(allowed)
-    if extra:
-        raise ValueError(f"unknown field(s) {', '.join(sorted(extra))}")
-
-
 def trimer_case(case: dict, folder) -> dict:
     """One trajectory of the discrete trimer and its read-outs."""
     from reduced.trajectory import initial_state, trajectory
 
-    _unknown(case, TRIMER_FIELDS + ("t_end", "dt", "window", "initial", "initial_norm", "seed"))
+    check_case("trimer", case)
     p = _trimer_params(case)
     y0 = initial_state(p, case.get("initial", "floquet"), case.get("initial_norm", 0.1),
                        np.random.default_rng(case.get("seed", 0)))
@@ -62,7 +56,7 @@ def trimer_basin_case(case: dict, folder) -> dict:
     """p_basin of app:basin for one parameter set."""
     from reduced.basin import BasinSettings, basin_radius
 
-    _unknown(case, TRIMER_FIELDS + ("points", "t_end", "seed"))
+    check_case("trimer-basin", case)
     s = BasinSettings(n_points=case.get("points", 300), t_end=case.get("t_end", 2000.0),
                       seed=case.get("seed", 0))
     t0 = time.perf_counter()
@@ -91,6 +85,7 @@ def simulate_case(case: dict, folder) -> dict:
     """A plate run (full or modal) into the case folder; the simulate JSON's read-outs."""
     from fem.config import SimulationConfig
 
+    check_case("simulate", case)
     fields, plate = _with_device(case)
     values = {k: v for k, v in {**fields, **plate}.items() if k not in ("model", "modes")}
     cfg = SimulationConfig.from_dict(values)
@@ -122,13 +117,11 @@ def steady_case(case: dict, folder) -> dict:
 
     from .families import modal_family_on, steady
 
+    check_case("steady", case)
     branch = case.get("branch", "chiral")
     if case.get("model", "modal") == "trimer":
-        _unknown(case, TRIMER_FIELDS + ("model", "branch"))
         out = steady(TrimerFamily(_trimer_params(case), branch=branch))
     else:
-        _unknown(case, ("model", "mesh", "delta_prime", "modes", "q_factor", "gamma_rad_per_us",
-                        "branch", "device"))
         case, plate = _with_device(case)
         model = modal_model(case.get("mesh", "paper"), case["delta_prime"], case.get("modes"),
                             case.get("q_factor"), case.get("gamma_rad_per_us"), plate)
@@ -142,7 +135,7 @@ def threshold_case(case: dict, folder) -> dict:
 
     from .tongues import zero_state_threshold
 
-    _unknown(case, ("mesh", "modes", "q_factor", "detuning", "delta_prime_max", "device"))
+    check_case("threshold", case)
     t0 = time.perf_counter()
     case, plate = _with_device(case)
     model = modal_model(case.get("mesh", "paper"), 0.1, case.get("modes"), case["q_factor"],

@@ -46,9 +46,15 @@ def run(args) -> int:
     """Run the sweep, write the table (and the picture)."""
     from runfiles import FolderLock
     from studies.sweepcases import RUNNERS
+    from studies.sweepchecks import check_case
     from sweeps import load_spec, run_sweep
 
     spec = load_spec(args.spec, kinds=list(RUNNERS))
+    for i, case in enumerate(spec.expand()):   # the whole spec, before any cluster starts
+        try:
+            check_case(spec.kind, case)
+        except (ValueError, TypeError, OSError) as exc:
+            raise UsageError(f"{args.spec}: case {i}: {str(exc).splitlines()[0]}") from None
     if args.output is not None and not str(args.output).strip():
         raise UsageError("-o: the output folder is empty")
     out = Path(args.output or Path(args.spec).with_suffix(""))

@@ -39,6 +39,13 @@ def _inputs(d):
     (d / "typed.toml").write_text('delta_prime = 0.1\nduration_us = 0.05\nnonlinear = "no"\n')
     (d / "steps.toml").write_text('delta_prime = 0.1\nduration_us = 0.05\nsteps_per_period = 50.5\n')
     (d / "unknown.toml").write_text('delta_prime = 0.1\nduration_us = 0.05\ncolour = "red"\n')
+    for name, text in (("s_string", 'kind = "trimer"\n[fixed]\nepsilon = "0.1"\n'),
+                       ("s_dt", 'kind = "trimer"\n[fixed]\ndt = 0\n'),
+                       ("s_even", 'kind = "trimer"\n[grid]\nn = [3, 4]\n'),
+                       ("s_noq", 'kind = "threshold"\n[fixed]\nmesh = "coarse"\n'),
+                       ("s_model", 'kind = "simulate"\n[fixed]\nmodel = "nope"\n'),
+                       ("s_fem", 'kind = "steady"\n[fixed]\nmodel = "fem"\ndelta_prime = 0.1\n')):
+        (d / f"{name}.toml").write_text(text)
     sweep = 'kind = "trimer"\n[fixed]\nepsilon = 0.01\n[plot]\nkind = "xy"\nx = "delta"\n'
     fit = {"alpha": 0.05, "delta": 0.09, "epsilon": 0.0105, "omega": 1.05, "R_star_nm": 2.5,
            "source": {"config": {"delta_prime": 0.0}}}
@@ -213,6 +220,13 @@ CASES = {
     "sweep-plot of an empty table": (["sweep-plot", "empty"], "no finished case"),
     "sweep-plot of a missing column": (["sweep-plot", "nocolumn"], "names no column"),
     "sweep -o empty": (["sweep", "sweep.toml", "-o", ""], "output folder is empty"),
+    # a sweep spec is checked whole before any cluster starts (studies/sweepchecks.py)
+    "sweep a string for a number": (["sweep", "s_string.toml"], "case 0: epsilon must be a number"),
+    "sweep dt = 0": (["sweep", "s_dt.toml"], "dt must be positive"),
+    "sweep an even ring": (["sweep", "s_even.toml"], "case 1: a chiral ring needs an odd"),
+    "sweep threshold without Q": (["sweep", "s_noq.toml"], "needs q_factor"),
+    "sweep unknown model": (["sweep", "s_model.toml"], "model must be one of fem, modal"),
+    "sweep steady on fem": (["sweep", "s_fem.toml"], "model must be one of modal, trimer"),
     "predict from an unpumped run": (["predict", "unpumped_fit.json", "--delta-prime-to", "0.2",
                                       "--use", "windowed"], "no δ′ to scale"),
 }

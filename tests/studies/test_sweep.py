@@ -94,10 +94,12 @@ def test_bad_sweep_input_is_a_one_line_error(tmp_path):
 
     assert_one_line_error(run_cli("sweep", tmp_path / "missing.toml"), "no sweep spec")
     bad = spec_file(tmp_path, 'kind = "trimer"\n[fixed]\nepsilon = 0.01\nbogus = 2\n')
-    r = run_cli("sweep", bad, "-o", tmp_path / "o", "--workers", "1", "--json")
-    assert r.returncode == 1 and json.loads(r.stdout.splitlines()[-1])["failed"] == 1
-    assert "unknown field(s) bogus" in r.stderr
-    assert_one_line_error(run_cli("sweep", bad, "--scheduler", "tcp://127.0.0.1:9", "-o",
+    # the whole spec is checked before a cluster starts: nothing is left in OUT
+    assert_one_line_error(run_cli("sweep", bad, "-o", tmp_path / "o", "--workers", "1"),
+                          "case 0: unknown field(s) bogus")
+    assert not (tmp_path / "o").exists()
+    good = spec_file(tmp_path, 'kind = "trimer"\n[fixed]\nepsilon = 0.01\nt_end = 10.0\n')
+    assert_one_line_error(run_cli("sweep", good, "--scheduler", "tcp://127.0.0.1:9", "-o",
                                   tmp_path / "p"), "--scheduler")
 
 
