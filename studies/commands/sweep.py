@@ -42,6 +42,17 @@ def _plot(out: Path, spec, png=None) -> tuple[str | None, dict]:
     return str(png), plot_table(read_table(out / "table.csv"), spec.plot, png)
 
 
+def _check_address(address: str) -> None:
+    """A scheduler address [SCHEME://]HOST:PORT (HOST may be a bracketed IPv6 address) with
+    a port in 1–65535, or a one-line error."""
+    import re
+
+    m = re.fullmatch(r"(?:[a-z][a-z0-9+]*://)?(?:\[[^\]\s]+\]|[^\s/:\[\]]+):(\d+)", address)
+    if m is None or not 1 <= int(m.group(1)) <= 65535:
+        raise UsageError(f"--scheduler {address!r}: expected tcp://HOST:PORT with a port "
+                         "in 1–65535")
+
+
 def run(args) -> int:
     """Run the sweep, write the table (and the picture)."""
     from runfiles import FolderLock
@@ -60,7 +71,10 @@ def run(args) -> int:
     out = Path(args.output or Path(args.spec).with_suffix(""))
     if args.scheduler and args.workers:
         raise UsageError("--workers sizes the local cluster; a --scheduler has its own workers")
+    if args.scheduler is not None:
+        _check_address(args.scheduler)
     check_outputs(folders=[out])
+    created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
     with FolderLock(out):              # a second sweep on this OUT is refused, not interleaved
         if Path(args.spec).resolve() != (out / "spec.toml").resolve():
@@ -69,6 +83,8 @@ def run(args) -> int:
             result = run_sweep(spec, RUNNERS[spec.kind], out, args.scheduler, args.workers,
                                progress=not (args.quiet or args.json))
         except OSError as exc:             # no scheduler at that address
+            if created:                    # nothing ran: leave no OUT behind
+                shutil.rmtree(out, ignore_errors=True)
             raise UsageError(f"--scheduler {args.scheduler}: {exc}") from None
     png, summary = _plot(out, spec)
     payload = {"cases": len(result.rows), "computed": result.computed, "reused": result.reused,

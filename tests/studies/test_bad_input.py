@@ -227,6 +227,10 @@ CASES = {
     "sweep threshold without Q": (["sweep", "s_noq.toml"], "needs q_factor"),
     "sweep unknown model": (["sweep", "s_model.toml"], "model must be one of fem, modal"),
     "sweep steady on fem": (["sweep", "s_fem.toml"], "model must be one of modal, trimer"),
+    "sweep port out of range": (["sweep", "sweep.toml", "--scheduler", "tcp://127.0.0.1:99999"],
+                                "port in 1–65535"),
+    "sweep scheduler without port": (["sweep", "sweep.toml", "--scheduler", "tcp://host"],
+                                     "expected tcp://HOST:PORT"),
     "predict from an unpumped run": (["predict", "unpumped_fit.json", "--delta-prime-to", "0.2",
                                       "--use", "windowed"], "no δ′ to scale"),
 }

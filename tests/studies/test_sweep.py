@@ -101,6 +101,7 @@ def test_bad_sweep_input_is_a_one_line_error(tmp_path):
     good = spec_file(tmp_path, 'kind = "trimer"\n[fixed]\nepsilon = 0.01\nt_end = 10.0\n')
     assert_one_line_error(run_cli("sweep", good, "--scheduler", "tcp://127.0.0.1:9", "-o",
                                   tmp_path / "p"), "--scheduler")
+    assert not (tmp_path / "p").exists()        # no scheduler, nothing ran: no OUT left
 
 
 def test_a_predictor_without_an_answer_is_null_in_the_plot_summary():
