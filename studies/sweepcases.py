@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from .sweepchecks import TRIMER_FIELDS, check_case
+from .sweepchecks import TRIMER_FIELDS, check_case, with_device
 
 
 def _trimer_params(case: dict):
@@ -65,19 +65,6 @@ def trimer_basin_case(case: dict, folder) -> dict:
             "wall_s": time.perf_counter() - t0}
 
 
-def _with_device(case: dict) -> tuple[dict, dict]:
-    """(case, plate): the case's fields over its ``device`` file's, and the plate's own
-    description apart (:func:`fem.device.plate_part`: material, σ0, prestress model,
-    β_dK, the device record), for the model builders' ``plate=``."""
-    from fem.device import Device, plate_part
-
-    own = {k: v for k, v in case.items() if k != "device"}
-    device = Device.read(case["device"]).config_fields() if "device" in case else {}
-    rest, plate = plate_part(device)
-    own_rest, own_plate = plate_part(own)
-    return {**rest, **own_rest}, {**plate, **own_plate}
-
-
 _PREPARED: dict = {}   # per worker process: the last Simulation of each mesh (modes, operators)
 
 
@@ -86,7 +73,7 @@ def simulate_case(case: dict, folder) -> dict:
     from fem.config import SimulationConfig
 
     check_case("simulate", case)
-    fields, plate = _with_device(case)
+    fields, plate = with_device(case)
     values = {k: v for k, v in {**fields, **plate}.items() if k not in ("model", "modes")}
     cfg = SimulationConfig.from_dict(values)
     prefix = str(folder / "run")
@@ -122,7 +109,7 @@ def steady_case(case: dict, folder) -> dict:
     if case.get("model", "modal") == "trimer":
         out = steady(TrimerFamily(_trimer_params(case), branch=branch))
     else:
-        case, plate = _with_device(case)
+        case, plate = with_device(case)
         model = modal_model(case.get("mesh", "paper"), case["delta_prime"], case.get("modes"),
                             case.get("q_factor"), case.get("gamma_rad_per_us"), plate)
         out = steady(modal_family_on(model, branch))
@@ -137,7 +124,7 @@ def threshold_case(case: dict, folder) -> dict:
 
     check_case("threshold", case)
     t0 = time.perf_counter()
-    case, plate = _with_device(case)
+    case, plate = with_device(case)
     model = modal_model(case.get("mesh", "paper"), 0.1, case.get("modes"), case["q_factor"],
                         plate=plate)
     out = zero_state_threshold(model, case.get("detuning", 1.0), case.get("delta_prime_max", 0.5))

@@ -13,7 +13,8 @@ from __future__ import annotations
 import math
 
 TRIMER_FIELDS = ("epsilon", "delta", "k", "gamma", "alpha", "n")
-"""The discrete model's parameters (:class:`reduced.model.TrimerParams`)."""
+"""The discrete model's parameters (:class:`reduced.model.TrimerParams`): case fields here, flags
+of ``steady``, ``continuation`` and ``tongue`` (studies/commands/trimer.py adds them)."""
 
 FIELDS = {
     "trimer": TRIMER_FIELDS + ("t_end", "dt", "window", "initial", "initial_norm", "seed"),
@@ -87,18 +88,29 @@ def check_case(kind: str, case: dict) -> None:
         _check_plate(kind, case)
 
 
-def _check_plate(kind: str, case: dict) -> None:
-    """The device file, and (simulate) the whole run configuration."""
+def with_device(case: dict) -> tuple[dict, dict]:
+    """(case, plate): the case's fields over its ``device`` file's, and the plate's own
+    description apart (:func:`fem.device.plate_part`: material, σ0, prestress model,
+    β_dK, the device record), for the model builders' ``plate=``."""
     from fem.device import Device, plate_part
 
+    own = {k: v for k, v in case.items() if k != "device"}
     device = Device.read(case["device"]).config_fields() if "device" in case else {}
-    if kind == "simulate":
-        from fem.config import SimulationConfig
+    rest, plate = plate_part(device)
+    own_rest, own_plate = plate_part(own)
+    return {**rest, **own_rest}, {**plate, **own_plate}
 
-        own = {k: v for k, v in case.items() if k not in ("device", "model", "modes")}
-        rest, plate = plate_part(device)
-        SimulationConfig.from_dict({**rest, **plate, **own})
-    elif "delta_prime" in case:
-        _number("delta_prime", case["delta_prime"])
-        if not 0 <= case["delta_prime"] < 1:
-            raise ValueError(f"delta_prime must lie in [0, 1), got {case['delta_prime']!r}")
+
+def _check_plate(kind: str, case: dict) -> None:
+    """The device file and the run configuration the case describes, by
+    :class:`fem.config.SimulationConfig`'s own rules (δ′, Q, Γ, the material …): the whole
+    of it for ``simulate``, the modal model's fields for ``steady`` and ``threshold``."""
+    from fem.config import SimulationConfig
+
+    fields, plate = with_device(case)
+    if kind == "simulate":
+        values = {k: v for k, v in fields.items() if k not in ("model", "modes")}
+    else:
+        values = {k: fields[k] for k in ("mesh", "delta_prime", "q_factor", "gamma_rad_per_us")
+                  if k in fields}
+    SimulationConfig.from_dict({**values, **plate})

@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 from dynamics.orbits import PARAMETERS
+from studies.sweepchecks import TRIMER_FIELDS
 
 from .common import POSITIVE, UsageError, add_device, check_outputs, emit, number
 from .trimer import add_trimer_params, trimer_params
@@ -98,14 +99,12 @@ def register(sub) -> None:
     t.set_defaults(func=run_tongue)
 
 
-TRIMER_FLAGS = ("epsilon", "delta", "k", "gamma", "alpha", "n")
-"""The discrete model's flags (add_trimer_params)."""
 PLATE_FLAGS = ("mesh", "modes", "q_factor", "gamma_rad_per_us", "delta_prime", "harmonics",
                "floquet_modes")
 """The plate models' flags (modal, fem)."""
 
 
-def _flags_of_the_model(args, plate=PLATE_FLAGS, trimer=TRIMER_FLAGS) -> None:
+def _flags_of_the_model(args, plate=PLATE_FLAGS, trimer=TRIMER_FIELDS) -> None:
     """Refuse a flag given for another model than ``--model`` (it would be ignored):
     ``plate`` are the flags the discrete model does not use, ``trimer`` those the plate
     models do not use."""
@@ -325,7 +324,7 @@ def run_tongue(args) -> int:
     from studies.tongues import ModalTongue, TrimerTongue, threshold_at, tongue
 
     # the tongue sweeps Γ/2ω1 and δ′ (the trimer's δ) itself; --delta-prime is its grid
-    _flags_of_the_model(args, plate=("mesh", "modes"), trimer=TRIMER_FLAGS)
+    _flags_of_the_model(args, plate=("mesh", "modes"), trimer=TRIMER_FIELDS)
     swept = [f for f in ("delta", "gamma") if f in getattr(args, "given", set())]
     if args.model == "trimer" and swept:
         raise UsageError(f"{', '.join('--' + f for f in swept)}: the tongue sweeps δ and γ "
