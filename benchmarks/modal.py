@@ -15,7 +15,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 
 def main():
-    from fem.modal import DEFAULT_MODES, modal_basis, simulate_modal
+    from fem.modal import DEFAULT_MODES, simulate_modal
+    from fem.modal_operators import modal_operators
     from fem.config import SimulationConfig
     from fem.simulation import Simulation
     from fem.transient import simulate
@@ -33,7 +34,7 @@ def main():
     t0 = time.perf_counter()
     simulate_modal(cfg, n_modes=args.modes, progress=False, sim=sim, use_cache=False)
     modal_cold_s = time.perf_counter() - t0
-    modal_basis(sim, args.modes or DEFAULT_MODES)          # store it (untimed)
+    modal_operators(sim, args.modes or DEFAULT_MODES)      # store it (untimed)
     t0 = time.perf_counter()
     modal = simulate_modal(cfg, n_modes=args.modes, progress=False, sim=sim)
     modal_s = time.perf_counter() - t0

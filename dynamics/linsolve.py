@@ -7,6 +7,7 @@ MMD_AT_PLUS_A ordering, which is ~1000× slower to factor on these matrices).
 from __future__ import annotations
 
 import glob
+import importlib.util
 import os
 import sys
 
@@ -20,24 +21,31 @@ class FactorizationError(RuntimeError):
 
 
 def backend_name() -> str:
-    """The sparse direct solver in use: ``pardiso`` where pypardiso imports, else ``superlu``."""
-    try:
-        import pypardiso  # noqa: F401
-    except ImportError:
-        return "superlu"
-    return "pardiso"
+    """The sparse direct solver in use: ``pardiso`` where pypardiso is installed, else
+    ``superlu`` (looked up, not imported: importing it loads MKL)."""
+    return "pardiso" if importlib.util.find_spec("pypardiso") is not None else "superlu"
 
 
-def _pardiso_solver(pypardiso):
-    """A new PyPardisoSolver. Without ``PYPARDISO_MKL_RT`` pypardiso finds MKL by a
-    recursive glob of the Python prefix on every construction (0.7–0.8 s here, and a
-    plate builds three solvers): MKL is looked for once where its wheel puts it
-    (``<prefix>/lib``) and the library found is named in the environment, so every later
-    solver, and child processes, load it directly."""
+def _import_pypardiso():
+    """pypardiso, with MKL named for it first. Without ``PYPARDISO_MKL_RT`` pypardiso
+    finds MKL by a recursive glob of the Python prefix on every solver it builds, one of
+    them at import (0.7–0.9 s each here, and a plate builds three): MKL is looked for once
+    where its wheel puts it (``<prefix>/lib``) and the library found is named in the
+    environment, so every later solver, and child processes, load it directly."""
     if "PYPARDISO_MKL_RT" not in os.environ:
         found = sorted(glob.glob(os.path.join(sys.prefix, "lib", "*mkl_rt*")), key=len)
         if found:
             os.environ["PYPARDISO_MKL_RT"] = found[0]
+    try:
+        import pypardiso
+    except OSError:          # the hint did not load: let pypardiso search as it does
+        os.environ.pop("PYPARDISO_MKL_RT", None)
+        import pypardiso
+    return pypardiso
+
+
+def _pardiso_solver(pypardiso):
+    """A new PyPardisoSolver (MKL located by :func:`_import_pypardiso`)."""
     try:
         solver = pypardiso.PyPardisoSolver()
     except OSError:          # the hint did not load: let pypardiso search as it does
@@ -66,8 +74,7 @@ class Factorized:
         self.backend = backend
         if backend in ("auto", "pardiso"):
             try:
-                import pypardiso
-
+                pypardiso = _import_pypardiso()
                 self._solver = _pardiso_solver(pypardiso)
                 self._solver.set_matrix_type(2 if symmetric else 11)
                 self._matrix = sparse.triu(matrix, format="csr") if symmetric else matrix.copy()

@@ -10,7 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import find_peaks
 
 SETTLED_SPREAD = 0.02
 """Refined peaks over the final window spreading by more than this: not settled."""
@@ -34,6 +33,8 @@ def _crest_spacing(x: np.ndarray) -> int:
 
 def _sampled_maxima(x: np.ndarray) -> np.ndarray:
     """Indices of the sampled local maxima of x, one per crest, none at either end."""
+    from scipy.signal import find_peaks     # 0.8 s to import: only where a trace is read
+
     idx, _ = find_peaks(x, distance=_crest_spacing(x))
     return idx[(idx > 0) & (idx < len(x) - 1)]
 

@@ -1,7 +1,18 @@
-"""Plate physics: material, forms, clamped Argyris operators, eigen study (rad/µs, µm, pg)."""
-from .eigen import EigenResult, eigen_study
-from .material import Material, Prestress, boundary_layer_width_um
-from .operators import PlateOperators, plate_operators
+"""Plate physics: material, forms, clamped Argyris operators, eigen study (rad/µs, µm, pg).
 
-__all__ = ["Material", "Prestress", "boundary_layer_width_um", "PlateOperators",
-           "plate_operators", "EigenResult", "eigen_study"]
+The names below load on first use (PEP 562): ``import fem.material`` for a command
+line's choices costs the material module, not the eigen solver and the mesh stack.
+"""
+import importlib
+
+_HOMES = {"Material": "material", "Prestress": "material",
+          "boundary_layer_width_um": "material", "PlateOperators": "operators",
+          "plate_operators": "operators", "EigenResult": "eigen", "eigen_study": "eigen"}
+
+__all__ = list(_HOMES)
+
+
+def __getattr__(name: str):
+    if name in _HOMES:
+        return getattr(importlib.import_module(f".{_HOMES[name]}", __name__), name)
+    raise AttributeError(f"module 'fem' has no attribute '{name}'")

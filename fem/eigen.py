@@ -19,6 +19,8 @@ j to j+1. The ccw mode is the one the modulation of eq:stressmod amplifies (see
 """
 from __future__ import annotations
 
+import hashlib
+import json
 import time
 from dataclasses import dataclass, field
 
@@ -29,7 +31,7 @@ from dynamics.ring import pumped_doublet
 from meshes.io import TrimerMesh
 
 from .material import Material, Prestress
-from .operators import PlateOperators, plate_operators
+from .operators import PlateOperators, cached, plate_operators
 from .units import rad_per_us_to_mhz
 
 
@@ -253,8 +255,8 @@ def canonical_pair(pair: np.ndarray, probe, m: int = 1) -> tuple[np.ndarray, dic
 
 
 def eigen_study(trimesh: TrimerMesh, n: int = 6, material: Material = Material(),
-                prestress: Prestress = Prestress(), operators: PlateOperators | None = None
-                ) -> EigenResult:
+                prestress: Prestress = Prestress(), operators: PlateOperators | None = None,
+                use_cache: bool = True) -> EigenResult:
     """Lowest ``n`` prestressed eigenmodes of the clamped plate (shift-invert at 0).
 
     Parameters
@@ -267,13 +269,24 @@ def eigen_study(trimesh: TrimerMesh, n: int = 6, material: Material = Material()
         Plate material and per-region prestress.
     operators
         Pre-assembled operators (else taken from the cache or assembled).
+    use_cache
+        Take the eigenpairs from the on-disk cache, per mesh, material, prestress and n
+        (0.9 s of shift-invert Lanczos on `paper` a study; the Lanczos start is fixed, so
+        a stored study is the one a fresh solve returns).
     """
     if n < 3:
         raise ValueError(f"need at least 3 modes for the trimer (got n = {n})")
     ops = operators or plate_operators(trimesh)
     t0 = time.perf_counter()
-    lam, modes = lowest_modes(ops.stiffness_matrix(material, prestress),
-                              ops.mass_matrix(material), ops.clamp, n)
+    key = json.dumps([material.to_dict(), prestress.to_dict(), n], sort_keys=True)
+
+    def solve():
+        lam, modes = lowest_modes(ops.stiffness_matrix(material, prestress),
+                                  ops.mass_matrix(material), ops.clamp, n)
+        return {}, {"lam": lam, "modes": modes}
+    _, pairs, _ = cached(trimesh, "eigen-" + hashlib.sha256(key.encode()).hexdigest()[:12],
+                         solve, use_cache)
+    lam, modes = pairs["lam"], pairs["modes"].copy()
     probe = ops.centroid_probe
     # sign convention: the largest centroid value of each mode is positive
     for i in range(n):

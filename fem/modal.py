@@ -15,8 +15,6 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import hashlib
-import json
 import time
 
 import numpy as np
@@ -27,9 +25,7 @@ from dynamics.periodic import monodromy
 from runfiles import RunLock, RunPaths
 
 from .config import SimulationConfig
-from .eigen import eigen_study
-from .operators import cached
-from .quartic import StretchingQuartic
+from .modal_operators import modal_operators
 from .simulation import Simulation
 from .transient import RunResult, run_metadata, sample_times, write_run_files
 from .units import NM_PER_UM
@@ -42,34 +38,6 @@ by the chiral amplitude): without it the steady amplitude is 0.5 % high at δ′
 2.4 % at 0.2; with 34/40/50 modes it stays within 0.1 % (docs/modal.md)."""
 
 
-def free_mode_basis(sim: Simulation, n_modes: int) -> np.ndarray:
-    """The lowest ``n_modes`` modes of the run's plate, M-orthonormal in free coordinates,
-    without the quartic: a basis for Floquet multipliers
-    (:func:`fem.plate_floquet.floquet_multipliers`), an eigen study only."""
-    modes = sim.modes
-    if n_modes > modes.modes.shape[1]:
-        p = sim.plate
-        modes = eigen_study(sim.trimesh, n=n_modes, material=p.material,
-                            prestress=sim.modes.prestress, operators=sim.ops)
-    return sim.free_modes(n_modes, modes)
-
-
-def modal_basis(sim: Simulation, n_modes: int, use_cache: bool = True):
-    """The lowest ``n_modes`` M-orthonormal modes in free coordinates and their quartic
-    matrix A, memoised on disk per mesh, material, prestress and N (A costs one in-plane
-    solve per mode pair: ~N²/2)."""
-    p = sim.plate
-    key = json.dumps([p.operators.key_of("mesh", "material", "prestress", "prestress_model",
-                                         "nonlinear_order"), n_modes])
-    tag = "modal-" + hashlib.sha256(key.encode()).hexdigest()[:12]
-
-    def build():
-        phi = free_mode_basis(sim, n_modes)
-        return {}, {"phi": phi, "quartic": StretchingQuartic.build(p, phi)}
-    _, dense, _ = cached(sim.trimesh, tag, build, use_cache)
-    return dense["phi"], dense["quartic"]
-
-
 class ModalModel:
     """q̈ + C q̇ + [Ω² + δ′(cos Γt K_c − sin Γt K_s)] q + f_nl(q) = 0.
 
@@ -80,21 +48,19 @@ class ModalModel:
 
     def __init__(self, sim: Simulation, n_modes: int = 6, use_cache: bool = True,
                  nonlinear: bool | None = None):
-        p = sim.plate
         self.sim, self.n = sim, n_modes
-        self.nonlinear = p.nonlinear if nonlinear is None else nonlinear
-        phi, quartic = modal_basis(sim, n_modes, use_cache)
-        self.phi = phi
-        ops = p.operators
-        self.k0 = phi.T @ (ops.k0 @ phi)
-        self.kc = phi.T @ (ops.k_cos @ phi)
-        self.ks = phi.T @ (ops.k_sin @ phi)
-        self.rayleigh = ops.rayleigh
-        self.c = phi.T @ (ops.damping @ phi)
-        self.probe = ops.probe @ phi
-        self.delta_prime, self.gamma = p.modulation.delta_prime, p.modulation.gamma_rad_per_us
-        self.pump_phase = p.modulation.phase
-        self.stretch = StretchingQuartic(p, phi, quartic)
+        self.nonlinear = sim.cfg.nonlinear if nonlinear is None else nonlinear
+        ops = modal_operators(sim, n_modes, use_cache)
+        self.phi = ops.phi
+        self.k0, self.kc, self.ks = ops.k0, ops.k_cos, ops.k_sin
+        self.rayleigh = sim.cfg.damping(sim.omega1)
+        self.c = self.rayleigh.matrix(ops.gram, ops.k0)
+        self.probe = ops.probe
+        mod = sim.modulation
+        self.delta_prime, self.gamma, self.pump_phase = mod.delta_prime, mod.gamma_rad_per_us, \
+            mod.phase
+        self.stretch = ops.stretching()
+        self._mass_phi = ops.mass_phi
         # [K0; δ′K_c; −δ′K_s] stacked: the modulated stiffness force in one product
         self._k3 = np.vstack([self.k0, self.delta_prime * self.kc, -self.delta_prime * self.ks])
         # the model protocol (dynamics.SecondOrderModel)
@@ -108,7 +74,7 @@ class ModalModel:
         damping α_dM (1/µs; the stiffness part β_dK stays); the basis and the quartic are
         shared."""
         new = copy.copy(self)
-        mod = self.sim.plate.modulation
+        mod = self.sim.modulation
         mod = dataclasses.replace(
             mod, delta_prime=mod.delta_prime if delta_prime is None else float(delta_prime),
             gamma_rad_per_us=self.gamma if gamma_rad_per_us is None else float(gamma_rad_per_us))
@@ -130,6 +96,7 @@ class ModalModel:
         new.stretch = self.stretch.restricted(modes)   # checks the indices
         ix = np.ix_(modes, modes)
         new.n, new.phi, new.probe = len(modes), self.phi[:, modes], self.probe[:, modes]
+        new._mass_phi = self._mass_phi[:, modes]
         new.k0, new.kc, new.ks, new.c = self.k0[ix], self.kc[ix], self.ks[ix], self.c[ix]
         new._k3 = np.vstack([new.k0, new.delta_prime * new.kc, -new.delta_prime * new.ks])
         new.mass, new.damping, new.norm_weights = np.eye(new.n), new.c, np.ones(new.n)
@@ -168,8 +135,7 @@ class ModalModel:
 
     def project(self, y, v):
         """Modal (q, q̇) of a free-coordinate state (M-orthogonal projection)."""
-        m = self.sim.plate.operators.mass
-        return self.phi.T @ (m @ y), self.phi.T @ (m @ v)
+        return self._mass_phi.T @ y, self._mass_phi.T @ v
 
 
 def linear_floquet_growth(sim: Simulation, n_modes: int = 6) -> float:

@@ -68,5 +68,11 @@ class ParametricOperators:
     def key_of(self, *names: str) -> str:
         """A hash of the entries ``names`` of :attr:`description` (a cache of what does
         not depend on the others: the modes do not depend on the damping)."""
-        text = json.dumps({k: self.description[k] for k in names}, sort_keys=True)
-        return hashlib.sha256(text.encode()).hexdigest()[:16]
+        return description_key(self.description, *names)
+
+
+def description_key(description: dict, *names: str) -> str:
+    """A hash of the entries ``names`` of a plate's description
+    (:attr:`ParametricOperators.description`, :func:`fem.vonkarman.plate_description`)."""
+    text = json.dumps({k: description[k] for k in names}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]

@@ -12,6 +12,8 @@ period elongation would otherwise detune the pumped mode from Γ/2); docs/transi
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy.sparse.linalg import factorized
 
@@ -25,7 +27,7 @@ from .eigen import eigen_study
 from .material import Prestress
 from .operators import plate_operators
 from .units import NM_PER_UM
-from .vonkarman import Modulation, VonKarmanPlate
+from .vonkarman import Modulation, VonKarmanPlate, plate_description
 
 
 def free_coordinates(clamp, fields: np.ndarray) -> np.ndarray:
@@ -85,15 +87,29 @@ class Simulation:
         self.t0 = 0.0 if self.previous is None else self.previous.t_us
         phase = 0.0 if self.previous is None else \
             self.previous.pump_phase_rad - self.gamma * self.t0
-        self.plate = VonKarmanPlate(
-            self.ops, self.material, self.prestress,
-            Modulation(cfg.delta_prime, self.gamma, phase, self.trimesh.n_regions),
-            damping=cfg.damping(self.omega1),
-            prestress_model=cfg.prestress_model, nonlinear=cfg.nonlinear)
-        self.correction, self.model = None, self.plate
-        if cfg.prewarp_modes:
-            self.correction = self._prewarp(cfg.prewarp_modes)
-            self.model = Prewarped(self.plate, self.correction)
+        self.modulation = Modulation(cfg.delta_prime, self.gamma, phase, self.trimesh.n_regions)
+        self.correction = self._prewarp(cfg.prewarp_modes) if cfg.prewarp_modes else None
+
+    @functools.cached_property
+    def plate(self) -> VonKarmanPlate:
+        """The von Kármán plate of the run, built on first use (2.9 s on `paper`: a modal
+        model loaded from its cache never needs it)."""
+        cfg = self.cfg
+        return VonKarmanPlate(self.ops, self.material, self.prestress, self.modulation,
+                              damping=cfg.damping(self.omega1),
+                              prestress_model=cfg.prestress_model, nonlinear=cfg.nonlinear)
+
+    @functools.cached_property
+    def model(self):
+        """What the integrator steps: the plate, or the plate with its prewarped inertia."""
+        return self.plate if self.correction is None else Prewarped(self.plate, self.correction)
+
+    @property
+    def description(self) -> dict:
+        """The plate's whole physical description (:attr:`fem.parametric.ParametricOperators.description`),
+        without building the plate: what its caches are keyed by."""
+        return plate_description(self.trimesh.key, self.material, self.prestress,
+                                 self.cfg.prestress_model, self.cfg.damping(self.omega1))
 
     def _prewarp(self, n: int):
         """Inertia correction of the lowest ``n`` modes (of k_lin0, the operator the

@@ -55,7 +55,7 @@ def chiral_start(model: ModalModel, amplitude_nm: float, phase_rad: float) -> np
     psi = sim.modes.chiral_modes["ccw"]
     a = (sim.ops.centroid_probe @ psi)[0]
     z = amplitude_nm / NM_PER_UM / abs(a) * np.exp(
-        1j * (0.5 * sim.plate.modulation.phase(0.0) + phase_rad - np.angle(a)))
+        1j * (0.5 * model.pump_phase(0.0) + phase_rad - np.angle(a)))
     w = psi * z
     y, v = free_coordinates(sim.ops.clamp, np.column_stack([w.real, (1j * model.gamma / 2 * w).real])).T
     q, qv = model.project(y, v)

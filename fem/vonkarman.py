@@ -72,6 +72,16 @@ class Modulation:
 NONLINEAR_ORDER = 6
 
 
+def plate_description(mesh_key: str, material: Material, prestress: Prestress,
+                      prestress_model: str, damping: RayleighDamping,
+                      nonlinear_order: int = NONLINEAR_ORDER) -> dict:
+    """The whole physical description of a plate (JSON-ready): what
+    :class:`fem.parametric.ParametricOperators` were built from and its caches are keyed by."""
+    return {"mesh": mesh_key, "material": material.to_dict(), "prestress": prestress.to_dict(),
+            "prestress_model": prestress_model, "damping": dataclasses.asdict(damping),
+            "nonlinear_order": nonlinear_order}
+
+
 class VonKarmanPlate:
     """M ÿ + C ẏ + f(y, t) = 0 for the clamped von Kármán trimer plate.
 
@@ -131,9 +141,8 @@ class VonKarmanPlate:
         self.mass_damping = damping.mass_proportional
         self.probe = (operators.centroid_probe @ T).tocsr()
         self.operators = ParametricOperators(
-            {"mesh": operators.trimesh.key, "material": material.to_dict(),
-             "prestress": prestress.to_dict(), "prestress_model": prestress_model,
-             "damping": dataclasses.asdict(damping), "nonlinear_order": nonlinear_order},
+            plate_description(operators.trimesh.key, material, prestress, prestress_model,
+                              damping, nonlinear_order),
             self.mass, self.damping, damping, self.k_lin0, self.k_cos, self.k_sin,
             tuple(self.delta_k), T, self.probe)
 

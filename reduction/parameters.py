@@ -10,8 +10,8 @@ import json
 import numpy as np
 
 from fem.config import PLATE_FIELDS, SimulationConfig
-from fem.modal import DEFAULT_MODES, ModalModel
-from fem.quartic import StretchingQuartic
+from fem.modal import DEFAULT_MODES
+from fem.modal_operators import modal_operators
 from fem.simulation import Simulation
 from fem.units import NM_PER_UM
 
@@ -39,13 +39,11 @@ def discrete_parameters(sim: Simulation, with_internal_resonance: bool = False,
     singlets near 3ω1 among the lowest ``resonance_modes`` (:mod:`fem.internal_resonance`).
     """
     n = sim.trimesh.n_regions
-    model = ModalModel(sim, n)
-    psi = model.phi @ _localising(sim, n)                # columns ψ_j, free coordinates
-    p = sim.plate
+    ops = modal_operators(sim, n)          # the band's Galerkin operators, from the cache
+    b = _localising(sim, n)                # ψ = Φ b
     w0, w1 = sim.omega0, sim.omega1
-    ops = p.operators
-    k_psi = psi.T @ (ops.k0 @ psi) / w0 ** 2
-    d = [psi.T @ (ops.region_stiffness[j] @ psi) / w0 ** 2 for j in range(n)]
+    k_psi = b.T @ ops.k0 @ b / w0 ** 2
+    d = [b.T @ ops.region_stiffness[j] @ b / w0 ** 2 for j in range(n)]
     delta = float(np.mean([d[j][j, j] for j in range(n)]))
     neighbour = float(np.mean([d[j][(j + 1) % n, (j + 1) % n] for j in range(n)]))
     # the pump's coupling of the doublet m to itself, δ = |(1/N) Σ_j e^{iβ_j} vᵀ D_j v|
@@ -54,11 +52,12 @@ def discrete_parameters(sim: Simulation, with_internal_resonance: bool = False,
     v = np.exp(2j * np.pi * ((n - 1) // 2) * np.arange(n) / n)
     pumped = float(abs(np.mean([np.exp(2j * np.pi * j / n) * (v @ d[j] @ v)
                                 for j in range(n)])))
-    # quartic in ψ coordinates: U_nl(x) for x = e_j, and the cross terms for scale
-    stretch = StretchingQuartic(p, psi)
-    cubic = np.array([stretch.force(e) for e in np.eye(n)])        # f(x = e_j)
+    # quartic in ψ coordinates, U_ψ(x) = U_Φ(b x): f(x = e_j) = bᵀ f_Φ(b e_j), and the
+    # cross terms for scale
+    stretch = ops.stretching()
+    cubic = np.array([b.T @ stretch.force(b @ e) for e in np.eye(n)])
     a_self = float(np.mean(np.diag(cubic)))
-    centroid = np.abs(np.diag(ops.probe @ psi)) * NM_PER_UM   # nm of centroid motion per unit x
+    centroid = np.abs(np.diag(ops.probe @ b)) * NM_PER_UM   # nm of centroid motion per unit x
     alpha = a_self / w0 ** 2 / float(np.mean(centroid)) ** 2
     nearest = float(-np.mean([k_psi[j, (j + 1) % n] for j in range(n)]))
     out = {
@@ -70,14 +69,14 @@ def discrete_parameters(sim: Simulation, with_internal_resonance: bool = False,
         "nearest_neighbour_k": nearest,
         "delta_per_delta_prime": delta, "neighbour_delta_per_delta_prime": neighbour,
         "pumped_delta_per_delta_prime": pumped,
-        "epsilon": ops.rayleigh.epsilon(w1, w0),
+        "epsilon": sim.cfg.damping(w1).epsilon(w1, w0),
         "alpha": alpha, "alpha_unit": "1/nm² of centroid displacement",
         "cubic_cross_to_self": float(np.abs(cubic - np.diag(np.diag(cubic))).max() / a_self),
         "omega0_rad_per_us": w0, "omega1_rad_per_us": w1,
-        "prestress_model": ops.description["prestress_model"],
+        "prestress_model": sim.cfg.prestress_model,
     }
     if with_internal_resonance:     # an eigen study of the resonance modes: only where asked
-        out["internal_resonance"] = internal_resonance(sim, psi / centroid, w1 / w0,
+        out["internal_resonance"] = internal_resonance(sim, ops.phi @ b / centroid, w1 / w0,
                                                        n_modes=resonance_modes)
     return out
 

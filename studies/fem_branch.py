@@ -102,7 +102,7 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
     from dynamics.continuation import ContinuationSettings, continue_branch
     from fem.harmonic_balance import HARMONICS
     from fem.harmonic_continuation import HarmonicBranch, orbit_pair
-    from fem.modal import free_mode_basis
+    from fem.modal_operators import free_mode_basis
     from fem.plate_family import PlateFamily
 
     t_wall = time.perf_counter()

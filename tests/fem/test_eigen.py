@@ -141,11 +141,11 @@ def test_a_corrupted_cache_entry_is_discarded_and_rebuilt(coarse_mesh, tmp_path,
 def test_the_modal_basis_cache_is_keyed_by_the_physics(coarse_mesh, tmp_path, monkeypatch):
     """A cached modal basis is never reused for another prestress (or material)."""
     from fem.config import SimulationConfig
-    from fem.modal import modal_basis
+    from fem.modal_operators import modal_operators
     from fem.simulation import Simulation
     monkeypatch.setenv("CHIRAL_PLATES_CACHE", str(tmp_path))
     base = SimulationConfig(mesh="coarse", prewarp_modes=0)
-    phi, a = modal_basis(Simulation(base), 4)
-    phi2, a2 = modal_basis(Simulation(base.replace(sigma0_pa=2e7)), 4)
-    assert len(list(tmp_path.glob("modal-*.npz"))) == 2
+    a = modal_operators(Simulation(base), 4).quartic
+    a2 = modal_operators(Simulation(base.replace(sigma0_pa=2e7)), 4).quartic
+    assert len(list(tmp_path.glob("modalops-*.npz"))) == 2
     assert not np.allclose(a, a2)

@@ -4,7 +4,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from fem.modal import ModalModel, free_mode_basis, simulate_modal
+from fem.modal import ModalModel, simulate_modal
+from fem.modal_operators import free_mode_basis
 from reduction.parameters import discrete_parameters
 from fem.config import SimulationConfig
 from fem.simulation import Simulation
