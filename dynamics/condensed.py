@@ -14,9 +14,12 @@ S + a K is).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy import sparse
+
+if TYPE_CHECKING:
+    from scipy import sparse
 
 
 @dataclass(frozen=True)
@@ -29,6 +32,8 @@ class CondensedTangent:
 
     def solver(self, shift, scale: float, factorized):
         """A solver of ``shift`` + ``scale`` K through the bordered system."""
+        from scipy import sparse    # a command line that only parses its flags pays no scipy
+
         n = self.ww.shape[0]
         block = sparse.bmat([[shift + scale * self.ww, scale * self.wu],
                              [scale * self.wu.T, scale * self.uu]], format="csr")

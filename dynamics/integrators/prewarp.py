@@ -16,7 +16,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..lowrank import LowRankUpdated
 from .base import Integrator, discrete_frequency
@@ -40,6 +39,8 @@ class InertiaCorrection:
 
 def prewarp_factors(integrator: Integrator, omegas, dt: float) -> np.ndarray:
     """c_k such that ``integrator`` rings ω_k/√(1 − c_k) at exactly ω_k."""
+    from scipy.optimize import brentq      # 0.3 s to import: only where a run prewarps
+
     out = []
     for w in np.asarray(omegas, float):
         target = lambda x: discrete_frequency(integrator, x, dt) - w  # noqa: E731
