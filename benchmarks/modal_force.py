@@ -1,6 +1,8 @@
-"""The modal model's hot path: one stretching force ∂U_nl/∂q (fem/quartic.py), the
-symmetric dsymv on the full quartic against the packed dspmv it replaced, on the same
-quartic and the same q in the same run; both forces agree to round-off. One JSON line last.
+"""The modal model's hot path (fem/quartic.py), each against what it replaced, on the same
+quartic and the same q in the same run, agreeing to round-off: one stretching force
+∂U_nl/∂q, the symmetric dsymv on the full quartic against the packed dspmv; one Jacobian
+(what the shooting's variational flow evaluates at every stage), Dᵀ on its fixed sparsity
+pattern against D built from triplets. One JSON line last.
 
     python benchmarks/modal_force.py [--mesh coarse] [--modes 34]
 """
@@ -45,13 +47,31 @@ def main():
         s = dspmv(len(quartic.pairs), 1.0, packed, quartic.pair_products(q))
         return 2 * (s[quartic.index] @ q)
 
+    def triplet_jacobian():
+        from scipy import sparse
+        pp = quartic.pair_products(q)
+        s = quartic.matrix @ pp
+        rows = np.arange(len(quartic.pairs))
+        left, right, w = quartic._left, quartic._right, quartic.weight
+        d = sparse.csr_matrix((np.concatenate([w * q[right], w * q[left]]),
+                               (np.tile(rows, 2), np.concatenate([left, right]))),
+                              shape=(len(quartic.pairs), quartic.n))
+        return np.asarray(d.T @ (d.T @ quartic.matrix).T) + 2 * s[quartic.index]
+
+    jac_us = per_call_us(lambda: quartic.jacobian(q), args.calls // 10)
+    jac_old_us = per_call_us(triplet_jacobian, args.calls // 10)
+    j_new, j_old = quartic.jacobian(q), triplet_jacobian()
     new_us = per_call_us(lambda: quartic.force(q), args.calls)
     old_us = per_call_us(packed_force, args.calls)
     f_new, f_old = quartic.force(q), packed_force()
     out = {"benchmark": "modal_force", "mesh": args.mesh, "modes": quartic.n,
            "pairs": len(quartic.pairs), "dsymv_us": round(new_us, 1),
            "packed_dspmv_us": round(old_us, 1), "speedup": round(old_us / new_us, 2),
-           "max_rel_difference": float(np.abs(f_new - f_old).max() / np.abs(f_old).max())}
+           "max_rel_difference": float(np.abs(f_new - f_old).max() / np.abs(f_old).max()),
+           "jacobian_us": round(jac_us, 1), "triplet_jacobian_us": round(jac_old_us, 1),
+           "jacobian_speedup": round(jac_old_us / jac_us, 2),
+           "jacobian_max_rel_difference": float(np.abs(j_new - j_old).max()
+                                                / np.abs(j_old).max())}
     print(json.dumps(out))
 
 

@@ -23,7 +23,14 @@ class StretchingQuartic:
             self.index[l, m] = self.index[m, l] = i
         self.weight = np.array([1.0 if l == m else 2.0 for l, m in self.pairs])
         self._left, self._right = np.array(self.pairs).T
-        self._rows = np.arange(len(self.pairs))
+        # Dᵀ = ∂(pair products)/∂q transposed, N × P, has a fixed pattern: entries (l, p)
+        # and (m, p) of pair p = (l, m), merged where l = m; its values are summed into
+        # the pattern's slots (building it from triplets each call cost 40 % of a Jacobian)
+        p = len(self.pairs)
+        flat = np.concatenate([self._left, self._right]) * p + np.tile(np.arange(p), 2)
+        pattern, self._slot = np.unique(flat, return_inverse=True)
+        self._dt_indices = (pattern % p).astype(np.int32)
+        self._dt_indptr = np.searchsorted(pattern // p, np.arange(n + 1)).astype(np.int32)
         # A is symmetric, so its C-ordered array read as Fortran (the transpose, no copy)
         # is A for BLAS: dsymv on it beats the packed dspmv 1.5× on one BLAS thread (48
         # against 69 µs a force on `coarse`'s 34 modes), 2× on two
@@ -82,10 +89,10 @@ class StretchingQuartic:
         sparse: the product costs 2P² rather than P²N) and S[k, m] = (A pp)_{(k,m)}."""
         pp = self.pair_products(q)
         s = dsymv(1.0, self._blas, pp)
-        d = sparse.csr_matrix((np.concatenate([self.weight * q[self._right],
-                                               self.weight * q[self._left]]),
-                               (np.tile(self._rows, 2),
-                                np.concatenate([self._left, self._right]))),
-                              shape=(len(self.pairs), self.n))
-        ad = (d.T @ self.matrix).T                  # A D (A symmetric), dense P × N
-        return np.asarray(d.T @ ad) + 2 * s[self.index]
+        values = np.concatenate([self.weight * q[self._right], self.weight * q[self._left]])
+        dt = sparse.csr_matrix((np.bincount(self._slot, weights=values,
+                                            minlength=len(self._dt_indices)),
+                                self._dt_indices, self._dt_indptr),
+                               shape=(self.n, len(self.pairs)))
+        dta = dt @ self.matrix                      # Dᵀ A, dense N × P
+        return dt @ dta.T + 2 * s[self.index]
