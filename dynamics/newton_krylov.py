@@ -91,8 +91,12 @@ def newton_krylov(residual, jacobian, preconditioner, x0: np.ndarray, scale: flo
         converged = history[-1] <= tol or small_step
         if converged:
             break
-        # Eisenstat–Walker choice 2: η = 0.9 (‖R_k‖/‖R_{k−1}‖)², kept from falling too fast
-        eta = float(np.clip(0.9 * (history[-1] / history[-2]) ** 2, 1e-6, 1e-2))
+        # Eisenstat–Walker choice 2: η = 0.9 (‖R_k‖/‖R_{k−1}‖)², kept from falling too fast,
+        # and never tighter than the tolerance asks: a step solved to η leaves about
+        # η‖R_k‖, so η = tol/(2‖R_k‖) already ends below tol (Kelley's safeguard against
+        # over-solving the last step)
+        eta = float(np.clip(max(0.9 * (history[-1] / history[-2]) ** 2,
+                                0.5 * tol / history[-1]), 1e-6, 1e-2))
         if count.n > refresh_after or info != 0:
             solve_p, built = preconditioner(x), built + 1
     return NewtonKrylovResult(x, history[-1], it, krylov, built, bool(converged),
