@@ -65,6 +65,26 @@ class CentroidTraces:
         self.require_frequencies()
         return self.omega1_rad_per_us / self.omega0_rad_per_us
 
+    def end_state(self) -> dict:
+        """The class of the state the traces end in (:func:`dynamics.readouts.classify_end_state`
+        over the final tenth, read at the response frequency ω1) with ``reason``, one line
+        saying why a state that is not ``chiral`` is not."""
+        from dynamics.readouts import CHIRAL_TOLERANCE_RAD, classify_end_state
+
+        self.require_frequencies()
+        out = classify_end_state(self.time_us, self.w_nm, self.omega1_rad_per_us)
+        reasons = {
+            "chiral": "equal amplitudes, phases evenly spaced",
+            "unsettled": "its peaks still change by more than 2 % over the final tenth",
+            "decayed": "its final amplitude is under 1 % of its largest",
+            "non-chiral": lambda: (
+                "amplitudes " + " / ".join(f"{a:.4g}" for a in out["amplitude"]) + " nm, "
+                f"Δφ_max {out['delta_phi_max_rad']:.3g} rad (chiral: equal to 5 %, "
+                f"≤ {CHIRAL_TOLERANCE_RAD:g} rad)")}
+        reason = reasons[out["state"]]
+        out["reason"] = reason() if callable(reason) else reason
+        return out
+
     def require_frequencies(self):
         """Refuse traces whose ω0 and ω1 are unknown or not positive."""
         if self.omega0_rad_per_us is None or self.omega1_rad_per_us is None:

@@ -199,6 +199,37 @@ def xy(rows, ax_of, plot) -> dict:
 
 KINDS = {"basin": basin, "amplitude": amplitude, "threshold": threshold,
          "basin-radius": basin_radius, "xy": xy}
+KEYS = {"basin": (), "amplitude": ("curve", "fit_delta_prime", "extended"), "threshold": (),
+        "basin-radius": ("x",), "xy": ("x", "y", "color")}
+"""The keys each kind reads besides ``kind`` and ``title``."""
+
+
+def check_plot(plot: dict, cases: list[dict]) -> None:
+    """A ``[plot]`` section a sweep of ``cases`` can draw, or ValueError naming what is
+    wrong: checked before the sweep runs (a column the cases have not written yet is
+    checked by :func:`plot_table`)."""
+    kind = plot.get("kind")
+    if kind not in KINDS:
+        raise ValueError(f"[plot] kind must be one of {', '.join(KINDS)}, got {kind!r}")
+    unknown = sorted(set(plot) - {"kind", "title", *KEYS[kind]})
+    if unknown:
+        raise ValueError(f"[plot] kind = {kind!r} reads no {', '.join(unknown)} "
+                         f"(it reads {', '.join(('title',) + KEYS[kind])})")
+    if kind == "xy" and not {"x", "y"} <= set(plot):
+        raise ValueError("[plot] kind = 'xy' needs x and y (column names)")
+    for key in ("x", "y", "color", "title", "curve"):
+        if key in plot and not (isinstance(plot[key], str) and plot[key].strip()):
+            raise ValueError(f"[plot] {key} must be a non-empty string")
+    if "extended" in plot and not isinstance(plot["extended"], bool):
+        raise ValueError("[plot] extended must be true or false")
+    if "curve" in plot and not Path(plot["curve"]).is_file():
+        raise ValueError(f"[plot] curve = {plot['curve']!r}: no such file (a CURVE.csv of "
+                         "chiral-plates continuation)")
+    if "fit_delta_prime" in plot:
+        d0 = plot["fit_delta_prime"]
+        if not any(isinstance(d0, (int, float)) and not isinstance(d0, bool)
+                   and c.get("delta_prime") == d0 for c in cases):
+            raise ValueError(f"[plot] fit_delta_prime = {d0!r} is the δ′ of no case")
 
 
 def plot_table(rows: list[dict], plot: dict, path) -> dict:

@@ -8,6 +8,8 @@ from .common import POSITIVE, UsageError, add_json, check_outputs, emit, number
 
 WINDOWS = ("growth", "ringdown", "converged")
 RATIOS = ("delta", "alpha", "epsilon", "omega")
+NO_PLATE = ("--model extended needs a run file whose configuration names its mesh and δ′ "
+            "(a CSV carries neither)")
 
 
 def register(sub) -> None:
@@ -31,6 +33,9 @@ def register(sub) -> None:
     ft.add_argument("--model", choices=["trimer", "extended"], default="trimer",
                     help="extended: also record the plate's A1 singlets near 3ω1 a priori "
                          "(from the run's mesh; reduced/extended.py) for predict")
+    ft.add_argument("--allow-non-chiral", action="store_true",
+                    help="fit a run that does not end in a settled chiral state (the discrete "
+                         "model describes one); FIT.json records it under run_state")
     ft.add_argument("--plot", help="write a PNG of traces, envelope, windows and fits")
     ft.add_argument("-o", "--output", help="write the fit as JSON (input of predict)")
     add_json(ft)
@@ -65,15 +70,25 @@ def run_fit(args) -> int:
     for name, (a, b) in windows.items():
         if not a < b:
             raise UsageError(f"--{name}-window T0 T1 needs T0 < T1 (got {a} {b})")
-    t0 = time.perf_counter()
     if args.model == "extended" and args.no_global:
         raise UsageError("--model extended is a global fit: drop --no-global")
+    if args.model == "extended" and not traces.config:
+        raise UsageError(NO_PLATE)
+    state = traces.end_state()
+    if state["state"] != "chiral" and not args.allow_non_chiral:
+        raise UsageError(f"{args.traces} ends {state['state']} ({state['reason']}): the discrete "
+                         "model describes a settled chiral state; --allow-non-chiral fits anyway")
+    t0 = time.perf_counter()
     extended = _apriori_singlets(traces) if args.model == "extended" else None
     result = fit_traces(traces, windows, global_fit=not args.no_global,
                         **({"internal_resonance": extended["internal_resonance"],
                             "delta_prime": extended["delta_prime"]} if extended else {}))
     out = result.to_dict()
     out["model"] = args.model
+    out["run_state"] = {"state": state["state"], "reason": state["reason"],
+                        "direction": state["direction"],
+                        "delta_phi_max_rad": state["delta_phi_max_rad"],
+                        "allowed_by": "--allow-non-chiral" if state["state"] != "chiral" else None}
     if extended:
         out["extended"] = extended
     out["wall_s"] = time.perf_counter() - t0
@@ -85,7 +100,9 @@ def run_fit(args) -> int:
         save_fit(args.output, out)
         files.append(args.output)
     out["files"] = files
-    lines = [f"R* = {result.R_star_nm:.6g} nm, omega = {result.omega:.7f}",
+    lines = [f"R* = {result.R_star_nm:.6g} nm, omega = {result.omega:.7f}"
+             + ("" if state["state"] == "chiral" else
+                f"  [the run ends {state['state']}: fitted with --allow-non-chiral]"),
              "windows (us): " + ", ".join(f"{k} {v[0]:.3f}-{v[1]:.3f}"
                                           for k, v in result.windows_us.to_dict().items()),
              f"windowed (paper): alpha {out['alpha']:.6g}  delta {out['delta']:.6g}  "
@@ -107,8 +124,7 @@ def _apriori_singlets(traces) -> dict:
 
     found = run_internal_resonance(traces.source) if traces.config else None
     if found is None:
-        raise UsageError("--model extended needs a run file whose configuration names its mesh "
-                         "and δ′ (a CSV carries neither)")
+        raise UsageError(NO_PLATE)
     return found
 
 
@@ -168,7 +184,13 @@ def run_predict(args) -> int:
             out.update(extended_prediction(fit, ratios["delta"]), model="extended")
         except (ValueError, RuntimeError) as exc:   # the others still answer
             out["missing"] = {"extended": str(exc).splitlines()[0]}
-    missing = "".join(f"; no {k} prediction: {why}" for k, why in out.get("missing", {}).items())
+    state = fit.get("run_state") or {}
+    if state.get("state", "chiral") != "chiral":    # fitted with --allow-non-chiral
+        out["run_state"] = state
+        missing = f"; the fitted run ends {state['state']}: the discrete model does not describe it"
+    else:
+        missing = ""
+    missing += "".join(f"; no {k} prediction: {why}" for k, why in out.get("missing", {}).items())
     emit(out, args.json, f"predicted steady amplitude R* = {out['R_star_nm']:.6g} nm "
                          f"({out['model']} model; the paper's rule: "
                          f"{out['R_star_nm_paper_rule']:.6g} nm; from {fit['R_star_nm']:.6g} nm)"

@@ -9,7 +9,7 @@ from pathlib import Path
 from dynamics.orbits import PARAMETERS
 from studies.sweepchecks import TRIMER_FIELDS
 
-from .common import POSITIVE, UsageError, add_device, check_outputs, emit, number
+from .common import POSITIVE, UsageError, add_device, add_json, check_outputs, emit, number
 from .trimer import add_trimer_params, trimer_params
 
 BRANCHES = ("chiral", "non-chiral")
@@ -23,24 +23,30 @@ def _odd_harmonic(text: str) -> int:
     return h
 
 
-def _model_flags(p, with_delta_prime: bool = True) -> None:
+def _model_flags(p, with_delta_prime: bool = True):
+    """``--model`` and each model's flags in its own group of ``--help``; returns the
+    groups (plate, fem) for the command's own flags of those models."""
     p.add_argument("--model", choices=["trimer", "modal", "fem"], required=True,
                    help="trimer: the discrete model; modal: the modal plate model; fem: the "
                         "full plate by harmonic balance")
-    p.add_argument("--mesh", default=None,
-                   help="modal, fem: coarse, paper (default), fine, or a mesh file")
-    add_device(p)
-    p.add_argument("--harmonics", type=_odd_harmonic, nargs="+", default=None,
-                   help="fem: odd harmonics of Γ/2 kept (default 1 3 5 7 9)")
-    p.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
-                   help="modal: number of modes (default 34)")
-    p.add_argument("--q-factor", type=POSITIVE, default=None, help="modal: Q at ω1 (default 100)")
+    add_json(p)
+    plate = p.add_argument_group("plate models (--model modal, fem)")
+    plate.add_argument("--mesh", default=None,
+                       help="coarse, paper (default), fine, or a mesh file")
+    add_device(plate)
+    plate.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
+                       help="modes of the modal model (default 34)")
+    plate.add_argument("--q-factor", type=POSITIVE, default=None, help="Q at ω1 (default 100)")
     if with_delta_prime:
-        p.add_argument("--delta-prime", type=number(lo=0, hi=1, hi_open=True), default=None,
-                       help="modal: modulation strength δ′")
-    p.add_argument("--gamma-rad-per-us", type=POSITIVE, default=None,
-                   help="modal: pump frequency Γ (default 2ω1)")
-    add_trimer_params(p)
+        plate.add_argument("--delta-prime", type=number(lo=0, hi=1, hi_open=True), default=None,
+                           help="modulation strength δ′")
+    plate.add_argument("--gamma-rad-per-us", type=POSITIVE, default=None,
+                       help="pump frequency Γ (default 2ω1)")
+    fem = p.add_argument_group("full plate (--model fem)")
+    fem.add_argument("--harmonics", type=_odd_harmonic, nargs="+", default=None,
+                     help="odd harmonics of Γ/2 kept (default 1 3 5 7 9)")
+    add_trimer_params(p.add_argument_group("discrete model (--model trimer)"), with_json=False)
+    return plate, fem
 
 
 def register(sub) -> None:
@@ -50,32 +56,32 @@ def register(sub) -> None:
                                    "non-chiral periodic orbit, found by Newton, and its "
                                    "Floquet multipliers. Trimer: the flags of chiral-plates "
                                    "trimer; modal: --mesh, --delta-prime.")
-    _model_flags(s)
+    _, fem = _model_flags(s)
     s.add_argument("--branch", choices=BRANCHES, default="chiral")
-    s.add_argument("-o", "--output", default=None,
-                   help="fem: STATE prefix: one period of centroid traces and the orbit's "
-                        "state at t = 0 as a run set (STATE.npz/.csv/.json), which "
-                        "simulate --initial-run continues")
+    fem.add_argument("-o", "--output", default=None,
+                     help="STATE prefix: one period of centroid traces and the orbit's "
+                          "state at t = 0 as a run set (STATE.npz/.csv/.json), which "
+                          "simulate --initial-run continues")
     s.set_defaults(func=run_steady)
 
     c = sub.add_parser("continuation", help="follow a steady-state branch in a parameter",
                        description="Pseudo-arclength continuation of the chiral and/or "
                                    "non-chiral branch, with stability, folds and bifurcations. "
                                    "Trimer: delta-prime is δ, q-factor is ω/ε.")
-    _model_flags(c, with_delta_prime=False)
+    plate, fem = _model_flags(c, with_delta_prime=False)
     c.add_argument("--parameter", choices=PARAMETERS, required=True)
     c.add_argument("--from", dest="p_from", type=number(), required=True, help="start value")
     c.add_argument("--to", dest="p_to", type=number(), required=True, help="end value")
     c.add_argument("--start", type=number(), default=None,
                    help="where the branch is first solved (default --from); between --from and "
                         "--to the branch is followed both ways")
-    c.add_argument("--delta-prime", type=number(lo=0, hi=1, hi_open=True), default=0.1,
-                   help="modal: δ′ when it is not the parameter (default 0.1)")
+    plate.add_argument("--delta-prime", type=number(lo=0, hi=1, hi_open=True), default=0.1,
+                       help="δ′ when it is not the parameter (default 0.1)")
     c.add_argument("--branch", choices=BRANCHES + ("both",), default="chiral")
-    c.add_argument("--points", type=number(int, lo=2, hi=200), default=11,
-                   help="fem: full-plate points along the modal branch (default 11)")
-    c.add_argument("--floquet-modes", type=number(int, lo=2, hi=400), default=None,
-                   help="fem: modes of the Floquet basis of each point (default 80)")
+    fem.add_argument("--points", type=number(int, lo=2, hi=200), default=11,
+                     help="full-plate points along the modal branch (default 11)")
+    fem.add_argument("--floquet-modes", type=number(int, lo=2, hi=400), default=None,
+                     help="modes of the Floquet basis of each point (default 80)")
     c.add_argument("--transients", nargs="*", default=[],
                    help="runs (RUN prefixes) whose end states are marked on the plot")
     c.add_argument("-o", "--output", required=True, help="CURVE prefix: CURVE.csv, CURVE.png")
@@ -86,15 +92,18 @@ def register(sub) -> None:
                                    "Floquet), the discrete model's boundary, and the chiral "
                                    "steady amplitude inside.")
     t.add_argument("--model", choices=["trimer", "modal"], required=True)
-    t.add_argument("--mesh", default=None, help="modal: coarse, paper (default), fine, or a "
-                                                "mesh file")
-    add_device(t)
-    t.add_argument("--modes", type=number(int, lo=3, hi=200), default=None)
+    add_json(t)
     t.add_argument("--detuning", type=number(), nargs=3, metavar=("LO", "HI", "N"),
                    default=[0.99, 1.01, 11], help="Γ/2ω1 from LO to HI in N values")
     t.add_argument("--delta-prime", type=number(), nargs=3, metavar=("LO", "HI", "N"),
                    default=[0.01, 0.3, 12], help="δ′ (trimer: δ) from LO to HI in N values")
-    add_trimer_params(t)
+    plate = t.add_argument_group("modal plate (--model modal)")
+    plate.add_argument("--mesh", default=None, help="coarse, paper (default), fine, or a "
+                                                    "mesh file")
+    add_device(plate)
+    plate.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
+                       help="modes of the modal model (default 34)")
+    add_trimer_params(t.add_argument_group("discrete model (--model trimer)"), with_json=False)
     t.add_argument("-o", "--output", required=True, help="TONGUE prefix: TONGUE.csv, TONGUE.png")
     t.set_defaults(func=run_tongue)
 

@@ -33,11 +33,12 @@ def register(sub) -> None:
 
 
 def _plot(out: Path, spec, png=None) -> tuple[str | None, dict]:
-    from studies.sweepplots import plot_table
+    from studies.sweepplots import check_plot, plot_table
     from sweeps.table import read_table
 
     if not spec.plot:
         return None, {}
+    check_plot(spec.plot, spec.expand())
     png = Path(png) if png else out / "plot.png"
     return str(png), plot_table(read_table(out / "table.csv"), spec.plot, png)
 
@@ -61,11 +62,18 @@ def run(args) -> int:
     from sweeps import load_spec, run_sweep
 
     spec = load_spec(args.spec, kinds=list(RUNNERS))
-    for i, case in enumerate(spec.expand()):   # the whole spec, before any cluster starts
+    cases = spec.expand()
+    for i, case in enumerate(cases):   # the whole spec, before any cluster starts
         try:
             check_case(spec.kind, case)
         except (ValueError, TypeError, OSError) as exc:
             raise UsageError(f"{args.spec}: case {i}: {str(exc).splitlines()[0]}") from None
+    if spec.plot:
+        from studies.sweepplots import check_plot
+        try:
+            check_plot(spec.plot, cases)
+        except ValueError as exc:
+            raise UsageError(f"{args.spec}: {exc}") from None
     if args.output is not None and not str(args.output).strip():
         raise UsageError("-o: the output folder is empty")
     out = Path(args.output or Path(args.spec).with_suffix(""))

@@ -9,8 +9,9 @@ from .common import (NON_NEGATIVE, POSITIVE, Parser, UsageError, add_json, check
 TIME = number(lo=0, lo_open=True, hi=1e7)          # dimensionless times: finite, bounded work
 
 
-def add_trimer_params(p) -> None:
-    """The parameter flags of the discrete model (defaults from :class:`TrimerParams`)."""
+def add_trimer_params(p, with_json: bool = True) -> None:
+    """The parameter flags of the discrete model (defaults from :class:`TrimerParams`) on
+    ``p`` (a parser or an argument group), and ``--json`` unless ``with_json`` is false."""
     from reduced.model import TrimerParams as T
 
     p.add_argument("--epsilon", type=NON_NEGATIVE, default=T.epsilon,
@@ -24,7 +25,8 @@ def add_trimer_params(p) -> None:
                    help=f"cubic coefficient α (default {T.alpha})")
     p.add_argument("--n", type=number(int, lo=3, hi=101), default=T.n,
                    help=f"oscillators in the ring (odd, default {T.n})")
-    add_json(p)
+    if with_json:
+        add_json(p)
 
 
 def trimer_params(args):

@@ -29,6 +29,11 @@ def _inputs(d):
                          "two.csv": "time_us,w0_nm,w1_nm,w5_nm",
                          "mixed.csv": "time_us,w0_nm,w1_pm,w2_nm"}.items():
         (d / name).write_text(header + "\n" + rows + "\n")
+    # settled at ω1 = 1.05 rad/µs, phases evenly spaced, amplitudes 1 / 1.2 / 0.9: non-chiral
+    t = np.arange(0, 300, 0.05)
+    (d / "nonchiral.csv").write_text("time_us,w0_nm,w1_nm,w2_nm\n" + "\n".join(
+        f"{a:.3f}," + ",".join(f"{amp * np.cos(1.05 * a - 2 * np.pi * j / 3):.6f}"
+                               for j, amp in enumerate((1, 1.2, 0.9))) for a in t) + "\n")
     (d / "comment.csv").write_text("# only a comment\n")
     (d / "noheader.csv").write_text(rows + "\n")
     (d / "meshdir.vtu").mkdir()
@@ -47,9 +52,21 @@ def _inputs(d):
                        ("s_fem", 'kind = "steady"\n[fixed]\nmodel = "fem"\ndelta_prime = 0.1\n')):
         (d / f"{name}.toml").write_text(text)
     sweep = 'kind = "trimer"\n[fixed]\nepsilon = 0.01\n[plot]\nkind = "xy"\nx = "delta"\n'
+    modal = 'kind = "simulate"\n[fixed]\nmodel = "modal"\ndelta_prime = 0.1\n[plot]\n'
+    for name, text in (("p_kind", sweep.replace('"xy"', '"pie"')),
+                       ("p_key", sweep + 'y = "steady_amplitude_0"\ncurve = "c.csv"\n'),
+                       ("p_noy", sweep),
+                       ("p_fit", modal + 'kind = "amplitude"\nfit_delta_prime = 0.2\n'),
+                       ("p_curve", modal + 'kind = "amplitude"\ncurve = "missing.csv"\n')):
+        (d / f"{name}.toml").write_text(text)
     fit = {"alpha": 0.05, "delta": 0.09, "epsilon": 0.0105, "omega": 1.05, "R_star_nm": 2.5,
            "source": {"config": {"delta_prime": 0.0}}}
     (d / "unpumped_fit.json").write_text(json.dumps(fit))
+    for name, extra in (("noext", {"model": "extended"}),
+                        ("abc", {"model": "extended",
+                                 "extended": {"delta_prime": 0.1, "internal_resonance": "abc"}}),
+                        ("nan", {"alpha": float("nan")})):
+        (d / f"{name}_fit.json").write_text(json.dumps(dict(fit, **extra)))
     (d / "sweep.toml").write_text(sweep + 'y = "steady_amplitude_0"\n')
     for name, y, table in (("empty", "steady_amplitude_0", "case,status,delta\n"),
                            ("nocolumn", "nope", "case,status,delta\n0,done,0.1\n")):
@@ -178,6 +195,9 @@ CASES = {
     "CSV unknown unit": (["fit", "unit.csv"], "unknown time unit"),
     "CSV gap in regions": (["fit", "two.csv"], "need displacement columns"),
     "CSV mixed units": (["fit", "mixed.csv"], "different units"),
+    "fit a non-chiral run": (["fit", "nonchiral.csv", "--omega0-rad-per-us", "1",
+                              "--omega1-rad-per-us", "1.05", "-o", "fit.json"],
+                             "ends non-chiral (amplitudes 1 / 1.2 / 0.9 nm"),
     "CSV only a comment": (["fit", "comment.csv"], "no header"),
     "CSV without header": (["fit", "noheader.csv"], "no header"),
     # 9. argparse's own errors take the same path
@@ -227,10 +247,22 @@ CASES = {
     "sweep threshold without Q": (["sweep", "s_noq.toml"], "needs q_factor"),
     "sweep unknown model": (["sweep", "s_model.toml"], "model must be one of fem, modal"),
     "sweep steady on fem": (["sweep", "s_fem.toml"], "model must be one of modal, trimer"),
+    "sweep [plot] of an unknown kind": (["sweep", "p_kind.toml"], "[plot] kind must be one of"),
+    "sweep [plot] key of another kind": (["sweep", "p_key.toml"], "reads no curve"),
+    "sweep [plot] xy without y": (["sweep", "p_noy.toml"], "needs x and y"),
+    "sweep [plot] fit δ′ of no case": (["sweep", "p_fit.toml"], "is the δ′ of no case"),
+    "sweep [plot] missing curve": (["sweep", "p_curve.toml"], "no such file"),
     "sweep port out of range": (["sweep", "sweep.toml", "--scheduler", "tcp://127.0.0.1:99999"],
                                 "port in 1–65535"),
     "sweep scheduler without port": (["sweep", "sweep.toml", "--scheduler", "tcp://host"],
                                      "expected tcp://HOST:PORT"),
+    "predict an extended fit without singlets": (["predict", "noext_fit.json",
+                                                  "--delta-prime-from", "0.1", "--delta-prime-to",
+                                                  "0.2"], "without its extended section"),
+    "predict singlets not a list": (["predict", "abc_fit.json", "--delta-prime-from", "0.1",
+                                     "--delta-prime-to", "0.2"], "must be a list of singlets"),
+    "predict a fit with NaN": (["predict", "nan_fit.json", "--delta-prime-from", "0.1",
+                                "--delta-prime-to", "0.2"], "alpha must be finite numbers"),
     "predict from an unpumped run": (["predict", "unpumped_fit.json", "--delta-prime-to", "0.2",
                                       "--use", "windowed"], "no δ′ to scale"),
 }
