@@ -21,11 +21,13 @@ their amplitudes to ~1e-7 nm; the chord corrector needs half the iterations of 1
 
 
 def continuation_between(family, p_from: float, p_to: float,
-                         settings=CONTINUATION) -> dict:
+                         settings=CONTINUATION, progress=None) -> dict:
     """The branch through the family's start, followed to both ``p_from`` and ``p_to``
-    (one leg when the start is at an end), as one curve ordered from the ``p_from`` side."""
+    (one leg when the start is at an end), as one curve ordered from the ``p_from`` side;
+    ``progress`` as in :func:`continuation`."""
     bounds = (min(p_from, p_to), max(p_from, p_to))
-    legs = [continuation(family, p, settings, bounds) for p in (p_from, p_to) if p != family.value]
+    legs = [continuation(family, p, settings, bounds, progress) for p in (p_from, p_to)
+            if p != family.value]
     if len(legs) == 1:
         return legs[0] if p_to != family.value else \
             {**legs[0], "rows": legs[0]["rows"][::-1], "states": legs[0]["states"][::-1]}
@@ -38,9 +40,11 @@ def continuation_between(family, p_from: float, p_to: float,
             "wall_s": down["wall_s"] + up["wall_s"]}
 
 
-def continuation(family, p_end: float, settings=CONTINUATION, bounds=None) -> dict:
+def continuation(family, p_end: float, settings=CONTINUATION, bounds=None,
+                 progress=None) -> dict:
     """The branch of an orbit family (:class:`dynamics.orbits.OrbitFamily`) from its start
-    towards ``p_end``, read out point by point."""
+    towards ``p_end``, read out point by point; ``progress(point)`` with each new
+    :class:`dynamics.continuation.BranchPoint` as it is found."""
     t_wall = time.perf_counter()
     p0 = family.value
     lo, hi = bounds if bounds is not None else (min(p0, p_end), max(p0, p_end))
@@ -64,7 +68,7 @@ def continuation(family, p_end: float, settings=CONTINUATION, bounds=None) -> di
         return "the branch reached the zero state"
 
     branch = continue_branch(orbits, (z0, p0), (z1, p1), (lo, hi), settings,
-                             stop=through_zero)
+                             stop=through_zero, progress=progress)
     if zero:
         branch.points.pop()            # the point past zero is the same branch again
         span = abs(p_end - p0)  # that turn is the branch point, not a fold

@@ -137,9 +137,11 @@ class OrbitFamily(Protocol):
         """The unknowns to start the solver from (an averaged fixed point, a transient's
         end, a lifted modal orbit)."""
 
-    def solve(self, start=None, max_iterations: int | None = None):
-        """The orbit from ``start`` (default :meth:`start`); RuntimeError where the solver
-        does not converge within its bound."""
+    def solve(self, start=None, max_iterations: int | None = None, progress=None):
+        """The orbit from ``start`` (default :meth:`start`);
+        :class:`dynamics.bounds.NotConverged` where the solver does not converge within
+        its bound. ``progress(iteration, relative residual, work so far)`` after each
+        Newton iteration (work: flow evaluations, or GMRES iterations of that step)."""
 
     def orbit_of(self, u: np.ndarray):
         """The orbit whose unknowns are ``u`` (a converged branch point), to read out."""
@@ -171,13 +173,13 @@ class ShootingFamily:
     family adds ``name``, ``parameter``, ``value``, ``with_parameter``, ``problem``,
     ``start`` and ``readout``."""
 
-    def solve(self, start=None, max_iterations: int | None = None):
+    def solve(self, start=None, max_iterations: int | None = None, progress=None):
         """:func:`dynamics.periodic.solve_orbit` from ``start`` (default :meth:`start`)."""
         from .periodic import solve_orbit
 
         bound = {} if max_iterations is None else {"max_iterations": max_iterations}
         start = self.start() if start is None else start
-        orbit = solve_orbit(self.problem(), start, **bound)
+        orbit = solve_orbit(self.problem(), start, verbose=progress, **bound)
         # the zero state solves every pumped family's equations: never report it as the
         # orbit asked for (far off resonance Newton falls to it from any start)
         if np.linalg.norm(orbit.z0) <= ZERO_STATE * np.linalg.norm(start):

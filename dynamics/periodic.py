@@ -22,7 +22,17 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from .bounds import NotConverged
 from .protocol import SecondOrderModel, identity_mass
+
+MAX_EVALUATIONS = 200_000
+"""Right-hand-side evaluations one flow may take (~16 700 DOP853 steps; a shot of the
+modal model over T/6 takes ~220, its full-period sample ~1500): past it the flow is
+stiff or blowing up, and it stops (:class:`NotConverged`) instead of running on."""
+
+STAGNATION = (6, 0.5)
+"""Newton on the orbit stops when its residual |G(z) − z| has not halved over the last
+6 iterations: it sits in a local minimum of the residual with no orbit near the start."""
 
 
 @dataclass(frozen=True)
@@ -60,14 +70,22 @@ class OrbitProblem:
 
 
 def flow(model: SecondOrderModel, z0, t0: float, t1: float, rtol: float = 1e-9,
-         jacobian: bool = True, dense: bool = False):
-    """(z(t1), ∂z(t1)/∂z0 or None, evaluations, solution) of ż = (ẋ, −Cẋ − f(x, t))."""
+         jacobian: bool = True, dense: bool = False, max_evaluations: int = MAX_EVALUATIONS):
+    """(z(t1), ∂z(t1)/∂z0 or None, evaluations, solution) of ż = (ẋ, −Cẋ − f(x, t));
+    :class:`NotConverged` past ``max_evaluations`` right-hand sides or where DOP853
+    fails."""
     n = model.mass.shape[0]
     big = 2 * n
     c = np.asarray(model.damping.toarray() if hasattr(model.damping, "toarray")
                    else model.damping)
+    count = [0]
 
     def rhs(t, y):
+        count[0] += 1
+        if count[0] > max_evaluations:
+            raise NotConverged(f"the flow over t = {t0:.6g} … {t1:.6g} took more than "
+                               f"{max_evaluations} evaluations (stopped at t = {t:.6g}): "
+                               "stiff or blowing up")
         x, v = y[:n], y[n:big]
         out = np.empty_like(y)
         out[:n] = v
@@ -86,7 +104,7 @@ def flow(model: SecondOrderModel, z0, t0: float, t1: float, rtol: float = 1e-9,
     sol = solve_ivp(rhs, (t0, t1), y0, method="DOP853", rtol=rtol, atol=atol,
                     dense_output=dense)
     if not sol.success:
-        raise RuntimeError(f"the flow failed: {sol.message}")
+        raise NotConverged(f"the flow failed: {sol.message}")
     z1 = sol.y[:big, -1]
     phi = sol.y[big:, -1].reshape(big, big) if jacobian else None
     return z1, phi, int(sol.nfev), sol
@@ -146,10 +164,12 @@ def solve_orbit(problem: OrbitProblem, z_guess, tol: float = 1e-10, max_iteratio
                 verbose=None) -> PeriodicOrbit:
     """Newton on G(z) = z from ``z_guess`` (a transient's end, a lifted averaged fixed
     point, or the previous continuation point). Steps are halved while they do not lower
-    the residual; raises RuntimeError when Newton does not converge."""
+    the residual. ``verbose(iteration, relative residual, evaluations so far)`` after
+    each iteration. :class:`NotConverged` after ``max_iterations``, or sooner where the
+    residual stagnates (:data:`STAGNATION`)."""
     z = np.asarray(z_guess, float).copy()
     res, jac, nfev = shoot(problem, z)
-    total = nfev
+    total, history = nfev, []
     for it in range(1, max_iterations + 1):
         dz = np.linalg.solve(jac, -res)
         lam, norm0 = 1.0, np.linalg.norm(res)
@@ -161,18 +181,25 @@ def solve_orbit(problem: OrbitProblem, z_guess, tol: float = 1e-10, max_iteratio
                 break
             lam *= 0.5
         z, res, jac = trial, r_trial, j_trial
-        size = np.linalg.norm(z)
+        size = max(np.linalg.norm(z), 1e-300)
+        relative = float(np.linalg.norm(res) / size)
+        history.append(float(np.linalg.norm(res)))    # absolute: a fall to z = 0 converges
         if verbose:
-            verbose(it, np.linalg.norm(res) / max(size, 1e-300))
-        small = np.linalg.norm(res) <= 10 * tol * max(size, 1e-300)
+            verbose(it, relative, total)
+        small = np.linalg.norm(res) <= 10 * tol * size
         # converged: the step was below tol, or the residual is so far below it that the
         # next step would be too (Newton is quadratic there)
-        if small and (np.linalg.norm(lam * dz) <= tol * max(size, 1e-300)
-                      or np.linalg.norm(res) <= 1e-2 * tol * max(size, 1e-300)):
-            return PeriodicOrbit(problem, z, multipliers(problem, jac), it,
-                                 float(np.linalg.norm(res) / max(size, 1e-300)), total)
-    raise RuntimeError(f"the periodic orbit did not converge in {max_iterations} Newton "
-                       f"iterations (relative residual {np.linalg.norm(res) / max(np.linalg.norm(z), 1e-300):.1e})")
+        if small and (np.linalg.norm(lam * dz) <= tol * size
+                      or np.linalg.norm(res) <= 1e-2 * tol * size):
+            return PeriodicOrbit(problem, z, multipliers(problem, jac), it, relative, total)
+        span, factor = STAGNATION
+        if len(history) > span and history[-1] > factor * history[-1 - span]:
+            raise NotConverged(
+                f"Newton on the periodic orbit stagnated at relative residual {relative:.1e} "
+                f"(not halved over its last {span} of {it} iterations, {total} evaluations): "
+                "no orbit near the start")
+    raise NotConverged(f"the periodic orbit did not converge in {max_iterations} Newton "
+                       f"iterations (relative residual {relative:.1e}, {total} evaluations)")
 
 
 class OrbitBranch:
@@ -226,14 +253,14 @@ class OrbitBranch:
             step = np.linalg.solve(a, -np.concatenate([r, [g]]))
             u, p = u + step[:-1], p + step[-1]
             if not np.all(np.isfinite(u)):
-                raise RuntimeError("the corrector diverged")
+                raise NotConverged("the corrector diverged")
             if np.hypot(np.linalg.norm(step[:-1]) / self.su, step[-1] / self.sp) <= \
                     self.tol * max(np.hypot(np.linalg.norm(u) / self.su, p / self.sp), 1e-300):
                 self._converged_at(u, p)
                 return u, p, it
             if it == self.max_corrections and not refreshed:   # stalled: the exact one here
                 jac, r_p, refreshed = self._residual(u, p, True)[1], None, True
-        raise RuntimeError(f"the corrector did not converge in {2 * self.max_corrections} "
+        raise NotConverged(f"the corrector did not converge in {2 * self.max_corrections} "
                            "iterations")
 
     def start(self, u, p) -> np.ndarray:

@@ -34,6 +34,7 @@ import numpy as np
 from scipy import sparse
 from scipy.sparse.linalg import LinearOperator
 
+from dynamics.bounds import NotConverged
 from dynamics.linsolve import Factorized
 from dynamics.newton_krylov import newton_krylov
 
@@ -323,13 +324,13 @@ def solve_harmonic_balance(problem: HarmonicBalance, x0: np.ndarray, tol: float 
                            max_iterations: int = 20, progress=None) -> HarmonicOrbit:
     """Newton–Krylov on the harmonic-balance residual from the flat start ``x0``.
 
-    Raises RuntimeError when Newton does not converge.
+    Raises :class:`dynamics.bounds.NotConverged` when Newton does not converge.
     """
     res = newton_krylov(problem.residual, problem.jacobian, problem.preconditioner, x0,
                         scale=max(problem.scale(x0), 1e-300), tol=tol, norm=problem.norm,
                         max_iterations=max_iterations, progress=progress)
     if not res.converged:
-        raise RuntimeError(f"harmonic balance did not converge in {res.iterations} Newton "
+        raise NotConverged(f"harmonic balance did not converge in {res.iterations} Newton "
                            f"iterations (relative residual {res.residual:.1e})")
     return HarmonicOrbit(problem, res.x, res.residual, res.iterations, res.krylov_iterations,
                          res.preconditioners, res.converged, res.wall_s)
@@ -382,7 +383,7 @@ def solve_on_branch(problem: HarmonicBalance, x0: np.ndarray, tangent, tol: floa
     res = newton_krylov(residual, jacobian, preconditioner, z0, scale=sc, tol=tol,
                         norm=lambda z: problem.norm(z[:n]), max_iterations=max_iterations)
     if not res.converged:
-        raise RuntimeError(f"the branch corrector did not converge in {res.iterations} Newton "
+        raise NotConverged(f"the branch corrector did not converge in {res.iterations} Newton "
                            f"iterations (relative residual {res.residual:.1e})")
     return HarmonicOrbit(problem.at(float(res.x[n])), res.x[:n], res.residual, res.iterations, res.krylov_iterations,
                          res.preconditioners, res.converged, res.wall_s)

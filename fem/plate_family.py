@@ -72,11 +72,13 @@ class PlateFamily:
         """``guess``."""
         return self.guess
 
-    def solve(self, start=None, max_iterations: int | None = None) -> HarmonicOrbit:
-        """:func:`fem.harmonic_balance.solve_harmonic_balance` (20 Newton steps at most)."""
+    def solve(self, start=None, max_iterations: int | None = None,
+              progress=None) -> HarmonicOrbit:
+        """:func:`fem.harmonic_balance.solve_harmonic_balance` (20 Newton steps at most);
+        ``progress`` (default the family's own) after each Newton step."""
         bound = {} if max_iterations is None else {"max_iterations": max_iterations}
         return solve_harmonic_balance(self.balance, self.guess if start is None else start,
-                                      progress=self.progress, **bound)
+                                      progress=progress or self.progress, **bound)
 
     def orbit_of(self, u) -> HarmonicOrbit:
         """The orbit of the unknowns ``u`` (a branch point; no solver record)."""

@@ -22,6 +22,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import minimize_scalar, root
 
+from dynamics.bounds import NotConverged
+
 from .averaging import complex_averaged_rhs, fixed_point_amplitude, fixed_point_phase
 from .extended import ExtendedParams
 
@@ -74,7 +76,7 @@ def chiral_fixed_point(params: ExtendedParams, guess=None) -> tuple[complex, np.
     sol = root(residual, u0, tol=1e-14)
     # hybr may stop at the round-off floor without calling it success: judge the residual
     if np.abs(residual(sol.x)).max() > 1e-12:
-        raise RuntimeError(f"no chiral fixed point found ({sol.message})")
+        raise NotConverged(f"no chiral fixed point found ({sol.message})")
     return complex(sol.x[0], sol.x[1]), sol.x[2::2] + 1j * sol.x[3::2]
 
 

@@ -14,6 +14,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import fsolve
 
+from dynamics.bounds import NotConverged
+
 from .averaging import complex_averaged_rhs
 from .model import TrimerParams
 
@@ -61,5 +63,5 @@ def fixed_point_by_newton(k: float, delta: float, epsilon: float, start=None):
     u, info, ier, msg = fsolve(_residual, start, args=(k, delta, epsilon), full_output=True,
                                xtol=1e-13)
     if ier != 1:
-        raise RuntimeError(f"no fixed point on the π/3 branch at k = {k}: {msg}")
+        raise NotConverged(f"no fixed point on the π/3 branch at k = {k}: {msg}")
     return u[:3], u[3:] + ANSATZ_OFFSETS

@@ -5,9 +5,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .averaging import fixed_point_amplitude, fixed_point_phase
+from dynamics.bounds import NotConverged
 from dynamics.readouts import classify_end_state, delta_phi_max
 
+from .averaging import fixed_point_amplitude, fixed_point_phase
 from .chirality import chirality_parameter, phase_steps
 from .ensemble import integrate_ensemble, uniform_times
 from .floquet import amplified_mode
@@ -99,7 +100,7 @@ def trajectory(params: TrimerParams, y0=None, t_end: float = 10000.0, dt: float 
     t = uniform_times(0.0, t_end, dt)
     res = integrate_ensemble(y0[None], params, (0.0, t_end), t, rtol=rtol, atol=atol)
     if not res.success[0]:
-        raise RuntimeError(f"integration failed (status {res.status[0]})")
+        raise NotConverged(f"integration failed (status {res.status[0]})")
     return Trajectory(params, t, res.y[0], min(window, t_end))
 
 

@@ -12,13 +12,16 @@ import os
 import sys
 import traceback
 
+from dynamics.bounds import NotConverged
+
 from .commands import register_all
 from .commands.common import Parser, UsageError, apply_device, given_flags
 
-USER_ERRORS = (UsageError, ValueError, OSError)
+USER_ERRORS = (UsageError, ValueError, OSError, NotConverged)
 """ValueError covers every validation in the packages (bad parameters, GeometryError,
 TraceError, RunFileError, OutputLocationError); OSError a file that cannot be read or
-written (FileNotFoundError, PermissionError, IsADirectoryError, …)."""
+written (FileNotFoundError, PermissionError, IsADirectoryError, …); NotConverged an
+iterative solver stopped at its bound: no state it reaches at the parameters given."""
 
 
 def build_parser() -> Parser:

@@ -44,11 +44,12 @@ def modal_family_on(model, branch: str = "chiral", parameter: str = "delta-prime
 
 
 # --- one steady state, and a branch ----------------------------------------------------------
-def steady(family) -> dict:
+def steady(family, progress=None) -> dict:
     """The steady state of a shooting family (:class:`dynamics.orbits.ShootingFamily`) at
-    its own parameter value, as the ``steady`` JSON."""
+    its own parameter value, as the ``steady`` JSON; ``progress`` as in
+    :meth:`dynamics.orbits.OrbitFamily.solve`."""
     t_wall = time.perf_counter()
-    orbit = family.solve()
+    orbit = family.solve(progress=progress)
     stable, mu = family.stability(orbit)
     out = family.readout(orbit).to_dict()
     # |μ| within the monodromy's accuracy of 1 (an undamped model): marginal, no verdict

@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 
+from dynamics.bounds import NotConverged
 from dynamics.orbit_branches import continuation_between
 
 from .curves import arclength, nearest_on_curve
@@ -42,7 +43,7 @@ def _corrected_modal_point(model, harmonics, orbit_at, modal_curve, i):
     try:
         return solve_on_branch(problem, lifted_start(problem, orbit_at(i)), (t[0], t[1]))
     except RuntimeError as exc:
-        raise RuntimeError(f"the full plate's branch could not start at the modal point "
+        raise NotConverged(f"the full plate's branch could not start at the modal point "
                            f"δ′ = {p_m:.5f}: {exc}") from exc
 
 

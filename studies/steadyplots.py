@@ -43,11 +43,31 @@ def _segments(rows):
     return out
 
 
+def transient_marks(runs, parameter: str) -> list:
+    """(parameter value, steady amplitudes in nm) of each run prefix in ``runs``, to mark
+    on a continuation plot; read before the continuation runs, so a missing run or one
+    without a steady amplitude is refused (ValueError naming it) before any work."""
+    from runfiles import read_run
+
+    marks = []
+    for run in runs:
+        rec = read_run(run)
+        amp = rec.meta.get("results", {}).get("steady_amplitude_nm")
+        if not amp:
+            state = rec.meta.get("results", {}).get("end_state", {}).get("state", "unknown")
+            raise ValueError(f"{run}: no steady amplitude to mark (its end state: {state})")
+        key = {"delta-prime": "delta_prime", "q-factor": "q_factor"}.get(parameter)
+        x = rec.meta.get("config", {}).get(key) if key else \
+            rec.meta["gamma_rad_per_us"] / (2 * rec.meta["omega1_rad_per_us"])
+        marks.append((float(x), [float(a) for a in amp]))
+    return marks
+
+
 def plot_continuation(path, curves: dict, parameter: str, model: str, transients=(),
                       reference=None, span=None) -> Path:
     """Amplitude against the parameter: stable solid, unstable dashed, folds marked,
-    transient end states as markers, an optional reference curve (x, y, label), and the
-    zero state over ``span`` where a branch met it."""
+    transient end states (:func:`transient_marks`) as markers, an optional reference
+    curve (x, y, label), and the zero state over ``span`` where a branch met it."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 5))
     zero = next((c["zero_state_at"] for c in curves.values() if c.get("zero_state_at")), None)
@@ -70,15 +90,10 @@ def plot_continuation(path, curves: dict, parameter: str, model: str, transients
         ax.plot([], [], color=COLOURS[name], ls="--", label=f"{name}: unstable")
     if reference is not None:
         ax.plot(reference[0], reference[1], "k-.", lw=1.2, label=reference[2])
-    for run in transients:
-        from runfiles import read_run
-        rec = read_run(run)
-        amp, cfg = rec.meta["results"].get("steady_amplitude_nm"), rec.meta.get("config", {})
-        if amp:
-            key = {"delta-prime": "delta_prime", "q-factor": "q_factor"}.get(parameter)
-            x = cfg.get(key) if key else rec.meta["gamma_rad_per_us"] / (2 * rec.meta["omega1_rad_per_us"])
-            ax.plot([x] * len(amp), amp, "ko", ms=5, mfc="none")
-    ax.plot([], [], "ko", mfc="none", label="transient end states")
+    for x, amp in transients:
+        ax.plot([x] * len(amp), amp, "ko", ms=5, mfc="none")
+    if transients:
+        ax.plot([], [], "ko", mfc="none", label="transient end states")
     unit = "nm" if model == "modal" else "(dimensionless)"
     ax.set_xlabel({"delta-prime": "δ′" if model == "modal" else "δ", "detuning": "Γ/2ω1",
                    "q-factor": "Q"}[parameter])

@@ -62,16 +62,44 @@ def emit(payload: dict, as_json: bool, human: str) -> None:
     print(json.dumps(payload, allow_nan=False) if as_json else human)
 
 
+class LateProgress:
+    """Progress lines on stderr for long work only: silent for its first ``after_s``
+    seconds (a short command prints its answer and nothing else), then at most one line
+    every ``every_s`` seconds; never with ``quiet`` (``--json``). Call it with the line."""
+
+    def __init__(self, quiet: bool, after_s: float = 5.0, every_s: float = 10.0):
+        import time
+
+        self.quiet, self.every_s, self._clock = quiet, every_s, time.perf_counter
+        self.started = self._clock()
+        self._next = self.started + after_s
+
+    @property
+    def elapsed_s(self) -> float:
+        """Seconds since the work started."""
+        return self._clock() - self.started
+
+    def __call__(self, line: str) -> None:
+        import sys
+
+        now = self._clock()
+        if self.quiet or now < self._next:
+            return
+        self._next = now + self.every_s
+        print(f"  [{now - self.started:.0f} s] {line}", file=sys.stderr, flush=True)
+
+
 def finite_or_none(x):
     """x as a float, or None where it is missing or not finite (JSON has no NaN)."""
     return None if x is None or not math.isfinite(x) else float(x)
 
 
-def add_dataclass_flags(p, cls, fields, help_of=None, types_of=None) -> None:
+def add_dataclass_flags(p, cls, fields, help_of=None, types_of=None, required=()) -> None:
     """One ``--field-name`` flag per name in ``fields`` of dataclass ``cls``, default None
-    (the dataclass owns the default, which the help text quotes). ``types_of`` gives a
-    field its argparse type (a :func:`number` validator); others get finite numbers of
-    the field's type, or strings."""
+    (the dataclass owns the default, which the help text quotes; a name in ``required``
+    has none the command uses, and its help says so). ``types_of`` gives a field its
+    argparse type (a :func:`number` validator); others get finite numbers of the field's
+    type, or strings."""
     defaults = {f.name: f.default for f in dataclasses.fields(cls)}
     types = typing.get_type_hints(cls)
     for name in fields:
@@ -79,8 +107,10 @@ def add_dataclass_flags(p, cls, fields, help_of=None, types_of=None) -> None:
             types[name])), float)
         parse = (types_of or {}).get(name, str if kind is str else number(kind))
         text = (help_of or {}).get(name, name.replace("_", " "))
+        note = "required, here or in --config" if name in required else \
+            f"default {defaults[name]}"
         p.add_argument(f"--{name.replace('_', '-')}", type=parse, default=None,
-                       help=f"{text} (default {defaults[name]})")
+                       help=f"{text} ({note})")
 
 
 def given(args, names) -> dict:

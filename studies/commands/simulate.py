@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from .common import UsageError, add_device, add_json, emit, number
 
+# fields a run states itself: no default stands in for them
+REQUIRED = ("delta_prime", "duration_us")
 # flag → config field, where the flag is not the field's own name
 ALIASES = {"prestress": "prestress_model"}
 FLAGS = {  # config field → help (the default is quoted from the dataclass)
@@ -46,7 +48,7 @@ def register(sub) -> None:
                                     "modulation; centroid traces to RUN.npz/.csv/.json.")
     sm.add_argument("--config", help="TOML file with any configuration field (or flag name)")
     add_device(sm)
-    add_dataclass_flags(sm, SimulationConfig, FLAGS, FLAGS)
+    add_dataclass_flags(sm, SimulationConfig, FLAGS, FLAGS, required=REQUIRED)
     sm.add_argument("--prestress", choices=PRESTRESS_MODELS, help="prestress model "
                     f"(default {SimulationConfig.prestress_model})")
     sm.add_argument("--method", choices=list(INTEGRATORS),
@@ -108,7 +110,7 @@ def simulation_config(args):
         values["frequency_correction"] = False
     if args.linear:
         values["nonlinear"] = False
-    for required in ("delta_prime", "duration_us"):
+    for required in REQUIRED:
         if required not in values:
             raise UsageError(f"--{required.replace('_', '-')} is required (or set it in --config)")
     return SimulationConfig.from_dict(values, args.config or "configuration")

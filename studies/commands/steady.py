@@ -9,7 +9,8 @@ from pathlib import Path
 from dynamics.orbits import PARAMETERS
 from studies.sweepchecks import TRIMER_FIELDS
 
-from .common import POSITIVE, UsageError, add_device, add_json, check_outputs, emit, number
+from .common import (POSITIVE, LateProgress, UsageError, add_device, add_json, check_outputs,
+                     emit, number)
 from .trimer import add_trimer_params, trimer_params
 
 BRANCHES = ("chiral", "non-chiral")
@@ -167,7 +168,9 @@ def run_steady(args) -> int:
     if args.harmonics is not None or args.output is not None:
         raise UsageError("--harmonics and --output belong to --model fem")
     t0 = time.perf_counter()
-    out = steady(_family(args, None, args.branch, 0.0))
+    late = LateProgress(args.json)
+    out = steady(_family(args, None, args.branch, 0.0), lambda it, residual, work: late(
+        f"Newton {it}: relative residual {residual:.1e} ({work} flow evaluations)"))
     out.update(model=args.model, branch=args.branch, wall_s=time.perf_counter() - t0)
     if args.model == "trimer":
         out["period"] = out.pop("period_us")
@@ -219,7 +222,14 @@ def _branch_curve(args, branch: str, start: float) -> dict:
     from studies.families import paper_rule_reference
 
     family = _family(args, args.parameter, branch, start)
-    curve = continuation_between(family, args.p_from, args.p_to)
+    late = LateProgress(args.json)
+    found = []
+
+    def progress(point):
+        found.append(point.parameter)
+        late(f"{branch} branch: {len(found)} point{'s' * (len(found) > 1)}, {args.parameter} "
+             f"{min(found):.5g} … {max(found):.5g}")
+    curve = continuation_between(family, args.p_from, args.p_to, progress=progress)
     curve["reference"] = None
     if branch == "chiral" and args.model == "modal" and args.parameter == "delta-prime":
         curve["reference"] = paper_rule_reference(family, curve["rows"], start)
@@ -241,11 +251,15 @@ def run_continuation(args) -> int:
     import functools
 
     from studies.families import follow_branches
-    from studies.steadyplots import plot_continuation, write_curve_csv
+    from studies.steadyplots import plot_continuation, transient_marks, write_curve_csv
 
     _flags_of_the_model(args)
     paths = Path(f"{args.output}.csv"), Path(f"{args.output}.png")
     check_outputs(*paths)
+    if args.model == "fem" and args.transients:
+        raise UsageError("--transients marks runs on the shooting models' plot; "
+                         "--model fem draws the modal branch and its full-plate points")
+    marks = transient_marks(args.transients, args.parameter)      # before any work
     start = args.p_from if args.start is None else args.start
     if not min(args.p_from, args.p_to) <= start <= max(args.p_from, args.p_to) or \
             args.p_from == args.p_to:
@@ -263,7 +277,7 @@ def run_continuation(args) -> int:
         raise UsageError(f"{', '.join(missing)}: {next(iter(missing.values()))}")
     reference = curves.get("chiral", {}).get("reference")
     write_curve_csv(paths[0], curves)
-    plot_continuation(paths[1], curves, args.parameter, args.model, args.transients, reference,
+    plot_continuation(paths[1], curves, args.parameter, args.model, marks, reference,
                       (min(args.p_from, args.p_to), max(args.p_from, args.p_to)))
     out = {"files": [str(p) for p in paths], "wall_s": time.perf_counter() - t0,
            "branches": {b: {"points": len(c["rows"]), "folds": c["folds"],

@@ -67,3 +67,43 @@ def test_duffing_resonance_curve_has_two_folds_and_an_unstable_middle():
     assert lo == pytest.approx(three.min(), rel=0.02) and hi == pytest.approx(three.max(), rel=0.02)
     assert lo < hi and all(abs(b["crossing"]) > 1 and abs(np.angle(b["crossing"])) < 1e-6
                            for b in branch.bifurcations)
+
+
+def test_a_flow_past_its_evaluation_bound_stops_naming_it():
+    """A flow that would run on (here: a bound far below what DOP853 needs) stops with
+    NotConverged naming the bound, instead of running unbounded."""
+    from dynamics.bounds import NotConverged
+    from dynamics.periodic import flow
+
+    m = Forced()
+    with pytest.raises(NotConverged, match="more than 50 evaluations"):
+        flow(m, np.array([0.1, 0.0]), 0.0, 200.0, max_evaluations=50)
+    z1, _, nfev, _ = flow(m, np.array([0.1, 0.0]), 0.0, 1.0, max_evaluations=10_000)
+    assert 0 < nfev <= 10_000 and np.all(np.isfinite(z1))
+
+
+def test_newton_that_stagnates_stops_early_with_its_residual(monkeypatch):
+    """G(z) − z = (z0² + 1, z1) has no root: Newton wanders without halving its residual
+    and stops after STAGNATION's window, long before max_iterations, naming the residual."""
+    import dynamics.periodic as periodic
+    from dynamics.bounds import NotConverged
+
+    calls = []
+
+    def shoot(problem, z, jacobian=True):
+        calls.append(1)
+        return (np.array([z[0] ** 2 + 1, z[1]]), np.diag([2 * z[0], 1.0]), 10)
+    monkeypatch.setattr(periodic, "shoot", shoot)
+    with pytest.raises(NotConverged, match="stagnated at relative residual"):
+        solve_orbit(_problem(Forced()), np.array([0.5, 0.0]), max_iterations=200)
+    window = periodic.STAGNATION[0]
+    assert len(calls) <= (window + 2) * 12        # ≤ window + 1 iterations of ≤ 11 shots
+
+
+def test_a_fall_to_the_zero_state_is_not_stagnation():
+    """Newton falling to z = 0 (a linear, unforced, damped oscillator: the zero state is
+    its only orbit) converges in the absolute residual although its residual relative to
+    |z| stays of order one; the family, not the solver, refuses the zero state."""
+    m = Forced(force=0.0)
+    orbit = solve_orbit(_problem(m), np.array([0.3, 0.1]))
+    assert np.linalg.norm(orbit.z0) < 1e-12

@@ -34,6 +34,10 @@ def _inputs(d):
     (d / "nonchiral.csv").write_text("time_us,w0_nm,w1_nm,w2_nm\n" + "\n".join(
         f"{a:.3f}," + ",".join(f"{amp * np.cos(1.05 * a - 2 * np.pi * j / 3):.6f}"
                                for j, amp in enumerate((1, 1.2, 0.9))) for a in t) + "\n")
+    from runfiles import RunPaths, RunRecord, write_run
+    write_run(RunPaths.from_prefix(d / "decayed"), RunRecord(
+        t, np.zeros((3, len(t))), {"config": {"delta_prime": 0.07},
+                                   "results": {"end_state": {"state": "decayed"}}}))
     (d / "comment.csv").write_text("# only a comment\n")
     (d / "noheader.csv").write_text(rows + "\n")
     (d / "meshdir.vtu").mkdir()
@@ -227,6 +231,17 @@ CASES = {
     "continuation start outside": (["continuation", "--model", "trimer", "--parameter", "detuning",
                                     "--from", "0.9", "--to", "1.1", "--start", "2", "-o", "c"],
                                    "lie between them"),
+    "continuation transients missing": (["continuation", "--model", "trimer", "--parameter",
+                                         "delta-prime", "--from", "0.05", "--to", "0.1",
+                                         "--transients", "MISSING", "-o", "c"], "MISSING"),
+    "continuation transients no amplitude": (["continuation", "--model", "trimer", "--parameter",
+                                              "delta-prime", "--from", "0.05", "--to", "0.1",
+                                              "--transients", "decayed", "-o", "c"],
+                                             "no steady amplitude to mark"),
+    "continuation fem with transients": (["continuation", "--model", "fem", "--parameter",
+                                          "delta-prime", "--from", "0.05",
+                                          "--to", "0.1", "--transients", "x", "-o", "c"],
+                                         "--transients marks runs"),
     "tongue reversed": (["tongue", "--model", "trimer", "--detuning", "1.02", "0.98", "5", "-o", "t"],
                         "LO < HI"),
     # reproduce and sweeps

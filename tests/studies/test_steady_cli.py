@@ -164,3 +164,18 @@ def test_an_undamped_orbit_is_marginal_not_a_verdict_of_round_off():
     assert abs(out["floquet_multipliers_abs"][0] - 1) < 1e-8
     damped = last_json(run_cli("steady", "--model", "trimer", "--json"))
     assert damped["stability"] == "stable" and damped["stable"] is True
+
+
+def test_a_steady_state_past_the_branch_fold_stops_in_one_line(cli_here):
+    """The modal chiral branch on `coarse` turns back at δ′ ≈ 0.84: at δ′ = 0.95 the shooting
+    Newton stagnates and the command says so, exit 2, within seconds (it ran > 90 s
+    before the stagnation bound), a progress line at most before the answer."""
+    import time
+
+    t0 = time.perf_counter()
+    r = cli_here("steady", "--model", "modal", "--mesh", "coarse", "--delta-prime", "0.95")
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert "stagnated at relative residual" in lines[-1] and "no orbit near" in lines[-1]
+    assert all("Newton" in line for line in lines[:-1])             # progress lines only
+    assert time.perf_counter() - t0 < 60
