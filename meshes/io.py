@@ -7,7 +7,9 @@ recomputed from the geometry on loading, never taken from gmsh's entity numbers.
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import io
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -181,10 +183,16 @@ def load_mesh(source: str | Path = "paper") -> TrimerMesh:
                 f"mesh '{source}' is neither a preset ({', '.join(PRESETS)}) nor an existing file")
         if path.is_dir():
             raise GeometryError(f"mesh '{source}' is a directory, not a mesh file")
+    said = io.StringIO()
     try:
-        raw = meshio.read(path)
-    except Exception as exc:   # meshio raises its own ReadError, or whatever a parser hits
-        why = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        # meshio prints why a reader failed and then calls sys.exit(1): keep what it said
+        # for the one-line error instead of letting it end the process
+        with contextlib.redirect_stdout(said), contextlib.redirect_stderr(said):
+            raw = meshio.read(path)
+    except (Exception, SystemExit) as exc:   # its ReadError, its exit, a parser's error
+        text = str(exc) if isinstance(exc, Exception) else said.getvalue()
+        lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+        why = lines[-1].removeprefix("Error: ") if lines else type(exc).__name__
         raise GeometryError(f"cannot read mesh '{path}': {why}") from None
     triangles = raw.cells_dict.get("triangle")
     if triangles is None:

@@ -132,6 +132,23 @@ def threshold_case(case: dict, folder) -> dict:
     return out
 
 
+RESULTS = {
+    "trimer": ("chirality", "delta_phi_max", "end_state", "phase_steps_rad", "r_star",
+               "steady_amplitude", "t_end", "wall_s"),
+    "trimer-basin": ("evaluations", "p_basin", "wall_s"),
+    "simulate": ("delta_phi_max_rad", "direction", "end_state", "omega0_rad_per_us",
+                 "omega1_rad_per_us", "phase_steps_rad", "steady_amplitude_nm", "wall_s"),
+    "steady": ("amplitude", "amplitude_nm", "floquet_multipliers_abs", "fundamental",
+               "fundamental_nm", "iterations", "period_us", "phase_steps_rad", "residual",
+               "stability", "stable", "third_harmonic", "third_harmonic_nm", "wall_s"),
+    "threshold": ("discrete_threshold_delta_prime", "epsilon", "threshold_delta_prime",
+                  "wall_s"),
+}
+"""The results each kind's runner returns (the table flattens a list or a table ``r``
+into ``r_0``, ``r_1``, … or ``r_key``): what a ``[plot]`` may name besides the case's
+own fields, checked before the sweep runs (tests/studies/test_sweep.py holds each
+runner to it)."""
+
 RUNNERS = {"trimer": trimer_case, "trimer-basin": trimer_basin_case, "simulate": simulate_case,
            "steady": steady_case, "threshold": threshold_case}
 """The case kinds of SPEC.toml."""

@@ -204,10 +204,29 @@ KEYS = {"basin": (), "amplitude": ("curve", "fit_delta_prime", "extended"), "thr
 """The keys each kind reads besides ``kind`` and ``title``."""
 
 
-def check_plot(plot: dict, cases: list[dict]) -> None:
+TABLE_COLUMNS = ("case", "key", "status", "folder", "error")
+"""The columns the sweep itself adds to each row (sweeps/run.py)."""
+
+
+def _check_columns(plot: dict, cases: list[dict], results) -> None:
+    """x, y and color name a case field, a table column or one of ``results`` (as it is,
+    or flattened: ``steady_amplitude_0``, ``end_state_state``)."""
+    fields = set(TABLE_COLUMNS).union(*(c.keys() for c in cases))
+    for axis in ("x", "y", "color"):
+        name = plot.get(axis)
+        if name is None or name in fields or any(
+                name == r or name.startswith(f"{r}_") for r in results):
+            continue
+        raise ValueError(f"[plot] {axis} = {name!r} names no column this sweep writes "
+                         f"(its fields: {', '.join(sorted(fields))}; its results: "
+                         f"{', '.join(results)})")
+
+
+def check_plot(plot: dict, cases: list[dict], results=None) -> None:
     """A ``[plot]`` section a sweep of ``cases`` can draw, or ValueError naming what is
-    wrong: checked before the sweep runs (a column the cases have not written yet is
-    checked by :func:`plot_table`)."""
+    wrong: checked before the sweep runs, ``results`` the names its kind's runner
+    returns (``studies.sweepcases.RESULTS``; None: the columns are not checked here,
+    :func:`plot_table` checks them on the table)."""
     kind = plot.get("kind")
     if kind not in KINDS:
         raise ValueError(f"[plot] kind must be one of {', '.join(KINDS)}, got {kind!r}")
@@ -230,6 +249,8 @@ def check_plot(plot: dict, cases: list[dict]) -> None:
         if not any(isinstance(d0, (int, float)) and not isinstance(d0, bool)
                    and c.get("delta_prime") == d0 for c in cases):
             raise ValueError(f"[plot] fit_delta_prime = {d0!r} is the δ′ of no case")
+    if results is not None:
+        _check_columns(plot, cases, results)
 
 
 def plot_table(rows: list[dict], plot: dict, path) -> dict:

@@ -136,6 +136,10 @@ def load_spec(path, kinds=None) -> SweepSpec:
     kind = raw.get("kind")
     if not isinstance(kind, str) or (kinds is not None and kind not in kinds):
         raise SpecError(f"{where}: kind must be one of {', '.join(kinds or [])}, got {kind!r}")
+    for section in ("fixed", "grid", "random", "plot"):
+        if not isinstance(raw.get(section, {}), dict):
+            raise SpecError(f"{where}: {section} must be a table ([{section}] with its keys "
+                            f"below), got {type(raw[section]).__name__} {raw[section]!r}")
     batch = raw.get("batch", 1)
     if not isinstance(batch, int) or not 1 <= batch <= 10_000:
         raise SpecError(f"{where}: batch must be an integer in [1, 10000]")

@@ -69,9 +69,10 @@ def run(args) -> int:
         except (ValueError, TypeError, OSError) as exc:
             raise UsageError(f"{args.spec}: case {i}: {str(exc).splitlines()[0]}") from None
     if spec.plot:
+        from studies.sweepcases import RESULTS
         from studies.sweepplots import check_plot
         try:
-            check_plot(spec.plot, cases)
+            check_plot(spec.plot, cases, RESULTS[spec.kind])
         except ValueError as exc:
             raise UsageError(f"{args.spec}: {exc}") from None
     if args.output is not None and not str(args.output).strip():

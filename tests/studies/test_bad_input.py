@@ -55,11 +55,12 @@ def _inputs(d):
                        ("s_model", 'kind = "simulate"\n[fixed]\nmodel = "nope"\n'),
                        ("s_fem", 'kind = "steady"\n[fixed]\nmodel = "fem"\ndelta_prime = 0.1\n')):
         (d / f"{name}.toml").write_text(text)
-    sweep = 'kind = "trimer"\n[fixed]\nepsilon = 0.01\n[plot]\nkind = "xy"\nx = "delta"\n'
+    sweep = 'kind = "trimer"\n[fixed]\nepsilon = 0.01\ndelta = 0.1\n[plot]\nkind = "xy"\nx = "delta"\n'
     modal = 'kind = "simulate"\n[fixed]\nmodel = "modal"\ndelta_prime = 0.1\n[plot]\n'
     for name, text in (("p_kind", sweep.replace('"xy"', '"pie"')),
                        ("p_key", sweep + 'y = "steady_amplitude_0"\ncurve = "c.csv"\n'),
                        ("p_noy", sweep),
+                       ("p_col", sweep.replace('x = "delta"', 'x = "nonsense"') + 'y = "r_star"\n'),
                        ("p_fit", modal + 'kind = "amplitude"\nfit_delta_prime = 0.2\n'),
                        ("p_curve", modal + 'kind = "amplitude"\ncurve = "missing.csv"\n')):
         (d / f"{name}.toml").write_text(text)
@@ -266,6 +267,8 @@ CASES = {
     "sweep [plot] key of another kind": (["sweep", "p_key.toml"], "reads no curve"),
     "sweep [plot] xy without y": (["sweep", "p_noy.toml"], "needs x and y"),
     "sweep [plot] fit δ′ of no case": (["sweep", "p_fit.toml"], "is the δ′ of no case"),
+    "sweep [plot] x names no column": (["sweep", "p_col.toml", "-o", "OUT"],
+                                       "x = 'nonsense' names no column this sweep writes"),
     "sweep [plot] missing curve": (["sweep", "p_curve.toml"], "no such file"),
     "sweep port out of range": (["sweep", "sweep.toml", "--scheduler", "tcp://127.0.0.1:99999"],
                                 "port in 1–65535"),

@@ -175,3 +175,18 @@ def test_a_second_sweep_on_an_out_in_use_is_refused_in_one_line(scheduler, tmp_p
     assert done["computed"] == 2 and done["failed"] == 0
     rows = list(csv.DictReader(open(out / "table.csv")))
     assert [r["status"] for r in rows] == ["done", "done"] and not (out / ".lock").exists()
+
+
+def test_every_runner_returns_only_the_results_its_plot_check_knows(tmp_path):
+    """``RESULTS`` (what a [plot] may name, checked before a sweep runs) holds every key
+    each kind's runner returns: a plot of a real column is never refused up front."""
+    from studies.sweepcases import RESULTS, RUNNERS
+
+    plate = {"mesh": "coarse", "modes": 12}
+    cases = [("trimer", {"t_end": 300.0, "window": 50.0}),
+             ("trimer-basin", {"points": 4, "t_end": 100.0}),
+             ("steady", {"model": "trimer"}), ("steady", {**plate, "delta_prime": 0.1}),
+             ("threshold", {**plate, "q_factor": 100}),
+             ("simulate", {**plate, "model": "modal", "duration_us": 0.5, "delta_prime": 0.1})]
+    for kind, case in cases:
+        assert set(RUNNERS[kind](case, tmp_path)) <= set(RESULTS[kind]), kind

@@ -48,6 +48,9 @@ alpha = {log = [0.1, 10]}
     ('kind = "trimer"\n[grid]\nk = {linspace = [0, 1, 400]}\nd = {linspace = [0, 1, 400]}',
      "exceed"),
     ('kind = "trimer" [', "spec.toml"),
+    ('kind = "trimer"\nfixed = 5', "fixed must be a table"),
+    ('kind = "trimer"\ngrid = 0.1', "grid must be a table"),
+    ('kind = "trimer"\nplot = "xy"\n[fixed]\nk = 1', "plot must be a table"),
 ])
 def test_bad_specs_are_one_line_errors(tmp_path, text, needle):
     with pytest.raises(SpecError) as e:
