@@ -114,6 +114,32 @@ def load_npz(path: Path, what: str) -> dict:
                            f"{type(exc).__name__})") from None
 
 
+def trace_problem(t: np.ndarray, w: np.ndarray, meta: dict) -> str:
+    """What is wrong with a run's traces, or with its metadata against them ("" if
+    nothing): samples and times of different lengths, times that do not increase,
+    values that are not finite, a number of regions or a span that RUN.json contradicts
+    (a completed run covers its duration to two output intervals)."""
+    if w.ndim != 2 or t.ndim != 1 or w.shape[1] != len(t):
+        return f"traces of shape {w.shape} do not match {t.shape[0]} times"
+    if len(t) > 1 and not np.all(np.diff(t) > 0):
+        return "its times do not increase"
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(w))):
+        return "its traces hold values that are not finite"
+    regions = (meta.get("mesh") or {}).get("regions")
+    amplitudes = (meta.get("results") or {}).get("steady_amplitude_nm")
+    for what, n in (("its mesh", regions), ("its steady amplitudes",
+                                             len(amplitudes) if amplitudes else None)):
+        if n is not None and n != w.shape[0]:
+            return f"{w.shape[0]} traces where RUN.json ({what}) says {n} regions"
+    cfg = meta.get("config") or {}
+    duration, interval = cfg.get("duration_us"), cfg.get("output_interval_us")
+    if meta.get("status") == "completed" and duration and interval and len(t) > 1 and \
+            abs((t[-1] - t[0]) - duration) > 2 * interval + 1e-9 * duration:
+        return (f"its traces span {t[-1] - t[0]:.6g} µs where RUN.json says a completed run "
+                f"of {duration:g} µs")
+    return ""
+
+
 def read_run(prefix) -> RunRecord:
     """The run at ``prefix`` (the stem or any of its files): traces, metadata, end state."""
     paths = RunPaths.from_prefix(prefix)
@@ -132,6 +158,10 @@ def read_run(prefix) -> RunRecord:
         if npz_id is not None and json_id is not None and str(npz_id) != json_id:
             raise RunFileError(f"{paths.json} and {paths.npz} belong to different runs "
                                "(an interrupted write?)")
+    problem = trace_problem(np.asarray(data["time_us"], float), np.asarray(data["w_nm"], float),
+                            meta)
+    if problem:
+        raise RunFileError(f"{paths.npz}: {problem}")
     end = None
     if {"final_y", "final_v", "final_t_us", "final_pump_phase_rad", "mesh_key"} <= set(data):
         end = EndState(float(data["final_t_us"]), data["final_y"], data["final_v"],

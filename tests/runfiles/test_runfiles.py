@@ -138,3 +138,29 @@ def test_typed_configs_refuse_wrong_types(values, needle):
 def test_typed_configs_store_an_int_as_the_float_it_means():
     c = config_from_dict(_Config, {"rate": 2, "gamma": 3, "steps": 7})
     assert isinstance(c.rate, float) and isinstance(c.gamma, float) and c.steps == 7
+
+
+@pytest.mark.parametrize("change, needle", [
+    (lambda r: setattr(r, "w_nm", r.w_nm[:, :5]), "do not match 11 times"),
+    (lambda r: setattr(r, "time_us", r.time_us[::-1].copy()), "do not increase"),
+    (lambda r: r.w_nm.__setitem__((0, 3), np.nan), "not finite"),
+    (lambda r: r.meta.update(mesh={"regions": 5}), "3 traces where RUN.json (its mesh) says 5"),
+    (lambda r: r.meta.update(results={"steady_amplitude_nm": [1.0, 2.0]}),
+     "(its steady amplitudes) says 2"),
+    (lambda r: r.meta.update(status="completed", config={"duration_us": 30.0,
+                                                          "output_interval_us": 0.1}),
+     "span 1 µs where RUN.json says a completed run of 30 µs"),
+])
+def test_a_run_whose_metadata_contradicts_its_traces_is_refused(tmp_path, change, needle):
+    """The set written whole, then its traces or its RUN.json changed behind the writer."""
+    paths = RunPaths.from_prefix(tmp_path / "run")
+    write_run(paths, _record())
+    record = _record()
+    record.meta = json.loads(paths.json.read_text())
+    change(record)
+    arrays = dict(np.load(paths.npz))
+    np.savez(paths.npz, **{**arrays, "time_us": record.time_us, "w_nm": record.w_nm})
+    paths.json.write_text(json.dumps(record.meta))
+    with pytest.raises(RunFileError, match="run.npz: ") as e:
+        read_run(tmp_path / "run")
+    assert needle in str(e.value)
