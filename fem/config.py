@@ -56,6 +56,9 @@ class SimulationConfig:
         Number of lowest modes rung at their exact frequency (0: off).
     gamma_rad_per_us
         Pump frequency Γ (default 2ω1, or the corrected value).
+    detuning
+        Γ as a multiple of that default, Γ/2ω1 (instead of ``gamma_rad_per_us``; None:
+        1). Out of the checkpoint key while None, so keys made before it stay valid.
     initial, initial_amplitude_nm, initial_rotation_deg
         Start shape (``mode0``…, ``ccw``, ``cw``), its peak |w| (nm) and rotation within
         the degenerate pair.
@@ -91,6 +94,7 @@ class SimulationConfig:
     frequency_correction: bool = True
     prewarp_modes: int = 40
     gamma_rad_per_us: float | None = None
+    detuning: float | None = None
     initial: str = "mode1"
     initial_amplitude_nm: float = 0.005
     initial_rotation_deg: float = 0.0
@@ -130,6 +134,10 @@ class SimulationConfig:
             (0 <= self.prewarp_modes <= 500, "prewarp_modes must lie in [0, 500] (0: off)"),
             (self.gamma_rad_per_us is None or self.gamma_rad_per_us > 0,
              "gamma_rad_per_us must be positive"),
+            (self.detuning is None or 0 < self.detuning < 2,
+             f"detuning Γ/2ω1 must lie in (0, 2), got {self.detuning}"),
+            (self.detuning is None or self.gamma_rad_per_us is None,
+             "give the pump as gamma_rad_per_us or as detuning, not both"),
             (self.initial in ("ccw", "cw") or (self.initial.startswith("mode")
                                                and self.initial[4:].isdigit())
              or (self.initial.startswith("random") and self.initial[6:].isdigit()),
@@ -182,4 +190,6 @@ class SimulationConfig:
         d = self.to_dict()
         d.pop("checkpoint_interval_us")
         d.pop("device")           # a record: the fields it set are in d
+        if d["detuning"] is None:  # a later field: the keys of runs without it stay
+            d.pop("detuning")
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]

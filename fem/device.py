@@ -15,7 +15,7 @@ format and the example devices (``examples/devices/``)::
     sigma0_pa = 1e7
     [damping]         # q_factor (Q at ω1) and/or stiffness_damping_us (β_dK)
     q_factor = 100
-    [pump]            # delta_prime, gamma_rad_per_us (default 2ω1)
+    [pump]            # delta_prime, gamma_rad_per_us (default 2ω1) or detuning (Γ/2ω1)
     delta_prime = 0.1
 
 A device whose geometry and grading are a committed preset's uses that preset's mesh
@@ -41,13 +41,15 @@ SECTIONS = {
                  "density_kg_per_m3"),
     "prestress": ("sigma0_pa", "model"),
     "damping": ("q_factor", "stiffness_damping_us"),
-    "pump": ("delta_prime", "gamma_rad_per_us"),
+    "pump": ("delta_prime", "gamma_rad_per_us", "detuning"),
 }
 """The sections of a device file and their keys: anything else is refused."""
 
-PLATE_ONLY = ("material", "sigma0_pa", "prestress_model", "stiffness_damping_us", "device")
-"""The run fields that describe the plate itself, beside its mesh, Q and pump: what the
-model builders take as ``plate=`` (:func:`fem.modal.modal_model`)."""
+PLATE_ONLY = ("material", "sigma0_pa", "prestress_model", "stiffness_damping_us", "device",
+              "detuning")
+"""The run fields that describe the plate itself (and the pump's detuning, which no
+command but ``simulate`` has a flag for), beside its mesh, Q, δ′ and Γ: what the model
+builders take as ``plate=`` (:func:`fem.modal.modal_model`)."""
 
 GRADING = ("h_bulk_um", "h_edge_um", "edge_slope", "h_corner_um", "corner_slope")
 
@@ -174,10 +176,13 @@ def _fields(sections: dict, name: str) -> dict:
     if "model" in pre:
         out["prestress_model"] = str(pre["model"])
     for key, section in (("q_factor", damp), ("stiffness_damping_us", damp),
-                         ("delta_prime", pump), ("gamma_rad_per_us", pump)):
+                         ("delta_prime", pump), ("gamma_rad_per_us", pump),
+                         ("detuning", pump)):
         if key in section:
             out[key] = _number(f"[{'damping' if section is damp else 'pump'}] {key}",
                                section[key])
+    if "gamma_rad_per_us" in out and "detuning" in out:
+        raise ValueError("[pump] gives gamma_rad_per_us or detuning, not both")
     return out
 
 

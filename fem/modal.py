@@ -217,13 +217,14 @@ def modal_model(mesh: str, delta_prime: float, modes: int | None = None,
                 q_factor: float | None = None, gamma_rad_per_us: float | None = None,
                 plate: dict | None = None) -> ModalModel:
     """The modal model of ``mesh`` at δ′ (:data:`DEFAULT_MODES` modes unless given),
-    pumped at 2ω1 unless ``gamma_rad_per_us`` is given; Q = 100 unless given; ``plate``:
+    pumped at 2ω1 (times a device's ``detuning``) unless ``gamma_rad_per_us`` is given;
+    Q = 100 unless given; ``plate``:
     further :class:`SimulationConfig` fields of the plate (``material``, ``sigma0_pa``,
     ``prestress_model``, ``stiffness_damping_us``: a device's, :mod:`fem.device`)."""
     values = {**(plate or {}), "mesh": mesh, "delta_prime": delta_prime, "prewarp_modes": 0,
               "frequency_correction": False}
     if q_factor is not None:
         values["q_factor"] = q_factor
-    if gamma_rad_per_us is not None:
-        values["gamma_rad_per_us"] = gamma_rad_per_us
+    if gamma_rad_per_us is not None:     # a Γ given overrides a device's detuning
+        values.update(gamma_rad_per_us=gamma_rad_per_us, detuning=None)
     return ModalModel(modal_simulation(SimulationConfig.from_dict(values)), modes or DEFAULT_MODES)

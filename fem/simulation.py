@@ -6,9 +6,9 @@ piece has its own small function, so a study that needs less (the a-priori param
 the eigen study) builds less.
 
 Pump frequency: Γ = 2ω1 when the lowest modes are prewarped (the scheme rings ω1
-exactly) or when ``gamma_rad_per_us`` is given; otherwise, with
-``frequency_correction``, twice the integrator's own discrete frequency of ω1 (its
-period elongation would otherwise detune the pumped mode from Γ/2); docs/transient.md.
+exactly); otherwise, with ``frequency_correction``, twice the integrator's own discrete
+frequency of ω1 (its period elongation would otherwise detune the pumped mode from
+Γ/2); docs/transient.md. ``detuning`` multiplies that Γ; ``gamma_rad_per_us`` replaces it.
 """
 from __future__ import annotations
 
@@ -49,9 +49,10 @@ def pump_frequency(cfg: SimulationConfig, integrator, omega1: float, dt: float) 
     """Γ (rad/µs) of the run (see the module docstring)."""
     if cfg.gamma_rad_per_us is not None:
         return float(cfg.gamma_rad_per_us)
+    detuning = 1.0 if cfg.detuning is None else cfg.detuning
     if cfg.prewarp_modes or not cfg.frequency_correction:
-        return 2 * omega1
-    return 2 * discrete_frequency(integrator, omega1, dt)
+        return 2 * omega1 * detuning
+    return 2 * discrete_frequency(integrator, omega1, dt) * detuning
 
 
 class Simulation:

@@ -21,7 +21,8 @@ def transient_start(model, duration_us: float = 30.0, initial: str = "mode1"):
 
     sim = model.sim
     cfg = sim.cfg.replace(duration_us=duration_us, initial=initial,
-                          gamma_rad_per_us=model.gamma, delta_prime=model.delta_prime,
+                          gamma_rad_per_us=model.gamma, detuning=None,
+                          delta_prime=model.delta_prime,
                           q_factor=sim.omega1 / model.rayleigh.mass_per_us)
     run = simulate_modal(cfg, n_modes=model.n, progress=False)
     return start_from_run(model, run.final_state), run.final_state.t, run.summary["end_state"]

@@ -127,7 +127,8 @@ def threshold_case(case: dict, folder) -> dict:
     case, plate = with_device(case)
     model = modal_model(case.get("mesh", "paper"), 0.1, case.get("modes"), case["q_factor"],
                         plate=plate)
-    out = zero_state_threshold(model, case.get("detuning", 1.0), case.get("delta_prime_max", 0.5))
+    # the case's detuning, else its device's (with_device keeps it with the plate's fields)
+    out = zero_state_threshold(model, plate.get("detuning", 1.0), case.get("delta_prime_max", 0.5))
     out["wall_s"] = time.perf_counter() - t0
     return out
 

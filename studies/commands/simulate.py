@@ -22,6 +22,7 @@ FLAGS = {  # config field → help (the default is quoted from the dataclass)
     "steps_per_period": "steps per period 2π/ω1",
     "prewarp_modes": "lowest modes rung at their exact frequency (0: off)",
     "gamma_rad_per_us": "pump frequency Γ (overrides 2ω1)",
+    "detuning": "pump frequency as Γ/2ω1 (instead of --gamma-rad-per-us)",
     "initial": "mode0 … mode5, ccw, cw, or randomSEED (a random combination of the modes)",
     "initial_run": "continue a previous RUN from its end state, time and pump phase "
                    "(the run spans [t_end, t_end + duration])",
@@ -106,6 +107,10 @@ def simulation_config(args):
         v = getattr(args, flag, None)
         if v is not None and flag not in args.device_set:
             values[ALIASES.get(flag, flag)] = v
+    pump = {f for f in ("gamma_rad_per_us", "detuning")
+            if getattr(args, f, None) is not None and f not in args.device_set}
+    if len(pump) == 1:      # a pump flag overrides the other form in the device or file
+        values.pop(({"gamma_rad_per_us", "detuning"} - pump).pop(), None)
     if args.no_frequency_correction:
         values["frequency_correction"] = False
     if args.linear:

@@ -38,6 +38,7 @@ def test_the_example_devices_parse():
     ("[geometry]\nresonators = 2\n", "N >= 3"),
     ("[geometry]\nside_um = 11.0\nhole_side_um = 9.0\nresonators = 5\n", "not strictly inside"),
     ("[material]\npreset = \"gold\"\n", "unknown material preset 'gold'"),
+    ("[pump]\ndetuning = 1.01\ngamma_rad_per_us = 100.0\n", "gamma_rad_per_us or detuning, not both"),
     ("[damping]\nq_factor = \"high\"\n", "must be a number"),
     ("[geometry\n", "device"),
 ])
@@ -74,3 +75,30 @@ def test_a_device_with_the_discrete_model_is_refused(cli_here):
     r = cli_here("steady", "--model", "trimer", "--device", EXAMPLES / "ring5.toml", "--json")
     assert r.returncode == 2 and "describes a plate" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_a_pump_detuning_sets_gamma_and_a_pump_flag_overrides_it(cli_here, tmp_path):
+    """``[pump] detuning = d`` pumps at Γ = 2ω1·d (the modal run's own ω1); ``--gamma-rad-per-us``
+    beside it wins; ``steady`` on the device is the steady state at that explicit Γ; the
+    checkpoint key of a run that sets no detuning is the one it had before the field."""
+    device = tmp_path / "d.toml"
+    device.write_text('[geometry]\nmesh = "coarse"\n[pump]\ndelta_prime = 0.1\ndetuning = 1.01\n')
+    run = json.loads(cli_here("simulate", "--model", "modal", "--device", device, "--duration-us",
+                              "0.2", "--quiet", "-o", tmp_path / "r", "--json").stdout.splitlines()[-1])
+    assert run["gamma_rad_per_us"] == pytest.approx(2.02 * run["omega1_rad_per_us"], rel=1e-12)
+    over = json.loads(cli_here("simulate", "--model", "modal", "--device", device, "--duration-us",
+                               "0.2", "--gamma-rad-per-us", "100", "--quiet", "-o", tmp_path / "s",
+                               "--json").stdout.splitlines()[-1])
+    assert over["gamma_rad_per_us"] == 100.0
+    steady = [json.loads(cli_here("steady", "--model", "modal", *args, "--modes", "12",
+                                  "--json").stdout.splitlines()[-1])
+              for args in (("--device", device), ("--mesh", "coarse", "--delta-prime", "0.1",
+                                                   "--gamma-rad-per-us",
+                                                   repr(run["gamma_rad_per_us"])))]
+    assert steady[0]["amplitude_nm"] == pytest.approx(steady[1]["amplitude_nm"], rel=1e-12)
+    import hashlib
+    before = {k: v for k, v in SimulationConfig().to_dict().items()       # the field's absence
+              if k not in ("checkpoint_interval_us", "device", "detuning")}
+    assert SimulationConfig().key() == hashlib.sha256(
+        json.dumps(before, sort_keys=True).encode()).hexdigest()[:16]
+    assert SimulationConfig(detuning=1.0).key() != SimulationConfig().key()
