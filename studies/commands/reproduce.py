@@ -41,6 +41,11 @@ def run(args) -> int:
     if args.device:
         keep = {k: v for k, v in {**args.device_fields, **args.plate}.items()
                 if k not in ("mesh", "delta_prime")}
+        if keep.get("gamma_rad_per_us") is not None or keep.get("detuning") not in (None, 1.0):
+            # the fit and the predictions are the discrete model's at resonance, γ = 2ω
+            raise UsageError(f"{args.device}: [pump] off 2ω1 (gamma_rad_per_us or detuning): "
+                             "reproduce is the paper's resonant workflow; steady, continuation "
+                             "and simulate take a detuned pump")
         s = replace(s, device=keep, mesh=args.mesh)   # the device's mesh unless --mesh
     elif args.mesh:
         s = replace(s, mesh=args.mesh)

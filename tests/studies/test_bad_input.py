@@ -38,6 +38,7 @@ def _inputs(d):
     write_run(RunPaths.from_prefix(d / "decayed"), RunRecord(
         t, np.zeros((3, len(t))), {"config": {"delta_prime": 0.07},
                                    "results": {"end_state": {"state": "decayed"}}}))
+    (d / "detuned.toml").write_text('[geometry]\nmesh = "coarse"\n[pump]\ndetuning = 1.01\n')
     (d / "comment.csv").write_text("# only a comment\n")
     (d / "noheader.csv").write_text(rows + "\n")
     (d / "meshdir.vtu").mkdir()
@@ -248,6 +249,8 @@ CASES = {
     # reproduce and sweeps
     "reproduce bad mesh": (["reproduce", "--mesh", "nope", "-o", "r"], "neither a preset"),
     "reproduce output is a file": (["reproduce", "-o", "afile"], "not a directory"),
+    "reproduce a detuned device": (["reproduce", "--device", "detuned.toml", "-o", "r"],
+                                   "reproduce is the paper's resonant workflow"),
     "reproduce too few modes": (["reproduce", "--modes", "2", "-o", "r"], "must be ≥ 3"),
     "sweep missing spec": (["sweep", "missing.toml"], "no sweep spec"),
     "sweep spec not TOML": (["sweep", "afile"], "afile"),
