@@ -24,6 +24,20 @@ PLATE_FIELDS = ("mesh", "material", "sigma0_pa", "prestress_model", "nonlinear",
 """The fields that describe the plate itself (geometry, material, prestress, damping),
 apart from how a run pumps, starts and steps it: what every a-priori quantity of a run's
 plate and every cache of them is keyed by."""
+PUMP_FORMS = ("gamma_rad_per_us", "detuning")
+"""The two forms of the pump frequency: Γ itself, or Γ/2ω1."""
+
+
+def over_pump(fields: dict, pump: dict) -> dict:
+    """``fields`` with the pump of ``pump`` (either form, or both) in place of theirs: a
+    pump given in one form drops the other form of the one it overrides (a flag over a
+    device, a sweep case over its device). A ``pump`` without one changes nothing."""
+    given = {k: pump[k] for k in PUMP_FORMS if pump.get(k) is not None}
+    if not given:
+        return dict(fields)
+    return {**{k: v for k, v in fields.items() if k not in PUMP_FORMS}, **given}
+
+
 MAX_TRACE_SAMPLES = 2_000_000     # 3 traces × 2e6 samples: 48 MB in RUN.npz, 110 MB of CSV
 MAX_SNAPSHOTS = 20_000
 

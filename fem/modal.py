@@ -24,7 +24,7 @@ from dynamics.integrators import NewtonStats, State
 from dynamics.periodic import monodromy
 from runfiles import RunLock, RunPaths
 
-from .config import SimulationConfig
+from .config import SimulationConfig, over_pump
 from .modal_operators import modal_operators
 from .simulation import Simulation
 from .transient import RunResult, run_metadata, sample_times, write_run_files
@@ -225,6 +225,5 @@ def modal_model(mesh: str, delta_prime: float, modes: int | None = None,
               "frequency_correction": False}
     if q_factor is not None:
         values["q_factor"] = q_factor
-    if gamma_rad_per_us is not None:     # a Γ given overrides a device's detuning
-        values.update(gamma_rad_per_us=gamma_rad_per_us, detuning=None)
+    values = over_pump(values, {"gamma_rad_per_us": gamma_rad_per_us})   # over a device's
     return ModalModel(modal_simulation(SimulationConfig.from_dict(values)), modes or DEFAULT_MODES)

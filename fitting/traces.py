@@ -69,20 +69,22 @@ class CentroidTraces:
         """The class of the state the traces end in (:func:`dynamics.readouts.classify_end_state`
         over the final tenth, read at the response frequency ω1) with ``reason``, one line
         saying why a state that is not ``chiral`` is not."""
-        from dynamics.readouts import CHIRAL_TOLERANCE_RAD, classify_end_state
+        from dynamics import readouts as r
 
         self.require_frequencies()
-        out = classify_end_state(self.time_us, self.w_nm, self.omega1_rad_per_us)
-        reasons = {
-            "chiral": "equal amplitudes, phases evenly spaced",
-            "unsettled": "its peaks still change by more than 2 % over the final tenth",
-            "decayed": "its final amplitude is under 1 % of its largest",
-            "non-chiral": lambda: (
+        out = r.classify_end_state(self.time_us, self.w_nm, self.omega1_rad_per_us)
+        if out["state"] == "non-chiral":
+            out["reason"] = (
                 "amplitudes " + " / ".join(f"{a:.4g}" for a in out["amplitude"]) + " nm, "
-                f"Δφ_max {out['delta_phi_max_rad']:.3g} rad (chiral: equal to 5 %, "
-                f"≤ {CHIRAL_TOLERANCE_RAD:g} rad)")}
-        reason = reasons[out["state"]]
-        out["reason"] = reason() if callable(reason) else reason
+                f"Δφ_max {out['delta_phi_max_rad']:.3g} rad (chiral: equal to "
+                f"{100 * r.CHIRAL_AMPLITUDE_SPREAD:g} %, ≤ {r.CHIRAL_TOLERANCE_RAD:g} rad)")
+        else:
+            out["reason"] = {
+                "chiral": "equal amplitudes, phases evenly spaced",
+                "unsettled": f"its peaks still change by more than {100 * r.SETTLED_SPREAD:g} % "
+                             "over the final tenth",
+                "decayed": f"its final amplitude is under {100 * r.DECAYED_FRACTION:g} % of its "
+                           "largest"}[out["state"]]
         return out
 
     def require_frequencies(self):

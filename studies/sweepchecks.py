@@ -93,14 +93,12 @@ def with_device(case: dict) -> tuple[dict, dict]:
     over the device's pump in either form), and the plate's own description apart
     (:func:`fem.device.plate_part`: material, σ0, prestress model, β_dK, the pump's
     detuning, the device record), for the model builders' ``plate=``."""
+    from fem.config import over_pump
     from fem.device import Device, plate_part
 
     own = {k: v for k, v in case.items() if k != "device"}
     device = Device.read(case["device"]).config_fields() if "device" in case else {}
-    for pump, other in (("gamma_rad_per_us", "detuning"), ("detuning", "gamma_rad_per_us")):
-        if pump in own:             # the case's pump, in either form, overrides the device's
-            device.pop(other, None)
-    rest, plate = plate_part(device)
+    rest, plate = plate_part(over_pump(device, own))     # the case's pump over the device's
     own_rest, own_plate = plate_part(own)
     return {**rest, **own_rest}, {**plate, **own_plate}
 

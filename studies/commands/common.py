@@ -74,11 +74,6 @@ class LateProgress:
         self.started = self._clock()
         self._next = self.started + after_s
 
-    @property
-    def elapsed_s(self) -> float:
-        """Seconds since the work started."""
-        return self._clock() - self.started
-
     def __call__(self, line: str) -> None:
         import sys
 

@@ -99,7 +99,7 @@ def _read_toml(path: str) -> dict:
 
 def simulation_config(args):
     """A SimulationConfig from --config TOML (every field) overridden by flags."""
-    from fem.config import SimulationConfig
+    from fem.config import PUMP_FORMS, SimulationConfig, over_pump
 
     values = {**args.device_fields, **args.plate,
               **(_read_toml(args.config) if args.config else {})}
@@ -107,10 +107,9 @@ def simulation_config(args):
         v = getattr(args, flag, None)
         if v is not None and flag not in args.device_set:
             values[ALIASES.get(flag, flag)] = v
-    pump = {f for f in ("gamma_rad_per_us", "detuning")
-            if getattr(args, f, None) is not None and f not in args.device_set}
-    if len(pump) == 1:      # a pump flag overrides the other form in the device or file
-        values.pop(({"gamma_rad_per_us", "detuning"} - pump).pop(), None)
+    # a pump flag overrides the device's or the file's pump in either form
+    values = over_pump(values, {f: getattr(args, f, None) for f in PUMP_FORMS
+                                if f not in args.device_set})
     if args.no_frequency_correction:
         values["frequency_correction"] = False
     if args.linear:
