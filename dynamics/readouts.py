@@ -174,13 +174,22 @@ def steady_amplitudes(t, w, fraction: float = 0.1, refine: bool = True, settled=
 def lock_in(t, w, omega: float, fraction: float = 0.1) -> np.ndarray:
     """Complex amplitude c_j of each trace at angular frequency ``omega`` over the last
     ``fraction`` of the record: w_j ≈ Re(2 c_j e^{iωt}) in the least-squares sense."""
+    return lock_in_many(t, w, [omega], fraction)[0]
+
+
+def lock_in_many(t, w, omegas, fraction: float = 0.1) -> np.ndarray:
+    """Complex amplitudes c_kj of each trace j at each of the distinct positive angular
+    frequencies ``omegas`` (k) over the last ``fraction`` of the record, fitted together:
+    w_j ≈ Σ_k Re(2 c_kj e^{iω_k t}) in the least-squares sense (a driven response's
+    sidebands and a steady orbit's harmonics apart)."""
     sel = _final(t, fraction)
     # least squares on cos ωt, sin ωt: exact for a harmonic trace over any window (a plain
     # average of w e^{−iωt} leaks the e^{−2iωt} image unless the window is whole periods)
     ts = t[sel]
-    basis = np.column_stack([np.cos(omega * ts), np.sin(omega * ts)])
-    (a, b), *_ = np.linalg.lstsq(basis, np.asarray(w)[:, sel].T, rcond=None)
-    return 0.5 * (a - 1j * b)
+    omegas = np.asarray(omegas, float)
+    basis = np.column_stack([f(w * ts) for w in omegas for f in (np.cos, np.sin)])
+    coef, *_ = np.linalg.lstsq(basis, np.asarray(w)[:, sel].T, rcond=None)
+    return 0.5 * (coef[0::2] - 1j * coef[1::2])
 
 
 def phase_steps(t, w, omega: float, fraction: float = 0.1):

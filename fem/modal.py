@@ -118,7 +118,7 @@ class ModalModel:
     def force(self, q, t: float) -> np.ndarray:
         """K(t) q + f_nl(q)."""
         g = self.pump_phase(t)
-        kq = (self._k3 @ q).reshape(3, self.n)
+        kq = (self._k3 @ q).reshape((3, self.n) + np.shape(q)[1:])   # q may be (n, runs)
         f = kq[0] + np.cos(g) * kq[1] + np.sin(g) * kq[2]
         return f + self.stretch.force(q) if self.nonlinear else f
 
@@ -126,6 +126,24 @@ class ModalModel:
         """K(t) + ∂f_nl/∂q (exact)."""
         k = self.stiffness(t)
         return k + self.stretch.jacobian(q) if self.nonlinear else k
+
+    def ports(self, drive_shape: str = "centroid"):
+        """The region centroids as ports (:class:`dynamics.drive.Ports`): a unit force
+        (nN) on region i is a point force at its centroid (``centroid``: the modal force
+        Φᵀ cᵢᵀ, cᵢ the centroid probe) or uniform pressure over the region (``region``,
+        :func:`fem.loads.region_loads`); w read in nm at each centroid."""
+        from dynamics.drive import Ports
+
+        if drive_shape == "centroid":
+            loads = self.probe.T
+        elif drive_shape == "region":
+            from .loads import region_loads
+
+            loads = self.phi.T @ region_loads(self.sim.ops)
+        else:
+            raise ValueError(f"drive_shape must be centroid or region, not '{drive_shape}'")
+        return Ports(np.asarray(loads), np.asarray(self.probe) * NM_PER_UM, "nN", "nm",
+                     drive_shape)
 
     def rhs(self, t, z):
         """ż of z = (q, q̇): the first-order form DOP853 integrates."""

@@ -80,7 +80,10 @@ class StretchingQuartic:
         return 0.5 * pp @ self.matrix @ pp
 
     def force(self, q) -> np.ndarray:
-        """∂U_nl/∂q = 2 Σ A[(k,m),(n,p)] q_m q_n q_p."""
+        """∂U_nl/∂q = 2 Σ A[(k,m),(n,p)] q_m q_n q_p (q of shape (n,) or (n, runs))."""
+        if np.ndim(q) == 2:
+            s = self.matrix @ (q[self._left] * q[self._right] * self.weight[:, None])
+            return 2 * np.einsum("kmr,mr->kr", s[self.index], q)
         s = dsymv(1.0, self._blas, self.pair_products(q))
         return 2 * (s[self.index] @ q)
 

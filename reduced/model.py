@@ -170,8 +170,17 @@ class TrimerModel:
     def force(self, x, t: float) -> np.ndarray:
         """f(x, t) = (1 + δ cos(γt + β_j)) x_j + α x_j³ + k (2x_j − x_{j+1} − x_{j−1})."""
         p = self.params
-        return -oscillator_acceleration(t, p.betas, x, 0.0, np.roll(x, -1), np.roll(x, 1), 0.0,
-                                        p.delta, p.k, p.gamma_value, p.alpha)
+        x = np.asarray(x)
+        beta = p.betas.reshape((p.n,) + (1,) * (x.ndim - 1))   # (n,) or (n, runs)
+        return -oscillator_acceleration(t, beta, x, 0.0, np.roll(x, -1, axis=0),
+                                        np.roll(x, 1, axis=0), 0.0, p.delta, p.k,
+                                        p.gamma_value, p.alpha)
+
+    def ports(self):
+        """Each oscillator driven and read directly (:class:`dynamics.drive.Ports`)."""
+        from dynamics.drive import Ports
+
+        return Ports(np.eye(self.params.n), np.eye(self.params.n), "1", "1", "oscillator")
 
     def tangent(self, x, t: float) -> np.ndarray:
         """∂f/∂x = diag(1 + δ cos(γt + β_j) + 3α x_j²) + k (2I − P − Pᵀ)."""

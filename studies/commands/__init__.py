@@ -3,7 +3,7 @@ adding its parser(s) and a run function per command. To add a command: a module 
 and its name in ``GROUPS``."""
 from importlib import import_module
 
-GROUPS = ("mesh", "modes", "simulate", "trimer", "steady", "fitting", "figures", "reproduce", "sweep")
+GROUPS = ("mesh", "modes", "simulate", "trimer", "steady", "fitting", "figures", "reproduce", "sweep", "response")
 
 
 def register_all(sub) -> None:

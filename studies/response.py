@@ -1,0 +1,169 @@
+"""Linear response about a steady state: transmission between the resonators,
+nonreciprocity in dB and the thermomechanical noise spectrum (docs/response.md).
+
+Written against :class:`dynamics.orbits.OrbitFamily` (a shooting family: the discrete
+ring or the modal plate) and the model's :class:`dynamics.drive.Ports`; the linear
+algebra is Hill's method (:mod:`dynamics.hill`). Transmission is in dB re the static
+compliance of the driven resonator of the unpumped model, G_ii(0) = r_i K0⁻¹ b_i.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+BOLTZMANN_FJ_PER_K = 1.380649e-8
+"""k_B in the internal energy unit: 1.380649e-23 J/K = 1.380649e-8 fJ/K."""
+
+STATES = ("zero", "chiral", "non-chiral")
+
+
+def _db(x) -> np.ndarray:
+    with np.errstate(divide="ignore"):
+        return 20 * np.log10(np.abs(x))
+
+
+def linearised_state(family, state: str, harmonics: int):
+    """(Hill system, summary of the state) about ``state`` of ``family``: the zero state
+    (its stability by the linear monodromy) or the family's own orbit (``chiral`` or
+    ``non-chiral``, solved by shooting)."""
+    from dynamics.hill import HillSystem
+    from dynamics.periodic import flow
+
+    problem = family.problem()
+    if state == "zero":
+        model, n = problem.model, problem.n
+        _, jac, _, _ = flow(model, np.zeros(2 * n), problem.t0, problem.t0 + problem.period,
+                            problem.rtol)
+        rho = float(np.abs(np.linalg.eigvals(jac)).max())
+        return (HillSystem.about(model, problem.period, None, problem.t0, harmonics),
+                {"stable": rho < 1, "floquet_multiplier_abs": rho})
+    orbit = family.solve()
+    p = orbit.problem
+    stable, mu = family.stability(orbit)
+    readout = family.readout(orbit).to_dict()
+    summary = {"stable": bool(stable), "floquet_multiplier_abs": float(np.abs(mu).max()),
+               **{k: v for k, v in readout.items() if k.startswith("amplitude")}}
+    return (HillSystem.about(p.model, p.period, lambda t: orbit.sample(t)[: p.n], p.t0,
+                             harmonics), summary)
+
+
+def static_compliance(stiffness: np.ndarray, ports) -> np.ndarray:
+    """G_ii(0) = r_i K⁻¹ b_i of each resonator for the linear stiffness K (the mean of
+    K(t) at the zero state: the unpumped one): the dB reference."""
+    return np.einsum("in,ni->i", ports.readout, np.linalg.solve(stiffness, ports.loads))
+
+
+def response_table(family, state: str, omegas, drive_region: int, thermal_energy: float = 0.0,
+                   harmonics: int = 8, drive_shape: str = "centroid",
+                   frequency_column: str = "omega_rad_per_us",
+                   psd_suffix: str = "_nm2_per_rad_per_us") -> dict:
+    """The response study: ``rows`` (one per drive frequency, the CSV's columns) and the
+    JSON summary (peak isolation and where, the state, the reference).
+
+    Parameters
+    ----------
+    family
+        A shooting family (:class:`dynamics.orbits.ShootingFamily`) at the pump of interest.
+    state
+        ``zero``, ``chiral`` or ``non-chiral``.
+    omegas
+        The drive frequencies (the model's unit: rad/µs on a plate, Ω on the ring).
+    drive_region
+        The driven resonator i of the rows' S_ji (every S is computed, for the isolation).
+    thermal_energy
+        k_B T in the model's energy unit (0: no noise columns).
+    """
+    from dynamics.hill import periodic_stiffness
+
+    t_wall = time.perf_counter()
+    model = family.problem().model
+    ports = model.ports() if drive_shape == "oscillator" else model.ports(drive_shape)
+    if not 0 <= drive_region < ports.count:
+        raise ValueError(f"--drive-region {drive_region}: the device has resonators "
+                         f"0 … {ports.count - 1}")
+    system, summary = linearised_state(family, state, harmonics)
+    problem = family.problem()
+    k_mean = periodic_stiffness(model, problem.period, None, problem.t0, 2)[0].real
+    reference = static_compliance(k_mean, ports)
+    omegas = np.asarray(omegas, float)
+    resp = system.response(omegas, ports.loads, ports.readout)
+    direct = resp.direct / reference[None, None, :]           # S_ji re G_ii(0)
+    i, n_res = drive_region, ports.count
+    rows = {frequency_column: omegas}
+    for j in range(n_res):
+        rows[f"S_{j}{i}_db"] = _db(direct[:, j, i])
+        rows[f"phase_{j}{i}_rad"] = np.angle(direct[:, j, i])
+    for j in range(n_res):
+        if j != i:
+            rows[f"isolation_{j}{i}_db"] = _db(direct[:, j, i]) - _db(direct[:, i, j])
+    side = [s for s in resp.sidebands if s != 0]
+    if side:
+        mags = np.abs(resp.transfer[..., i][:, [resp.sidebands.index(s) for s in side]])
+        for j in range(n_res):
+            best = mags[:, :, j].argmax(axis=1)
+            rows[f"sideband_{j}{i}_db"] = _db(mags[np.arange(len(omegas)), best, j]
+                                              / reference[i])
+            rows[f"sideband_{j}{i}_order"] = np.array(side)[best]
+    if thermal_energy > 0:
+        psd = system.noise_psd(omegas, thermal_energy, ports.readout)
+        for j in range(n_res):
+            rows[f"psd_{j}{psd_suffix}"] = psd[:, j]
+    iso = _db(direct) - _db(direct.transpose(0, 2, 1))
+    p, jj, ii = np.unravel_index(np.nanargmax(np.abs(iso)), iso.shape)
+    summary.update(
+        state=state, drive_region=i, drive_shape=ports.drive_shape, harmonics=harmonics,
+        sidebands=list(resp.sidebands),
+        **{f"reference_compliance_{ports.length_unit}_per_{ports.force_unit}":
+           [float(c) for c in reference]},
+        peak_isolation_db=float(iso[p, jj, ii]),
+        peak_isolation_at={frequency_column: float(omegas[p]), "target": int(jj),
+                           "source": int(ii)},
+        wall_s=time.perf_counter() - t_wall)
+    return {"rows": rows, "summary": summary, "n_resonators": n_res}
+
+
+def write_csv(path, rows: dict) -> None:
+    """The rows as CSV (one line per drive frequency)."""
+    from runfiles import atomic_write
+
+    names = list(rows)
+    data = np.column_stack([np.asarray(rows[k], float) for k in names])
+
+    def write(tmp):
+        np.savetxt(tmp, data, delimiter=",", header=",".join(names), comments="", fmt="%.10g")
+    atomic_write(path, write)
+
+
+def plot_response(path, table: dict, frequency_column: str, title: str) -> None:
+    """SPEC.png: |S_ji| and |S_ij| (dB) against ω, the isolation, and the noise spectra."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows, summary = table["rows"], table["summary"]
+    i, n = summary["drive_region"], table["n_resonators"]
+    w = rows[frequency_column]
+    psd = [k for k in rows if k.startswith("psd_")]
+    fig, axes = plt.subplots(1, 3 if psd else 2, figsize=(15 if psd else 10, 4.2))
+    for j in range(n):
+        axes[0].plot(w, rows[f"S_{j}{i}_db"], label=f"S_{j}{i}")
+    axes[0].set_ylabel("transmission (dB re static compliance)")
+    for j in range(n):
+        if j != i:
+            axes[1].plot(w, rows[f"isolation_{j}{i}_db"], label=f"S_{j}{i} − S_{i}{j}")
+    axes[1].axhline(0, color="0.6", lw=0.8)
+    axes[1].set_ylabel("isolation (dB)")
+    for k in psd:
+        axes[2].semilogy(w, rows[k], label=k.split("_")[1])
+    if psd:
+        unit = psd[0].split("_", 2)[2:]
+        axes[2].set_ylabel("displacement PSD" + (f" ({unit[0].replace('_', ' ')})" if unit
+                                                 else ""))
+    for ax in axes:
+        ax.set_xlabel(frequency_column.replace("_", " "))
+        ax.legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
