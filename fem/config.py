@@ -89,6 +89,12 @@ class SimulationConfig:
     material
         :class:`fem.material.Material` fields, or the name of a preset of
         :data:`fem.material.MATERIALS` (stored as its fields).
+    drives
+        Harmonic forces ``REGION:FORCE_nN:OMEGA_rad_per_us`` (:class:`dynamics.drive.Drive`),
+        a point force at the region's centroid each (modal model).
+    temperature_k, seed
+        Thermomechanical force noise at this temperature (K, 0: none), consistent with the
+        damping (:mod:`dynamics.langevin`), from this seed (modal model).
     device
         The device file the run was described by (``--device``, :mod:`fem.device`),
         recorded whole; the fields above are what the run uses.
@@ -120,6 +126,9 @@ class SimulationConfig:
     nonlinear: bool = True
     sigma0_pa: float = 1e7
     material: dict | str = field(default_factory=lambda: Material().to_dict())
+    drives: list = field(default_factory=list)
+    temperature_k: float = 0.0
+    seed: int = 0
     device: dict | None = None
 
     def __post_init__(self):
@@ -133,6 +142,7 @@ class SimulationConfig:
             if not ok:
                 raise ValueError(msg)
         self.material_object()                  # the material's own checks
+        self.drive_list()                       # each drive's own checks
 
     def _checks(self):
         samples = self.duration_us / self.output_interval_us if self.output_interval_us > 0 else 0
@@ -173,6 +183,7 @@ class SimulationConfig:
              f"prestress_model must be {' or '.join(PRESTRESS_MODELS)}"),
             (self.method in INTEGRATORS, f"method must be {' or '.join(INTEGRATORS)}"),
             (0 <= self.rho_inf <= 1, "rho_inf must lie in [0, 1]"),
+            (self.temperature_k >= 0, "temperature_k must be ≥ 0"),
             (self.method != "newmark" or (0 < self.newmark_beta <= 0.5
                                           and 0 <= self.newmark_gamma <= 1),
              "Newmark needs 0 < newmark_beta ≤ 0.5 and 0 ≤ newmark_gamma ≤ 1"),
@@ -181,6 +192,12 @@ class SimulationConfig:
     def material_object(self) -> Material:
         """The :class:`Material` of ``material``."""
         return config_from_dict(Material, dict(self.material), "material")
+
+    def drive_list(self) -> tuple:
+        """The :class:`dynamics.drive.Drive` of each entry of ``drives``."""
+        from dynamics.drive import Drive
+
+        return tuple(Drive.parse(d) for d in self.drives)
 
     def to_dict(self) -> dict:
         """Every field, JSON-ready."""
@@ -204,6 +221,9 @@ class SimulationConfig:
         d = self.to_dict()
         d.pop("checkpoint_interval_us")
         d.pop("device")           # a record: the fields it set are in d
-        if d["detuning"] is None:  # a later field: the keys of runs without it stay
-            d.pop("detuning")
+        # later fields: the keys of runs without them stay
+        for name, unset in (("detuning", None), ("drives", []), ("temperature_k", 0.0),
+                            ("seed", 0)):
+            if d[name] == unset:
+                d.pop(name)
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]

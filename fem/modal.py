@@ -28,7 +28,7 @@ from .config import SimulationConfig, over_pump
 from .modal_operators import modal_operators
 from .simulation import Simulation
 from .transient import RunResult, run_metadata, sample_times, write_run_files
-from .units import NM_PER_UM
+from .units import BOLTZMANN_FJ_PER_K, NM_PER_UM
 
 
 DEFAULT_MODES = 34
@@ -206,29 +206,56 @@ def _run_modal(cfg, paths, n_modes, sim, rtol, use_cache) -> RunResult:
     q0, qv0 = model.project(y0, v0)
     t0 = sim.t0
     t_out = t0 + sample_times(cfg.duration_us, cfg.output_interval_us)
-    scale = max(np.abs(q0).max(), 1e-30)
-    snapshots = cfg.snapshot_interval_us > 0
-    sol = solve_ivp(model.rhs, (t0, t_out[-1]), np.concatenate([q0, qv0]), method="DOP853",
-                    t_eval=t_out, rtol=rtol, atol=rtol * scale * 1e-3, dense_output=snapshots)
+    sol, ode = _integrate(cfg, model, np.concatenate([q0, qv0]), t0, t_out, rtol,
+                          cfg.snapshot_interval_us > 0)
     status = "completed" if sol.success else "failed"
     w = (model.probe @ sol.y[:n_modes]) * NM_PER_UM
     stats = NewtonStats()
     stats.steps = int(sol.nfev)
     meta = run_metadata(sim.cfg, sim, stats, status, "" if sol.success else sol.message,
                         time.perf_counter() - t_wall, sol.t, w)
-    meta["model"] = {"kind": "modal", "n_modes": n_modes, "ode": "DOP853", "rtol": rtol,
+    meta["model"] = {"kind": "modal", "n_modes": n_modes, **ode,
                      "rhs_evaluations": int(sol.nfev)}
     final = State(float(sol.t[-1]), model.phi @ sol.y[:n_modes, -1],
                   model.phi @ sol.y[n_modes:, -1], None)
     result = RunResult(sol.t, w, meta, final)
     if paths:
         fields = None
-        if snapshots and sol.success:
+        if cfg.snapshot_interval_us > 0 and sol.success:
             t_snap = t0 + sample_times(cfg.duration_us, cfg.snapshot_interval_us)
             vertex = sim.ops.clamp[sim.ops.vertex_dofs] @ model.phi
             fields = (t_snap, (vertex @ sol.sol(t_snap)[:n_modes]) * NM_PER_UM)
         write_run_files(paths, result, sim, fields)
     return result
+
+
+def _integrate(cfg, model, z0, t0, t_out, rtol, dense):
+    """(solution with ``t``, ``y``, ``success``, ``nfev``, ``sol``; the integrator's record)
+    of a modal run: DOP853, with the drives added (:class:`dynamics.drive.Driven`), or a
+    Langevin splitting (:func:`dynamics.langevin.langevin`) at a temperature."""
+    from types import SimpleNamespace
+
+    from dynamics.drive import Driven
+    from dynamics.protocol import first_order_rhs
+
+    drives = cfg.drive_list()
+    driven = Driven(model, drives, model.ports().loads) if drives else model
+    if cfg.temperature_k > 0:
+        from dynamics.langevin import langevin
+
+        interval = cfg.output_interval_us
+        step = interval / np.ceil(interval * cfg.steps_per_period * model.sim.omega1 / (2 * np.pi))
+        z = langevin(driven, z0, t_out, BOLTZMANN_FJ_PER_K * cfg.temperature_k, step,
+                     model.k0, cfg.seed, t0)
+        sol = SimpleNamespace(t=t_out, y=z, success=True, nfev=len(t_out) * round(interval / step),
+                              message="", sol=None)
+        return sol, {"ode": "langevin-splitting", "step_us": step,
+                     "temperature_k": cfg.temperature_k, "seed": cfg.seed}
+    scale = max(np.abs(z0[:model.n]).max(), 1e-30)
+    rhs = first_order_rhs(driven) if drives else model.rhs
+    sol = solve_ivp(rhs, (t0, t_out[-1]), z0, method="DOP853", t_eval=t_out, rtol=rtol,
+                    atol=rtol * scale * 1e-3, dense_output=dense)
+    return sol, {"ode": "DOP853", "rtol": rtol}
 
 
 def modal_model(mesh: str, delta_prime: float, modes: int | None = None,

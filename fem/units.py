@@ -13,6 +13,7 @@ KG_PER_PG = 1e-15
 PA_TO_INTERNAL = 1e-3          # 1 Pa = 1e-3 nN/µm²
 KG_PER_M3_TO_INTERNAL = 1e-3   # 1 kg/m³ = 1e-3 pg/µm³
 NM_PER_UM = 1e3
+BOLTZMANN_FJ_PER_K = 1.380649e-8   # k_B = 1.380649e-23 J/K in fJ/K
 
 
 def rad_per_us_to_mhz(omega):

@@ -12,7 +12,7 @@ from .averaging import fixed_point_amplitude, fixed_point_phase
 from .chirality import chirality_parameter, phase_steps
 from .ensemble import integrate_ensemble, uniform_times
 from .floquet import amplified_mode
-from .model import TrimerParams, chiral_state
+from .model import TrimerModel, TrimerParams, chiral_state
 
 
 @dataclass
@@ -92,16 +92,48 @@ def initial_state(params: TrimerParams, kind: str = "floquet", norm: float = 0.1
 
 
 def trajectory(params: TrimerParams, y0=None, t_end: float = 10000.0, dt: float = 0.05,
-               window: float = 200.0, rtol: float = 1e-6, atol: float = 1e-9) -> Trajectory:
-    """Integrate the full trimer (eq:trimereomwithalpha) from ``y0`` (default: Floquet, 0.1)."""
+               window: float = 200.0, rtol: float = 1e-6, atol: float = 1e-9, drives=(),
+               thermal_energy: float = 0.0, seed: int = 0,
+               steps_per_period: int = 50) -> Trajectory:
+    """Integrate the full trimer (eq:trimereomwithalpha) from ``y0`` (default: Floquet, 0.1).
+
+    ``drives`` (:class:`dynamics.drive.Drive`, F cos ωt on oscillator j) are integrated by
+    DOP853; at a ``thermal_energy`` k_B T > 0 (the ring's units) the run is a Langevin
+    transient (:func:`dynamics.langevin.langevin`, ``steps_per_period`` steps per 2π/ω,
+    noise from ``seed``)."""
     if not t_end > 0:
         raise ValueError(f"t_end must be positive, got {t_end}")
     y0 = initial_state(params) if y0 is None else np.asarray(y0, float)
     t = uniform_times(0.0, t_end, dt)
+    if drives or thermal_energy > 0:
+        return Trajectory(params, t, _driven(params, y0, t, drives, thermal_energy, seed,
+                                             steps_per_period, rtol), min(window, t_end))
     res = integrate_ensemble(y0[None], params, (0.0, t_end), t, rtol=rtol, atol=atol)
     if not res.success[0]:
         raise NotConverged(f"integration failed (status {res.status[0]})")
     return Trajectory(params, t, res.y[0], min(window, t_end))
+
+
+def _driven(params, y0, t, drives, thermal_energy, seed, steps_per_period, rtol):
+    """States at ``t`` of the driven or Langevin trimer (:func:`trajectory`)."""
+    from scipy.integrate import solve_ivp
+
+    from dynamics.drive import Driven
+    from dynamics.langevin import langevin
+    from dynamics.protocol import first_order_rhs
+
+    model = TrimerModel(params)
+    driven = Driven(model, drives, np.eye(params.n)) if drives else model
+    if thermal_energy > 0:
+        dt = t[1] - t[0]
+        step = dt / np.ceil(dt * steps_per_period * params.omega / (2 * np.pi))
+        unpumped = TrimerModel(params.with_(delta=0.0)).tangent(np.zeros(params.n), 0.0)
+        return langevin(driven, y0, t, thermal_energy, step, unpumped, seed)
+    sol = solve_ivp(first_order_rhs(driven), (t[0], t[-1]), y0, method="DOP853", t_eval=t,
+                    rtol=rtol, atol=rtol * 1e-6)
+    if not sol.success:
+        raise NotConverged(f"integration failed: {sol.message}")
+    return sol.y
 
 
 def sweep_steady_amplitudes(params_list, t_end: float = 10000.0, window: float = 200.0,

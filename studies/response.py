@@ -12,9 +12,6 @@ import time
 
 import numpy as np
 
-BOLTZMANN_FJ_PER_K = 1.380649e-8
-"""k_B in the internal energy unit: 1.380649e-23 J/K = 1.380649e-8 fJ/K."""
-
 STATES = ("zero", "chiral", "non-chiral")
 
 

@@ -146,12 +146,15 @@ def given_flags(parser: argparse.ArgumentParser, argv) -> set:
     ``--flag=value`` included): ``argv`` parsed again with every default replaced by a
     marker, so a flag typed with its default value still counts as given."""
     unset = object()
-    parsers, saved = [parser], []
+    parsers, saved, appended = [parser], [], set()
     while parsers:
         p = parsers.pop()
         for action in p._actions:           # argparse keeps no public list of them
             saved.append((action, action.default))
-            action.default = unset
+            # a repeatable flag appends to its default: None there, given where a list
+            action.default = None if isinstance(action, argparse._AppendAction) else unset
+            if action.default is None:
+                appended.add(action.dest)
             if isinstance(action.choices, dict):             # the subcommands' parsers
                 parsers += [c for c in action.choices.values()
                             if isinstance(c, argparse.ArgumentParser)]
@@ -160,7 +163,8 @@ def given_flags(parser: argparse.ArgumentParser, argv) -> set:
     finally:
         for action, default in reversed(saved):
             action.default = default
-    return {k for k, v in values.items() if v is not unset}
+    return {k for k, v in values.items()
+            if v is not unset and not (k in appended and v is None)}
 
 
 # --- the device file ---------------------------------------------------------------------

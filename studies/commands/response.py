@@ -105,7 +105,8 @@ def _frequencies(args):
 
 def run_response(args) -> int:
     """The response study; SPEC.csv, SPEC.png and its JSON."""
-    from studies.response import BOLTZMANN_FJ_PER_K, plot_response, response_table, write_csv
+    from fem.units import BOLTZMANN_FJ_PER_K
+    from studies.response import plot_response, response_table, write_csv
 
     given = getattr(args, "given", set())
     wrong = [f for f in (PLATE_ONLY if args.model == "trimer" else RING_ONLY) if f in given]

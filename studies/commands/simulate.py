@@ -34,6 +34,8 @@ FLAGS = {  # config field → help (the default is quoted from the dataclass)
     "checkpoint_interval_us": "checkpoint spacing (µs)",
     "newton_tol": "relative Newton tolerance per step",
     "sigma0_pa": "base prestress σ0 (Pa)",
+    "temperature_k": "thermal force noise at this temperature (K; modal model)",
+    "seed": "seed of the thermal noise",
 }
 
 
@@ -61,6 +63,9 @@ def register(sub) -> None:
                     help="full finite elements or the modal reduced-order model")
     sm.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
                     help="modal model: number of modes (default 34)")
+    sm.add_argument("--drive", action="append", default=None, metavar="REGION:FORCE_nN:OMEGA",
+                    help="a harmonic point force at a region's centroid, F cos(ωt) with ω in "
+                         "rad/µs (several allowed; modal model)")
     sm.add_argument("--resume", action="store_true", help="continue from RUN's checkpoint")
     sm.add_argument("--quiet", action="store_true", help="no progress bar (on stderr)")
     sm.add_argument("-o", "--output", required=True, help="output prefix RUN")
@@ -110,6 +115,8 @@ def simulation_config(args):
     # a pump flag overrides the device's or the file's pump in either form
     values = over_pump(values, {f: getattr(args, f, None) for f in PUMP_FORMS
                                 if f not in args.device_set})
+    if args.drive is not None and "drive" not in args.device_set:
+        values["drives"] = list(args.drive)
     if args.no_frequency_correction:
         values["frequency_correction"] = False
     if args.linear:
@@ -131,6 +138,9 @@ def run_simulate(args) -> int:
         raise UsageError("--resume is for the full plate (a modal run keeps no checkpoint)")
     if args.model != "modal" and args.modes is not None:
         raise UsageError("--modes is for --model modal")
+    if args.model != "modal" and (cfg.drives or cfg.temperature_k > 0):
+        raise UsageError("--drive and --temperature-k are for --model modal (the full plate "
+                         "has no driven or Langevin run)")
     result = run_plate(cfg, args.output, args.model, args.modes, args.resume,
                        progress=not args.quiet)
     meta = result.meta

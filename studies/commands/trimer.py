@@ -55,7 +55,13 @@ def register(sub) -> None:
     a.add_argument("--initial", choices=["floquet", "random", "chiral"], default="floquet")
     a.add_argument("--initial-norm", type=POSITIVE, default=0.1,
                    help="norm of the initial state (for chiral: fraction of r*)")
-    a.add_argument("--seed", type=int, default=0)
+    a.add_argument("--seed", type=int, default=0,
+                   help="seed of the random start and of the thermal noise")
+    a.add_argument("--drive", action="append", default=None, metavar="J:FORCE:OMEGA",
+                   help="a harmonic force F cos(ωt) on oscillator j (several allowed)")
+    a.add_argument("--thermal-energy", type=NON_NEGATIVE, default=0.0,
+                   help="k_B T of thermal force noise consistent with ε (the ring's units; "
+                        "default 0: none)")
     a.add_argument("-o", "--output", help="write the trajectory to CSV")
     a.set_defaults(func=run_trajectory)
     a = tsub.add_parser("floquet", help="Floquet multipliers of the linearised trimer")
@@ -115,9 +121,18 @@ def run_trajectory(args) -> int:
                          f"(t_end {args.t_end}, dt {args.dt}, window {args.window})")
     if args.t_end / args.dt > 5e7:
         raise UsageError(f"t_end/dt = {args.t_end / args.dt:.3g} samples: choose a larger --dt")
+    from dynamics.drive import Drive
+
+    try:
+        drives = [Drive.parse(d) for d in args.drive or []]
+    except ValueError as err:
+        raise UsageError(f"--drive: {err}") from None
+    if any(d.region >= p.n for d in drives):
+        raise UsageError(f"--drive: the ring has oscillators 0 … {p.n - 1}")
     y0 = _start(args, p)
     t0 = time.perf_counter()
-    tr = trajectory(p, y0, t_end=args.t_end, dt=args.dt, window=args.window)
+    tr = trajectory(p, y0, t_end=args.t_end, dt=args.dt, window=args.window, drives=drives,
+                    thermal_energy=args.thermal_energy, seed=args.seed)
     out = tr.summary()
     out["wall_s"] = time.perf_counter() - t0
     if args.output:

@@ -81,6 +81,10 @@ def _inputs(d):
         (d / name / "table.csv").write_text(table)
 
 
+RESPONSE = ["response", "--model", "trimer", "--state", "zero", "--delta-prime", "0.01",
+            "--drive-region", "0"]
+MODAL_SIM = ["simulate", "--model", "modal", "--mesh", "coarse", "--delta-prime", "0.1",
+             "--duration-us", "1"]
 CASES = {
     # 1. outputs that cannot be written, refused before any work
     "prefix is a directory": (SIM + ["-o", "adir"], "is a directory"),
@@ -286,6 +290,24 @@ CASES = {
                                 "--delta-prime-to", "0.2"], "alpha must be finite numbers"),
     "predict from an unpumped run": (["predict", "unpumped_fit.json", "--delta-prime-to", "0.2",
                                       "--use", "windowed"], "no δ′ to scale"),
+    # response (docs/response.md) and the drives of simulate and trimer trajectory
+    "response a plate flag on the ring": (RESPONSE + ["--from-omega", "1.9", "--to-omega", "2.1",
+                                                      "--mesh", "coarse", "-o", "R"],
+                                          "--mesh: not a flag of --model trimer"),
+    "response drive region of no resonator": (RESPONSE[:-1] + ["3", "--from-omega", "1.9",
+                                                               "--to-omega", "2.1", "-o", "R"],
+                                              "the device has resonators 0 … 2"),
+    "response an empty range": (RESPONSE + ["--from-omega", "2.1", "--to-omega", "1.9", "-o",
+                                            "R"], "must be below --to-omega"),
+    "response no range": (RESPONSE + ["-o", "R"], "--from-omega and --to-omega are required"),
+    "simulate a drive not R:F:W": (MODAL_SIM + ["--drive", "0:1", "-o", "r"],
+                                   "is not REGION:FORCE:OMEGA"),
+    "simulate a drive on the full plate": (["simulate"] + MODAL_SIM[3:] + ["--drive", "0:1:50", "-o", "r"],
+                                           "are for --model modal"),
+    "simulate a negative temperature": (MODAL_SIM + ["--temperature-k", "-3", "-o", "r"],
+                                        "temperature_k must be ≥ 0"),
+    "trimer trajectory a drive on no oscillator": (["trimer", "trajectory", "--drive", "3:1:1"],
+                                                   "the ring has oscillators 0 … 2"),
 }
 
 
