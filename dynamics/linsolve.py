@@ -111,13 +111,16 @@ class Factorized:
     def __del__(self):
         self.release()
 
-    def solve(self, b: np.ndarray) -> np.ndarray:
-        """x with A x = b (one or several right-hand sides)."""
+    def solve(self, b: np.ndarray, transposed: bool = False) -> np.ndarray:
+        """x with A x = b, or Aᵀ x = b with ``transposed`` (one or several right-hand
+        sides)."""
         if self.backend == "pardiso":
+            if transposed and self._fast is None:
+                raise RuntimeError("a transposed PARDISO solve needs the direct solve phase")
             if self._fast is not None:
-                return self._fast.solve(b)
+                return self._fast.solve(b, transposed)
             return self._solver.solve(self._matrix, np.ascontiguousarray(b))
-        return self._lu.solve(b)
+        return self._lu.solve(b, trans="T" if transposed else "N")
 
 
 class _FastPardiso:
@@ -137,8 +140,12 @@ class _FastPardiso:
         needed = ("_mkl_pardiso", "pt", "_pt_type", "perm", "iparm", "mtype", "msglvl")
         return cls(solver, matrix) if all(hasattr(solver, k) for k in needed) else None
 
-    def solve(self, b):
+    def solve(self, b, transposed: bool = False):
         ct, s = self._ct, self._s
+        saved = int(s.iparm[11])
+        # iparm(12) = 2: solve with Aᵀ from the same factorisation (PARDISO reads CSR, so
+        # pypardiso's own default sits here too)
+        s.iparm[11] = 2 if transposed else saved
         b = np.asfortranarray(b, dtype=float)
         x = np.zeros_like(b)
         err = ct.c_int32(0)
@@ -151,6 +158,7 @@ class _FastPardiso:
                        ct.byref(ct.c_int32(1 if b.ndim == 1 else b.shape[1])),
                        s.iparm.ctypes.data_as(i32), ct.byref(ct.c_int32(s.msglvl)),
                        b.ctypes.data_as(f64), x.ctypes.data_as(f64), ct.byref(err))
+        s.iparm[11] = saved
         if err.value != 0:
             raise RuntimeError(f"PARDISO solve failed (error {err.value})")
         return np.ascontiguousarray(x)

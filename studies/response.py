@@ -3,8 +3,9 @@ nonreciprocity in dB and the thermomechanical noise spectrum (docs/response.md).
 
 Written against :class:`dynamics.orbits.OrbitFamily` (a shooting family: the discrete
 ring or the modal plate) and the model's :class:`dynamics.drive.Ports`; the linear
-algebra is Hill's method (:mod:`dynamics.hill`). Transmission is in dB re the static
-compliance of the driven resonator of the unpumped model, G_ii(0) = r_i K0⁻¹ b_i.
+algebra is Hill's method (:mod:`dynamics.hill`, :mod:`dynamics.hill_band` for the full
+plate). Transmission is in dB re the static compliance of the driven resonator of the
+unpumped device, G_ii(0) = r_i K0⁻¹ b_i (the full plate's for every plate model).
 """
 from __future__ import annotations
 
@@ -45,9 +46,19 @@ def linearised_state(family, state: str, harmonics: int):
                              harmonics), summary)
 
 
+def with_residual(resp, residual: np.ndarray):
+    """``resp`` with a constant ``residual`` (n_out × n_in) added to its direct response."""
+    from dataclasses import replace
+
+    transfer = resp.transfer.copy()
+    transfer[:, resp.sidebands.index(0)] += residual
+    return replace(resp, transfer=transfer)
+
+
 def static_compliance(stiffness: np.ndarray, ports) -> np.ndarray:
     """G_ii(0) = r_i K⁻¹ b_i of each resonator for the linear stiffness K (the mean of
-    K(t) at the zero state: the unpumped one): the dB reference."""
+    K(t) at the zero state: the unpumped one): the ring's dB reference (a plate model's
+    is the full plate's, :func:`fem.plate_response.static_compliance`)."""
     return np.einsum("in,ni->i", ports.readout, np.linalg.solve(stiffness, ports.loads))
 
 
@@ -55,8 +66,9 @@ def response_table(family, state: str, omegas, drive_region: int, thermal_energy
                    harmonics: int = 8, drive_shape: str = "centroid",
                    frequency_column: str = "omega_rad_per_us",
                    psd_suffix: str = "_nm2_per_rad_per_us") -> dict:
-    """The response study: ``rows`` (one per drive frequency, the CSV's columns) and the
-    JSON summary (peak isolation and where, the state, the reference).
+    """The response study of a shooting model: ``rows`` (one per drive frequency, the
+    CSV's columns) and the JSON summary (peak isolation and where, the state, the
+    reference).
 
     Parameters
     ----------
@@ -76,15 +88,62 @@ def response_table(family, state: str, omegas, drive_region: int, thermal_energy
     t_wall = time.perf_counter()
     model = family.problem().model
     ports = model.ports() if drive_shape == "oscillator" else model.ports(drive_shape)
-    if not 0 <= drive_region < ports.count:
-        raise ValueError(f"--drive-region {drive_region}: the device has resonators "
-                         f"0 … {ports.count - 1}")
+    _check_region(drive_region, ports)
     system, summary = linearised_state(family, state, harmonics)
     problem = family.problem()
     k_mean = periodic_stiffness(model, problem.period, None, problem.t0, 2)[0].real
-    reference = static_compliance(k_mean, ports)
     omegas = np.asarray(omegas, float)
     resp = system.response(omegas, ports.loads, ports.readout)
+    psd = system.noise_psd(omegas, thermal_energy, ports.readout) if thermal_energy > 0 \
+        else None
+    summary.update(state=state, harmonics=harmonics)
+    reference = static_compliance(k_mean, ports)
+    if ports.force_unit == "nN":         # a plate model: the full plate's compliance
+        from fem.plate_response import residual_flexibility
+
+        full, residual = residual_flexibility(model, ports)
+        resp, reference = with_residual(resp, residual), np.diag(full)
+        summary["residual_flexibility"] = True
+    return tabulate(resp, psd, reference, ports, drive_region, frequency_column, psd_suffix,
+                    summary, t_wall)
+
+
+def plate_response_table(model, omegas, drive_region: int, thermal_energy: float = 0.0,
+                         harmonics: int = 4, progress=None) -> dict:
+    """:func:`response_table` of the full plate about its zero state (the plate of the
+    modal ``model``: its mesh, device, Q and pump), by :mod:`fem.plate_response`; its
+    stability from the linear monodromy on the modal model's modes."""
+    from dynamics.periodic import flow
+    from fem.plate_response import plate_of, plate_ports, static_compliance, zero_state_hill
+
+    t_wall = time.perf_counter()
+    plate = plate_of(model)
+    ports = plate_ports(plate)
+    _check_region(drive_region, ports)
+    period = 4 * np.pi / model.gamma
+    _, jac, _, _ = flow(model, np.zeros(2 * model.n), 0.0, period, 1e-10)
+    rho = float(np.abs(np.linalg.eigvals(jac)).max())
+    resp, psd, record = zero_state_hill(plate, harmonics).band(
+        omegas, ports.loads, ports.readout, thermal_energy, progress=progress)
+    reference = np.diag(static_compliance(plate))
+    summary = {"stable": rho < 1, "floquet_multiplier_abs": rho,
+               "stability_basis": f"{model.n} modes", "state": "zero",
+               "harmonics": harmonics, "band": record}
+    return tabulate(resp, psd, reference, ports, drive_region, "omega_rad_per_us",
+                    "_nm2_per_rad_per_us", summary, t_wall)
+
+
+def _check_region(drive_region: int, ports) -> None:
+    if not 0 <= drive_region < ports.count:
+        raise ValueError(f"--drive-region {drive_region}: the device has resonators "
+                         f"0 … {ports.count - 1}")
+
+
+def tabulate(resp, psd, reference, ports, drive_region: int, frequency_column: str,
+             psd_suffix: str, summary: dict, t_wall: float) -> dict:
+    """The rows and summary of a response (:class:`dynamics.hill.LinearResponse`, the
+    PSD or None, the dB reference G_ii(0) of each resonator)."""
+    omegas = resp.omega
     direct = resp.direct / reference[None, None, :]           # S_ji re G_ii(0)
     i, n_res = drive_region, ports.count
     rows = {frequency_column: omegas}
@@ -102,15 +161,14 @@ def response_table(family, state: str, omegas, drive_region: int, thermal_energy
             rows[f"sideband_{j}{i}_db"] = _db(mags[np.arange(len(omegas)), best, j]
                                               / reference[i])
             rows[f"sideband_{j}{i}_order"] = np.array(side)[best]
-    if thermal_energy > 0:
-        psd = system.noise_psd(omegas, thermal_energy, ports.readout)
+    if psd is not None:
         for j in range(n_res):
             rows[f"psd_{j}{psd_suffix}"] = psd[:, j]
     iso = _db(direct) - _db(direct.transpose(0, 2, 1))
     p, jj, ii = np.unravel_index(np.nanargmax(np.abs(iso)), iso.shape)
+    summary = dict(summary)
     summary.update(
-        state=state, drive_region=i, drive_shape=ports.drive_shape, harmonics=harmonics,
-        sidebands=list(resp.sidebands),
+        drive_region=i, drive_shape=ports.drive_shape, sidebands=list(resp.sidebands),
         **{f"reference_compliance_{ports.length_unit}_per_{ports.force_unit}":
            [float(c) for c in reference]},
         peak_isolation_db=float(iso[p, jj, ii]),

@@ -20,9 +20,9 @@ def register(sub) -> None:
                                    "resonator (and its sidebands at ω + nΓ/2); the "
                                    "thermomechanical PSD by fluctuation–dissipation. "
                                    "Writes SPEC.csv and SPEC.png.")
-    r.add_argument("--model", choices=["trimer", "modal"], required=True,
+    r.add_argument("--model", choices=["trimer", "modal", "fem"], required=True,
                    help="trimer: the discrete ring (its own units, ω0 = 1); modal: the modal "
-                        "plate model")
+                        "plate model; fem: the full plate (its zero state)")
     r.add_argument("--state", choices=STATES, required=True, help="the state linearised about")
     r.add_argument("--delta-prime", type=number(lo=0, hi=1, hi_open=True), required=True,
                    help="modulation strength δ′ (the ring's δ)")
@@ -30,8 +30,8 @@ def register(sub) -> None:
                    help="the driven resonator i (0 … N−1)")
     r.add_argument("--points", type=number(int, lo=2, hi=100_000), default=200,
                    help="drive frequencies (default 200)")
-    r.add_argument("--harmonics", type=number(int, lo=0, hi=64), default=8,
-                   help="sidebands |n| ≤ H of ω + nΓ/2 kept (default 8)")
+    r.add_argument("--harmonics", type=number(int, lo=0, hi=64), default=None,
+                   help="sidebands |n| ≤ H of ω + nΓ/2 kept (default 8; the full plate 4)")
     r.add_argument("-o", "--output", required=True, help="SPEC prefix: SPEC.csv, SPEC.png")
     add_json(r)
     plate = r.add_argument_group("modal plate (--model modal)")
@@ -103,6 +103,26 @@ def _frequencies(args):
     return np.linspace(lo, hi, args.points)
 
 
+def _fem_table(args, omegas, thermal):
+    """The full plate about its zero state (the orbits' response is the modal model's)."""
+    import sys
+
+    from fem.modal import modal_model
+    from studies.response import plate_response_table
+
+    if args.state != "zero":
+        raise UsageError("--model fem answers about the zero state; the response about an "
+                         "orbit is --model modal's")
+    if args.drive_shape != "centroid":
+        raise UsageError("--drive-shape region is --model modal's (the full plate drives "
+                         "the centroids)")
+    model = modal_model(args.mesh, args.delta_prime, args.modes, args.q_factor,
+                        args.gamma_rad_per_us, plate=args.plate)
+    say = None if args.json else (lambda text: print(f"  {text}", file=sys.stderr, flush=True))
+    return plate_response_table(model, omegas, args.drive_region, thermal,
+                                4 if args.harmonics is None else args.harmonics, say)
+
+
 def run_response(args) -> int:
     """The response study; SPEC.csv, SPEC.png and its JSON."""
     from fem.units import BOLTZMANN_FJ_PER_K
@@ -113,6 +133,8 @@ def run_response(args) -> int:
     if wrong or (args.model == "trimer" and getattr(args, "device", None)):
         flags = ", ".join("--" + f.replace("_", "-") for f in wrong) or "--device"
         raise UsageError(f"{flags}: not a flag of --model {args.model}")
+    if args.model == "trimer" and "delta" in given:
+        raise UsageError("--delta: the ring's δ is --delta-prime here")
     if not args.output.strip():
         raise UsageError("-o: the output prefix is empty")
     paths = Path(f"{args.output}.csv"), Path(f"{args.output}.png")
@@ -122,10 +144,13 @@ def run_response(args) -> int:
     thermal = args.thermal_energy if ring else args.temperature_k * BOLTZMANN_FJ_PER_K
     column = "omega" if ring else "omega_rad_per_us"
     branch = "non-chiral" if args.state == "non-chiral" else "chiral"
-    table = response_table(_family(args, branch), args.state, omegas, args.drive_region,
-                           thermal, args.harmonics,
-                           "oscillator" if ring else args.drive_shape, column,
-                           "" if ring else "_nm2_per_rad_per_us")
+    if args.model == "fem":
+        table = _fem_table(args, omegas, thermal)
+    else:
+        table = response_table(_family(args, branch), args.state, omegas, args.drive_region,
+                               thermal, 8 if args.harmonics is None else args.harmonics,
+                               "oscillator" if ring else args.drive_shape, column,
+                               "" if ring else "_nm2_per_rad_per_us")
     write_csv(paths[0], table["rows"])
     plot_response(paths[1], table, column, f"{args.model}, {args.state} state, "
                                            f"δ′ = {args.delta_prime}, drive on {args.drive_region}")
