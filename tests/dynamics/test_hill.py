@@ -67,7 +67,7 @@ def test_driven_transients_measure_the_hill_response_below_threshold_and_on_the_
     for w in (1.95, 2.04):
         hill = _hill(below).response([w], np.eye(3), np.eye(3)).direct[0, :, 0]
         got = _driven_response(TrimerModel(below), np.zeros(6), 0.0, w, 1e-4,
-                               _hill(below).harmonics, below.gamma_value / 2, 600.0)
+                               _hill(below).harmonics, below.gamma_value / 2, 400.0)
         assert np.abs(got) == pytest.approx(np.abs(hill), rel=1e-3)
         assert np.abs(np.angle(got / hill)).max() < 2e-3
         bare = _hill(below, harmonics=0).response([w], np.eye(3), np.eye(3)).direct[0, :, 0]

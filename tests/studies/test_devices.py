@@ -97,8 +97,11 @@ def test_a_pump_detuning_sets_gamma_and_a_pump_flag_overrides_it(cli_here, tmp_p
                                                    repr(run["gamma_rad_per_us"])))]
     assert steady[0]["amplitude_nm"] == pytest.approx(steady[1]["amplitude_nm"], rel=1e-12)
     import hashlib
-    before = {k: v for k, v in SimulationConfig().to_dict().items()       # the field's absence
-              if k not in ("checkpoint_interval_us", "device", "detuning")}
+    later = ("detuning", "drives", "temperature_k", "seed")     # fields added since keys were
+    before = {k: v for k, v in SimulationConfig().to_dict().items()       # the fields' absence
+              if k not in ("checkpoint_interval_us", "device") + later}
     assert SimulationConfig().key() == hashlib.sha256(
         json.dumps(before, sort_keys=True).encode()).hexdigest()[:16]
-    assert SimulationConfig(detuning=1.0).key() != SimulationConfig().key()
+    for changed in (dict(detuning=1.0), dict(drives=["0:1e-5:54"]), dict(temperature_k=300.0),
+                    dict(seed=1)):
+        assert SimulationConfig(**changed).key() != SimulationConfig().key(), changed
