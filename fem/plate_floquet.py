@@ -10,6 +10,19 @@ from dynamics.periodic import monodromy
 from .harmonic_balance import HarmonicOrbit
 
 
+def projected_tangents(orbit: HarmonicOrbit, phi: np.ndarray, ts) -> np.ndarray:
+    """Φᵀ K(t) Φ at the times ``ts`` (len(ts), m, m): the plate's exact condensed tangent
+    along ``orbit`` (K_lin(t) plus the stretching's derivative at y(t)) on the span of
+    ``phi``, symmetrised (it is symmetric up to round-off)."""
+    p, plate = orbit.problem, orbit.problem.plate
+    y = orbit.sample(np.asarray(ts))
+    m = phi.shape[1]
+    kq = np.array([phi.T @ (p.linear_stiffness(t) @ phi + (plate.stretching_derivative(
+        np.repeat(y[:, k:k + 1], m, axis=1), phi) if plate.nonlinear else 0.0))
+        for k, t in enumerate(ts)])
+    return 0.5 * (kq + kq.transpose(0, 2, 1))
+
+
 def floquet_multipliers(orbit: HarmonicOrbit, phi: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
     """Floquet multipliers over the period T of the plate linearised about ``orbit``,
     projected on the span of ``phi`` (M-orthonormal, free coordinates), by decreasing
@@ -25,12 +38,8 @@ def floquet_multipliers(orbit: HarmonicOrbit, phi: np.ndarray, rtol: float = 1e-
     half = 0.5 * p.basis.period
     ns = 2 * max(max(p.basis.harmonics), 1) + 2
     ts = np.arange(ns) * (half / ns)
-    y = orbit.sample(ts)
+    kq = projected_tangents(orbit, phi, ts)
     m = phi.shape[1]
-    kq = np.array([phi.T @ (p.linear_stiffness(t) @ phi + (plate.stretching_derivative(
-        np.repeat(y[:, k:k + 1], m, axis=1), phi) if plate.nonlinear else 0.0))
-        for k, t in enumerate(ts)])
-    kq = 0.5 * (kq + kq.transpose(0, 2, 1))        # symmetric up to round-off
     spec = np.fft.rfft(kq, axis=0) / ns
     weights = np.full(len(spec), 2.0)
     weights[0] = 1.0

@@ -1,15 +1,20 @@
-"""The full plate's linear response about its zero state (docs/response.md): Hill's
-system of the pumped plate over a band of drive frequencies (:mod:`dynamics.hill_band`).
+"""The full plate's linear response (docs/response.md).
 
 About w = 0 the plate is linear and T = 4π/Γ-periodic,
 K(t) = K0 + δ′(cos(Γt + φ) K_c − sin(Γt + φ) K_s) (:mod:`fem.parametric`), so its Fourier
-coefficients in Ω = Γ/2 are exactly K_0 = K0 and K_{±2} = δ′ e^{±iφ} (K_c ± i K_s)/2.
+coefficients in Ω = Γ/2 are exactly K_0 = K0 and K_{±2} = δ′ e^{±iφ} (K_c ± i K_s)/2: Hill's
+system of every free coordinate over a band (:func:`zero_state_hill`,
+:mod:`dynamics.hill_band`). About a harmonic-balance orbit the tangent holds the condensed
+stretching at every instant; as the plate's Floquet multipliers are
+(:mod:`fem.plate_floquet`), it is taken on a basis of the plate's modes
+(:func:`orbit_hill`), the modes left out entering by their residual flexibility.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from dynamics.drive import Ports
+from dynamics.hill import HillSystem, PeriodicStiffness
 from dynamics.hill_band import BandHill
 
 from .units import NM_PER_UM
@@ -66,3 +71,34 @@ def residual_flexibility(model, ports) -> tuple[np.ndarray, np.ndarray]:
     full = static_compliance(plate_of(model), ports.drive_shape)
     modal = ports.readout @ np.linalg.solve(model.k0, ports.loads)
     return full, full - modal
+
+
+def orbit_hill(orbit, phi: np.ndarray, harmonics: int = 8) -> HillSystem:
+    """Hill's system of the full plate about a :class:`fem.harmonic_balance.HarmonicOrbit`
+    on the span of ``phi`` (M-orthonormal free-coordinate modes): the exact condensed
+    tangent along the orbit (:func:`fem.plate_floquet.projected_tangents`) sampled over
+    its period T = 4π/Γ, its Fourier coefficients up to 2·``harmonics``, even sidebands."""
+    from .plate_floquet import projected_tangents
+
+    p = orbit.problem
+    period, order = p.basis.period, max(2 * harmonics, 2)
+    ns = 4 * order + 8
+    ts = np.arange(ns) * (period / ns)
+    kq = projected_tangents(orbit, phi, ts)
+    omega = 2 * np.pi / period
+    ks = np.arange(-order, order + 1)
+    coefficients = np.einsum("kj,jab->kab", np.exp(-1j * omega * np.outer(ks, ts)) / ns, kq)
+    stiffness = PeriodicStiffness(coefficients, omega)
+    step = 2 if stiffness.even() else 1
+    kept = tuple(range(-(harmonics // step) * step, harmonics + 1, step))
+    damping = phi.T @ (p.plate.operators.damping @ phi)
+    return HillSystem(np.eye(phi.shape[1]), damping, stiffness, kept)
+
+
+def modal_ports(plate, phi: np.ndarray) -> tuple[Ports, np.ndarray]:
+    """(the centroid ports on the span of ``phi``, their residual flexibility: the full
+    plate's static compliance less the span's)."""
+    full = plate_ports(plate)
+    ports = Ports(phi.T @ full.loads, full.readout @ phi, "nN", "nm", "centroid")
+    k0 = phi.T @ (plate.operators.k0 @ phi)
+    return ports, static_compliance(plate) - ports.readout @ np.linalg.solve(k0, ports.loads)

@@ -133,6 +133,38 @@ def plate_response_table(model, omegas, drive_region: int, thermal_energy: float
                     "_nm2_per_rad_per_us", summary, t_wall)
 
 
+def plate_orbit_table(model, branch: str, omegas, drive_region: int,
+                      thermal_energy: float = 0.0, harmonics: int = 8, progress=None,
+                      plate_fields: dict | None = None) -> dict:
+    """:func:`response_table` of the full plate about its harmonic-balance orbit on
+    ``branch`` (:func:`studies.fem_steady.fem_steady`, from the modal ``model``'s orbit),
+    linearised on the modal model's modes with the plate's exact condensed tangent and the
+    residual flexibility of the modes left out (:func:`fem.plate_response.orbit_hill`)."""
+    from fem.plate_response import modal_ports, orbit_hill, static_compliance
+    from studies.fem_steady import fem_steady
+
+    t_wall = time.perf_counter()
+    sim = model.sim.cfg
+    steady = fem_steady(sim.mesh, model.delta_prime, branch, None,
+                        model.sim.omega1 / model.rayleigh.mass_per_us, model.gamma, model.n,
+                        progress, plate=plate_fields)
+    orbit = steady.pop("_orbit")
+    plate = orbit.problem.plate
+    ports, residual = modal_ports(plate, model.phi)
+    _check_region(drive_region, ports)
+    system = orbit_hill(orbit, model.phi, harmonics)
+    resp = with_residual(system.response(omegas, ports.loads, ports.readout), residual)
+    psd = system.noise_psd(omegas, thermal_energy, ports.readout) if thermal_energy > 0 \
+        else None
+    summary = {"stable": steady["stable"],
+               "floquet_multiplier_abs": steady["floquet_multipliers_abs"][0],
+               "amplitude_nm": steady["amplitude_nm"], "state": branch,
+               "harmonics": harmonics, "harmonic_balance_residual": steady["residual"],
+               "linearisation_basis": f"{model.n} modes", "residual_flexibility": True}
+    return tabulate(resp, psd, np.diag(static_compliance(plate)), ports, drive_region,
+                    "omega_rad_per_us", "_nm2_per_rad_per_us", summary, t_wall)
+
+
 def _check_region(drive_region: int, ports) -> None:
     if not 0 <= drive_region < ports.count:
         raise ValueError(f"--drive-region {drive_region}: the device has resonators "

@@ -22,7 +22,7 @@ def register(sub) -> None:
                                    "Writes SPEC.csv and SPEC.png.")
     r.add_argument("--model", choices=["trimer", "modal", "fem"], required=True,
                    help="trimer: the discrete ring (its own units, ω0 = 1); modal: the modal "
-                        "plate model; fem: the full plate (its zero state)")
+                        "plate model; fem: the full plate (about w = 0 every free coordinate, about its harmonic-balance orbit its modes)")
     r.add_argument("--state", choices=STATES, required=True, help="the state linearised about")
     r.add_argument("--delta-prime", type=number(lo=0, hi=1, hi_open=True), required=True,
                    help="modulation strength δ′ (the ring's δ)")
@@ -104,21 +104,29 @@ def _frequencies(args):
 
 
 def _fem_table(args, omegas, thermal):
-    """The full plate about its zero state (the orbits' response is the modal model's)."""
+    """The full plate about its zero state (every free coordinate) or its harmonic-balance
+    orbit (on the modal model's modes)."""
     import sys
 
     from fem.modal import modal_model
     from studies.response import plate_response_table
 
-    if args.state != "zero":
-        raise UsageError("--model fem answers about the zero state; the response about an "
-                         "orbit is --model modal's")
     if args.drive_shape != "centroid":
         raise UsageError("--drive-shape region is --model modal's (the full plate drives "
                          "the centroids)")
     model = modal_model(args.mesh, args.delta_prime, args.modes, args.q_factor,
                         args.gamma_rad_per_us, plate=args.plate)
     say = None if args.json else (lambda text: print(f"  {text}", file=sys.stderr, flush=True))
+    if args.state != "zero":
+        from studies.response import plate_orbit_table
+
+        def newton(it, residual, krylov):
+            if say:
+                say(f"harmonic balance, Newton {it}: relative residual {residual:.2e} "
+                    f"({krylov} GMRES iterations)")
+        return plate_orbit_table(model, args.state, omegas, args.drive_region, thermal,
+                                 8 if args.harmonics is None else args.harmonics, newton,
+                                 args.plate)
     return plate_response_table(model, omegas, args.drive_region, thermal,
                                 4 if args.harmonics is None else args.harmonics, say)
 

@@ -140,3 +140,27 @@ def test_floquet_on_the_full_orbit_agrees_with_the_modal_orbit(model, start, orb
     mu = floquet_multipliers(orbits[(1, 3, 5)], model.phi)
     assert np.abs(mu).max() < 1
     assert np.allclose(np.abs(mu[:4]), np.abs(start.multipliers[:4]), atol=2e-3)
+
+
+@pytest.mark.slow
+def test_the_response_about_the_full_plate_orbit_is_the_modal_orbits(model, start, orbits):
+    """Hill's system about the harmonic-balance orbit (the plate's exact condensed tangent
+    on the modal basis, fem.plate_response.orbit_hill) against the modal model's about its
+    own orbit: the two orbits differ by ~0.05 %, their responses across the doublet by
+    less than 1 % and their isolation by less than 0.05 dB."""
+    from dynamics.hill import HillSystem
+    from fem.plate_response import modal_ports, orbit_hill
+
+    orbit = orbits[(1, 3, 5)]
+    ports, residual = modal_ports(orbit.problem.plate, model.phi)
+    w = np.linspace(54.0, 55.5, 13)
+    full = orbit_hill(orbit, model.phi).response(w, ports.loads, ports.readout).direct
+    p = start.problem
+    modal = HillSystem.about(model, p.period, lambda t: start.sample(t)[: model.n], p.t0)
+    mine = modal.response(w, model.ports().loads, model.ports().readout).direct
+    assert np.abs(full - mine).max() < 0.01 * np.abs(mine).max()
+
+    def iso(g):
+        return 20 * np.log10(np.abs(g[:, 1, 0]) / np.abs(g[:, 0, 1]))
+    assert np.abs(iso(full) - iso(mine)).max() < 0.05 and np.abs(iso(mine)).max() > 0.3
+    assert residual.shape == (3, 3) and np.all(np.diag(residual) > 0)   # modes left out
