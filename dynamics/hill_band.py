@@ -21,11 +21,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import sparse
 
+from .bounds import NotConverged
 from .hill import LinearResponse
 from .linsolve import Factorized
 
 MAX_ANCHORS = 8
-"""Anchors (factorisations) one band may take before it stops with what it has."""
+"""Anchors (factorisations) one band may take; past them it stops
+(:class:`dynamics.bounds.NotConverged`) rather than answer above its tolerance."""
 
 
 def _real_form(a: sparse.spmatrix) -> sparse.csr_matrix:
@@ -127,8 +129,12 @@ class BandHill:
             if progress:
                 progress(f"anchor {len(anchors)} at {a:.6g}: basis {basis.shape[1]}, worst "
                          f"residual {res[worst]:.1e}")
-            if res[worst] <= self.tolerance or len(anchors) >= MAX_ANCHORS:
+            if res[worst] <= self.tolerance:
                 break
+            if len(anchors) >= MAX_ANCHORS:
+                raise NotConverged(f"the band's projection did not converge: worst residual "
+                                   f"{res[worst]:.1e} at {omegas[worst]:.6g} after "
+                                   f"{MAX_ANCHORS} anchors (tolerance {self.tolerance:.0e})")
         s, n = len(self.harmonics), self.n
         xs = x.reshape(len(omegas), s, n, -1)
         transfer = np.einsum("on,psnk->psok", readout, xs)

@@ -107,3 +107,29 @@ def test_langevin_runs_reach_equipartition_and_the_linear_noise_spectrum():
     sigma = 1 / np.sqrt(64 * (x.shape[-1] // 4096 - 1))          # a bin's relative error
     assert abs(ratio.mean() - 1) < 3 * sigma / np.sqrt(band.sum()) + 0.02   # + window leakage
     assert np.abs(ratio - 1).max() < 5 * sigma
+
+
+def test_the_projected_band_is_the_dense_hill_system_and_stops_short_of_a_bad_answer():
+    from scipy import sparse
+
+    from dynamics.bounds import NotConverged
+    from dynamics.hill import periodic_stiffness
+    from dynamics.hill_band import BandHill
+
+    p = TrimerParams(epsilon=0.02, delta=0.05, k=1.0, n=5)
+    model = TrimerModel(p)
+    period = 4 * np.pi / p.gamma_value
+    k = periodic_stiffness(model, period, order=4)
+    coefficients = {j: sparse.csr_matrix(k[j]) for j in range(-4, 5) if np.abs(k[j]).max() > 0}
+    band = BandHill(sparse.identity(5), sparse.identity(5) * p.epsilon, coefficients,
+                    k.omega, (-4, -2, 0, 2, 4))
+    w = np.linspace(1.5, 2.5, 31)
+    resp, psd, record = band.band(w, np.eye(5), np.eye(5), thermal_energy=1e-3)
+    dense = HillSystem.about(model, period, harmonics=4)
+    assert record["max_residual"] <= 1e-9
+    exact = dense.response(w, np.eye(5), np.eye(5)).transfer
+    assert np.abs(resp.transfer - exact).max() <= 1e-7 * np.abs(exact).max()
+    assert psd == pytest.approx(dense.noise_psd(w, 1e-3, np.eye(5)), rel=1e-7)
+    with pytest.raises(NotConverged, match="did not converge"):
+        BandHill(band.mass, band.damping, coefficients, k.omega, band.harmonics,
+                 tolerance=1e-300).band(w, np.eye(5), np.eye(5))
