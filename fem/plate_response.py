@@ -22,8 +22,8 @@ from .units import NM_PER_UM
 
 def zero_state_hill(plate, harmonics: int = 4, tolerance: float = 1e-9) -> BandHill:
     """Hill's system of a :class:`fem.vonkarman.VonKarmanPlate` about w = 0 with the even
-    sidebands |n| ≤ ``harmonics`` (at the paper's δ′ ≤ 0.1 each pair of sidebands is
-    ~δ′/4 of the last: 4 leaves ~1e-8)."""
+    sidebands |n| ≤ ``harmonics`` (on the modal model of `coarse`, 4 is within 6e-8 of 8
+    at δ′ = 0.015 and within 8e-4 at δ′ = 0.1: a stronger pump wants more)."""
     ops, mod = plate.operators, plate.modulation
     k2 = mod.delta_prime * np.exp(1j * mod.phase_rad) * (ops.k_cos + 1j * ops.k_sin) / 2
     coefficients = {0: ops.k0.astype(complex)}
