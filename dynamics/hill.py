@@ -32,15 +32,11 @@ from functools import cached_property
 
 import numpy as np
 
-from .protocol import SecondOrderModel
+from .protocol import SecondOrderModel, as_dense
 
 PARITY_TOLERANCE = 1e-12
 """Odd Fourier coefficients of K(t) this small against K_0 are round-off: only even
 sidebands are kept then."""
-
-
-def _dense(a) -> np.ndarray:
-    return np.asarray(a.toarray() if hasattr(a, "toarray") else a, dtype=float)
 
 
 @dataclass(frozen=True)
@@ -95,15 +91,39 @@ def periodic_stiffness(model: SecondOrderModel, period: float, positions=None,
         Points of the period K(t) is sampled at (default 4·order + 8: no aliasing of the
         kept harmonics while K's spectrum decays past them).
     """
-    samples = samples or 4 * order + 8
-    t = t0 + period * np.arange(samples) / samples
+    t = sample_times(period, order, t0, samples)
     n = model.mass.shape[0]
-    x = np.zeros((n, samples)) if positions is None else np.asarray(positions(t))
-    k_t = np.stack([_dense(model.tangent(x[:, j], t[j])) for j in range(samples)])
+    x = np.zeros((n, len(t))) if positions is None else np.asarray(positions(t))
+    k_t = np.stack([as_dense(model.tangent(x[:, j], t[j])) for j in range(len(t))])
+    return fourier_stiffness(k_t, t, period, order)
+
+
+def sample_times(period: float, order: int, t0: float = 0.0,
+                 samples: int | None = None) -> np.ndarray:
+    """Evenly spaced times of one period from ``t0`` at which K(t) is sampled for its
+    harmonics up to ``order`` (default 4·order + 8 of them)."""
+    samples = samples or 4 * order + 8
+    return t0 + period * np.arange(samples) / samples
+
+
+def fourier_stiffness(k_t: np.ndarray, t: np.ndarray, period: float,
+                      order: int) -> PeriodicStiffness:
+    """K_k, |k| ≤ ``order``, of K(t) from its samples ``k_t`` (len(t), n, n) at the evenly
+    spaced times ``t`` of one period T (:func:`sample_times`)."""
     omega = 2 * np.pi / period
     ks = np.arange(-order, order + 1)
-    turns = np.exp(-1j * omega * np.outer(ks, t)) / samples      # e^{−ikΩt_j}/N
+    turns = np.exp(-1j * omega * np.outer(ks, t)) / len(t)      # e^{−ikΩt_j}/N
     return PeriodicStiffness(np.einsum("kj,jab->kab", turns, k_t), omega)
+
+
+def in_sideband_zero(columns: np.ndarray, harmonics) -> np.ndarray:
+    """``columns`` (n, k) as right-hand sides of Hill's system: in the block of sideband 0
+    of the sidebands ``harmonics``, zero elsewhere."""
+    n = columns.shape[0]
+    out = np.zeros((len(harmonics) * n, columns.shape[1]), dtype=complex)
+    i = list(harmonics).index(0) * n
+    out[i:i + n] = columns
+    return out
 
 
 @dataclass(frozen=True)
@@ -158,11 +178,23 @@ class HillSystem:
         of period T from ``t0``, with sidebands |n| ≤ ``harmonics``."""
         if harmonics < 0:
             raise ValueError(f"harmonics must be non-negative, got {harmonics}")
-        stiffness = periodic_stiffness(model, period, positions, t0, max(2 * harmonics, 2),
-                                       samples)
+        stiffness = periodic_stiffness(model, period, positions, t0,
+                                       cls.stiffness_order(harmonics), samples)
+        return cls.of_stiffness(model.mass, model.damping, stiffness, harmonics)
+
+    @staticmethod
+    def stiffness_order(harmonics: int) -> int:
+        """The harmonics of K(t) that sidebands |n| ≤ ``harmonics`` couple through: 2H."""
+        return max(2 * harmonics, 2)
+
+    @classmethod
+    def of_stiffness(cls, mass, damping, stiffness: PeriodicStiffness,
+                     harmonics: int) -> "HillSystem":
+        """Hill's system of M, C and K(t)'s coefficients with sidebands |n| ≤
+        ``harmonics`` (even ones only where K(t) is even)."""
         step = 2 if stiffness.even() else 1
         kept = tuple(range(-(harmonics // step) * step, harmonics + 1, step))
-        return cls(_dense(model.mass), _dense(model.damping), stiffness, kept)
+        return cls(as_dense(mass), as_dense(damping), stiffness, kept)
 
     @property
     def n(self) -> int:
@@ -200,13 +232,6 @@ class HillSystem:
             out[i:i + chunk] = np.linalg.solve(a, np.broadcast_to(rhs, (len(a),) + rhs.shape))
         return out.reshape(len(omegas), s, n, -1)
 
-    def _probe_block(self, columns: np.ndarray) -> np.ndarray:
-        """``columns`` (n, k) placed in the block of sideband 0."""
-        out = np.zeros((len(self.harmonics) * self.n, columns.shape[1]), dtype=complex)
-        i = self.harmonics.index(0) * self.n
-        out[i:i + self.n] = columns
-        return out
-
     def response(self, omegas, loads: np.ndarray, readout: np.ndarray) -> LinearResponse:
         """The read-outs' response at every sideband to a unit force on each load.
 
@@ -221,7 +246,7 @@ class HillSystem:
         """
         omegas = np.atleast_1d(np.asarray(omegas, float))
         loads, readout = np.atleast_2d(loads), np.atleast_2d(readout)
-        x = self._solve(omegas, self._probe_block(loads.astype(complex)))
+        x = self._solve(omegas, in_sideband_zero(loads, self.harmonics))
         return LinearResponse(omegas, self.harmonics, np.einsum("on,psnk->psok", readout, x))
 
     def noise_psd(self, omegas, thermal_energy: float, readout: np.ndarray) -> np.ndarray:
@@ -230,6 +255,6 @@ class HillSystem:
         unit): S(ν) = (2 k_B T/π) Σ_n G_n C G_nᴴ, per unit of angular frequency."""
         readout = np.atleast_2d(readout)
         # row block 0 of R A⁻¹ is Yᴴ for Aᴴ Y = Rᴴ in block 0
-        y = self._solve(omegas, self._probe_block(readout.conj().T.astype(complex)), True)
+        y = self._solve(omegas, in_sideband_zero(readout.conj().T, self.harmonics), True)
         psd = np.einsum("psnj,nm,psmj->pj", y.conj(), self.damping, y).real
         return 2 * thermal_energy / np.pi * psd

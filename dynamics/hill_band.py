@@ -22,7 +22,7 @@ import numpy as np
 from scipy import sparse
 
 from .bounds import NotConverged
-from .hill import LinearResponse
+from .hill import LinearResponse, in_sideband_zero
 from .linsolve import Factorized
 
 MAX_ANCHORS = 8
@@ -95,12 +95,6 @@ class BandHill:
         p2 = -sparse.kron(eye, m)
         return p0.tocsr(), p1.tocsr(), p2.tocsr()
 
-    def _in_block_zero(self, columns: np.ndarray) -> np.ndarray:
-        out = np.zeros((len(self.harmonics) * self.n, columns.shape[1]), dtype=complex)
-        i = self.harmonics.index(0) * self.n
-        out[i:i + self.n] = columns
-        return out
-
     def band(self, omegas, loads, readout, thermal_energy: float = 0.0, moments: int = 3,
              progress=None):
         """(:class:`LinearResponse`, PSD (P, n_out) or None, record) over ``omegas``.
@@ -113,8 +107,8 @@ class BandHill:
         omegas = np.atleast_1d(np.asarray(omegas, float))
         loads = np.asarray(loads.toarray() if sparse.issparse(loads) else loads)
         readout = np.asarray(readout.toarray() if sparse.issparse(readout) else readout)
-        b = self._in_block_zero(loads.astype(complex))
-        e = self._in_block_zero(readout.conj().T.astype(complex))
+        b = in_sideband_zero(loads, self.harmonics)
+        e = in_sideband_zero(readout.conj().T, self.harmonics)
         p = self.operators()
         noise = thermal_energy > 0
         basis = np.zeros((b.shape[0], 0), dtype=complex)

@@ -17,11 +17,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import expm
 
-from .protocol import SecondOrderModel, identity_mass
-
-
-def _dense(a) -> np.ndarray:
-    return np.asarray(a.toarray() if hasattr(a, "toarray") else a, dtype=float)
+from .protocol import SecondOrderModel, as_dense, identity_mass
 
 
 def ou_step(stiffness: np.ndarray, damping: np.ndarray, step: float,
@@ -39,6 +35,12 @@ def ou_step(stiffness: np.ndarray, damping: np.ndarray, step: float,
     cov = 0.5 * (cov + cov.T)
     w, v = np.linalg.eigh(cov)
     return phi, v * np.sqrt(np.clip(w, 0.0, None))
+
+
+def output_step(interval: float, steps_per_period: float, omega: float) -> float:
+    """The largest step h ≤ 2π/(ω · ``steps_per_period``) that divides the output
+    ``interval`` into whole steps (:func:`langevin` samples only between steps)."""
+    return interval / np.ceil(interval * steps_per_period * omega / (2 * np.pi))
 
 
 def langevin(model: SecondOrderModel, z0, t_out, thermal_energy: float, step: float,
@@ -68,8 +70,8 @@ def langevin(model: SecondOrderModel, z0, t_out, thermal_energy: float, step: fl
         raise ValueError(f"the step must be positive, got {step}")
     t_out = np.asarray(t_out, float)
     t = float(t_out[0] if t0 is None else t0)
-    k0, n = _dense(stiffness), model.mass.shape[0]
-    phi, chol = ou_step(k0, _dense(model.damping), step, thermal_energy)
+    k0, n = as_dense(stiffness), model.mass.shape[0]
+    phi, chol = ou_step(k0, as_dense(model.damping), step, thermal_energy)
     rng = np.random.default_rng(seed)
     z = np.array(z0, float)
 

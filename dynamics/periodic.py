@@ -23,7 +23,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .bounds import NotConverged
-from .protocol import SecondOrderModel, identity_mass
+from .protocol import SecondOrderModel, as_dense, identity_mass
 
 MAX_EVALUATIONS = 200_000
 """Right-hand-side evaluations one flow may take (~16 700 DOP853 steps; a shot of the
@@ -76,8 +76,7 @@ def flow(model: SecondOrderModel, z0, t0: float, t1: float, rtol: float = 1e-9,
     fails."""
     n = model.mass.shape[0]
     big = 2 * n
-    c = np.asarray(model.damping.toarray() if hasattr(model.damping, "toarray")
-                   else model.damping)
+    c = as_dense(model.damping)
     count = [0]
 
     def rhs(t, y):
@@ -92,8 +91,7 @@ def flow(model: SecondOrderModel, z0, t0: float, t1: float, rtol: float = 1e-9,
         out[n:big] = -(c @ v) - model.force(x, t)
         if jacobian:
             p = y[big:].reshape(big, big)
-            k = model.tangent(x, t)
-            k = k.toarray() if hasattr(k, "toarray") else k
+            k = as_dense(model.tangent(x, t))
             out[big:big + n * big] = p[n:].ravel()
             out[big + n * big:] = (-(k @ p[:n]) - c @ p[n:]).ravel()
         return out

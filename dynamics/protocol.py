@@ -38,10 +38,14 @@ class SecondOrderModel(Protocol):
         """∂f/∂x at (x, t), or an approximation good enough for a Newton matrix."""
 
 
+def as_dense(a) -> np.ndarray:
+    """A model's matrix (sparse or dense) as a dense float array."""
+    return np.asarray(a.toarray() if hasattr(a, "toarray") else a, dtype=float)
+
+
 def identity_mass(model: SecondOrderModel) -> bool:
     """Whether the model's mass matrix is the identity (modal and discrete models)."""
-    m = model.mass
-    m = m.toarray() if hasattr(m, "toarray") else np.asarray(m)
+    m = as_dense(model.mass)
     return m.shape[0] == m.shape[1] and np.array_equal(m, np.eye(m.shape[0]))
 
 

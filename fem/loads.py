@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 from skfem import LinearForm
 
+from .operators import region_indicator
+
 
 @LinearForm
 def _weighted_load(v, w):
@@ -21,10 +23,9 @@ def region_loads(operators) -> np.ndarray:
     """(n_free, N): column j the free-coordinate load of unit total force spread uniformly
     over region j (of a :class:`fem.operators.PlateOperators`)."""
     tm, basis = operators.trimesh, operators.basis
-    nqp = basis.X.shape[1]
     columns = []
     for j in range(tm.n_regions):
-        chi = np.repeat((tm.region == j).astype(float)[:, None], nqp, axis=1)
+        chi = region_indicator(tm, basis, j)
         load = _weighted_load.assemble(basis, chi=chi)
         area = float(np.sum(basis.dx * chi))
         columns.append(operators.clamp.T @ load / area)

@@ -241,10 +241,10 @@ def _integrate(cfg, model, z0, t0, t_out, rtol, dense):
     drives = cfg.drive_list()
     driven = Driven(model, drives, model.ports().loads) if drives else model
     if cfg.temperature_k > 0:
-        from dynamics.langevin import langevin
+        from dynamics.langevin import langevin, output_step
 
         interval = cfg.output_interval_us
-        step = interval / np.ceil(interval * cfg.steps_per_period * model.sim.omega1 / (2 * np.pi))
+        step = output_step(interval, cfg.steps_per_period, model.sim.omega1)
         z = langevin(driven, z0, t_out, BOLTZMANN_FJ_PER_K * cfg.temperature_k, step,
                      model.k0, cfg.seed, t0)
         sol = SimpleNamespace(t=t_out, y=z, success=True, nfev=len(t_out) * round(interval / step),

@@ -115,6 +115,11 @@ class PlateOperators:
         return self.matrices["centroid_probe"]
 
 
+def region_indicator(tm: TrimerMesh, basis, j: int) -> np.ndarray:
+    """χ_j at the quadrature points of ``basis`` (elements × points): 1 in region j."""
+    return np.repeat((tm.region == j).astype(float)[:, None], basis.X.shape[1], axis=1)
+
+
 def assemble_operators(tm: TrimerMesh) -> PlateOperators:
     """Assemble every unit operator on ``tm`` (no cache)."""
     t0 = time.perf_counter()
@@ -126,8 +131,8 @@ def assemble_operators(tm: TrimerMesh) -> PlateOperators:
     }
     nqp = basis.X.shape[1]
     for j in range(tm.n_regions):
-        chi = np.repeat((tm.region == j).astype(float)[:, None], nqp, axis=1)
-        mats[f"geometric_{j}"] = forms.geometric_stiffness.assemble(basis, chi=chi)
+        mats[f"geometric_{j}"] = forms.geometric_stiffness.assemble(
+            basis, chi=region_indicator(tm, basis, j))
     mats["clamp"] = clamp_transform(basis, tm.clamped_facets)
     mats["centroid_probe"] = basis.probes(tm.centroids_um.T)
     mats["grad_x"] = field_at_points(basis, lambda f: f.grad[0])

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from dynamics.drive import Ports
-from dynamics.hill import HillSystem, PeriodicStiffness
+from dynamics.hill import HillSystem, fourier_stiffness, sample_times
 from dynamics.hill_band import BandHill
 
 from .units import NM_PER_UM
@@ -64,13 +64,13 @@ def plate_of(model):
     return model.sim.plate
 
 
-def residual_flexibility(model, ports) -> tuple[np.ndarray, np.ndarray]:
-    """(the full plate's static compliance G(0), N × N; what the modal ``model`` misses of
-    it): the modes left out respond quasi-statically near the doublet, so adding the
-    residual at the drive frequency is the modal model's response corrected for them."""
-    full = static_compliance(plate_of(model), ports.drive_shape)
-    modal = ports.readout @ np.linalg.solve(model.k0, ports.loads)
-    return full, full - modal
+def residual_flexibility(plate, ports, stiffness: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(the full ``plate``'s static compliance G(0), N × N; what a modal basis of linear
+    ``stiffness`` Φᵀ K0 Φ and modal ``ports`` misses of it): the modes left out respond
+    quasi-statically near the doublet, so adding the residual at the drive frequency is
+    the basis' response corrected for them."""
+    full = static_compliance(plate, ports.drive_shape)
+    return full, full - ports.readout @ np.linalg.solve(stiffness, ports.loads)
 
 
 def orbit_hill(orbit, phi: np.ndarray, harmonics: int = 8) -> HillSystem:
@@ -81,24 +81,8 @@ def orbit_hill(orbit, phi: np.ndarray, harmonics: int = 8) -> HillSystem:
     from .plate_floquet import projected_tangents
 
     p = orbit.problem
-    period, order = p.basis.period, max(2 * harmonics, 2)
-    ns = 4 * order + 8
-    ts = np.arange(ns) * (period / ns)
-    kq = projected_tangents(orbit, phi, ts)
-    omega = 2 * np.pi / period
-    ks = np.arange(-order, order + 1)
-    coefficients = np.einsum("kj,jab->kab", np.exp(-1j * omega * np.outer(ks, ts)) / ns, kq)
-    stiffness = PeriodicStiffness(coefficients, omega)
-    step = 2 if stiffness.even() else 1
-    kept = tuple(range(-(harmonics // step) * step, harmonics + 1, step))
+    period, order = p.basis.period, HillSystem.stiffness_order(harmonics)
+    ts = sample_times(period, order)
+    stiffness = fourier_stiffness(projected_tangents(orbit, phi, ts), ts, period, order)
     damping = phi.T @ (p.plate.operators.damping @ phi)
-    return HillSystem(np.eye(phi.shape[1]), damping, stiffness, kept)
-
-
-def modal_ports(plate, phi: np.ndarray) -> tuple[Ports, np.ndarray]:
-    """(the centroid ports on the span of ``phi``, their residual flexibility: the full
-    plate's static compliance less the span's)."""
-    full = plate_ports(plate)
-    ports = Ports(phi.T @ full.loads, full.readout @ phi, "nN", "nm", "centroid")
-    k0 = phi.T @ (plate.operators.k0 @ phi)
-    return ports, static_compliance(plate) - ports.readout @ np.linalg.solve(k0, ports.loads)
+    return HillSystem.of_stiffness(np.eye(phi.shape[1]), damping, stiffness, harmonics)

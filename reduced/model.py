@@ -176,10 +176,14 @@ class TrimerModel:
                                         np.roll(x, 1, axis=0), 0.0, p.delta, p.k,
                                         p.gamma_value, p.alpha)
 
-    def ports(self):
-        """Each oscillator driven and read directly (:class:`dynamics.drive.Ports`)."""
+    def ports(self, drive_shape: str = "oscillator"):
+        """Each oscillator driven and read directly (:class:`dynamics.drive.Ports`; the
+        ring has no other ``drive_shape``)."""
         from dynamics.drive import Ports
 
+        if drive_shape != "oscillator":
+            raise ValueError(f"the ring's oscillators are driven directly, not by "
+                             f"'{drive_shape}'")
         return Ports(np.eye(self.params.n), np.eye(self.params.n), "1", "1", "oscillator")
 
     def tangent(self, x, t: float) -> np.ndarray:

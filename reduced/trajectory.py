@@ -119,14 +119,13 @@ def _driven(params, y0, t, drives, thermal_energy, seed, steps_per_period, rtol)
     from scipy.integrate import solve_ivp
 
     from dynamics.drive import Driven
-    from dynamics.langevin import langevin
+    from dynamics.langevin import langevin, output_step
     from dynamics.protocol import first_order_rhs
 
     model = TrimerModel(params)
-    driven = Driven(model, drives, np.eye(params.n)) if drives else model
+    driven = Driven(model, drives, model.ports().loads) if drives else model
     if thermal_energy > 0:
-        dt = t[1] - t[0]
-        step = dt / np.ceil(dt * steps_per_period * params.omega / (2 * np.pi))
+        step = output_step(t[1] - t[0], steps_per_period, params.omega)
         unpumped = TrimerModel(params.with_(delta=0.0)).tangent(np.zeros(params.n), 0.0)
         return langevin(driven, y0, t, thermal_energy, step, unpumped, seed)
     sol = solve_ivp(first_order_rhs(driven), (t[0], t[-1]), y0, method="DOP853", t_eval=t,

@@ -86,24 +86,25 @@ def response_table(family, state: str, omegas, drive_region: int, thermal_energy
     from dynamics.hill import periodic_stiffness
 
     t_wall = time.perf_counter()
-    model = family.problem().model
-    ports = model.ports() if drive_shape == "oscillator" else model.ports(drive_shape)
+    problem = family.problem()
+    model = problem.model
+    ports = model.ports(drive_shape)
     _check_region(drive_region, ports)
     system, summary = linearised_state(family, state, harmonics)
-    problem = family.problem()
     k_mean = periodic_stiffness(model, problem.period, None, problem.t0, 2)[0].real
     omegas = np.asarray(omegas, float)
     resp = system.response(omegas, ports.loads, ports.readout)
     psd = system.noise_psd(omegas, thermal_energy, ports.readout) if thermal_energy > 0 \
         else None
     summary.update(state=state, harmonics=harmonics)
-    reference = static_compliance(k_mean, ports)
     if ports.force_unit == "nN":         # a plate model: the full plate's compliance
-        from fem.plate_response import residual_flexibility
+        from fem.plate_response import plate_of, residual_flexibility
 
-        full, residual = residual_flexibility(model, ports)
+        full, residual = residual_flexibility(plate_of(model), ports, k_mean)
         resp, reference = with_residual(resp, residual), np.diag(full)
         summary["residual_flexibility"] = True
+    else:
+        reference = static_compliance(k_mean, ports)
     return tabulate(resp, psd, reference, ports, drive_region, frequency_column, psd_suffix,
                     summary, t_wall)
 
@@ -140,7 +141,7 @@ def plate_orbit_table(model, branch: str, omegas, drive_region: int,
     ``branch`` (:func:`studies.fem_steady.fem_steady`, from the modal ``model``'s orbit),
     linearised on the modal model's modes with the plate's exact condensed tangent and the
     residual flexibility of the modes left out (:func:`fem.plate_response.orbit_hill`)."""
-    from fem.plate_response import modal_ports, orbit_hill, static_compliance
+    from fem.plate_response import orbit_hill, residual_flexibility
     from studies.fem_steady import fem_steady
 
     t_wall = time.perf_counter()
@@ -149,9 +150,9 @@ def plate_orbit_table(model, branch: str, omegas, drive_region: int,
                         model.sim.omega1 / model.rayleigh.mass_per_us, model.gamma, model.n,
                         progress, plate=plate_fields)
     orbit = steady.pop("_orbit")
-    plate = orbit.problem.plate
-    ports, residual = modal_ports(plate, model.phi)
+    ports = model.ports()
     _check_region(drive_region, ports)
+    full, residual = residual_flexibility(orbit.problem.plate, ports, model.k0)
     system = orbit_hill(orbit, model.phi, harmonics)
     resp = with_residual(system.response(omegas, ports.loads, ports.readout), residual)
     psd = system.noise_psd(omegas, thermal_energy, ports.readout) if thermal_energy > 0 \
@@ -161,7 +162,7 @@ def plate_orbit_table(model, branch: str, omegas, drive_region: int,
                "amplitude_nm": steady["amplitude_nm"], "state": branch,
                "harmonics": harmonics, "harmonic_balance_residual": steady["residual"],
                "linearisation_basis": f"{model.n} modes", "residual_flexibility": True}
-    return tabulate(resp, psd, np.diag(static_compliance(plate)), ports, drive_region,
+    return tabulate(resp, psd, np.diag(full), ports, drive_region,
                     "omega_rad_per_us", "_nm2_per_rad_per_us", summary, t_wall)
 
 

@@ -149,10 +149,11 @@ def test_the_response_about_the_full_plate_orbit_is_the_modal_orbits(model, star
     own orbit: the two orbits differ by ~0.05 %, their responses across the doublet by
     less than 1 % and their isolation by less than 0.05 dB."""
     from dynamics.hill import HillSystem
-    from fem.plate_response import modal_ports, orbit_hill
+    from fem.plate_response import orbit_hill, residual_flexibility
 
     orbit = orbits[(1, 3, 5)]
-    ports, residual = modal_ports(orbit.problem.plate, model.phi)
+    ports = model.ports()
+    _, residual = residual_flexibility(orbit.problem.plate, ports, model.k0)
     w = np.linspace(54.0, 55.5, 13)
     full = orbit_hill(orbit, model.phi).response(w, ports.loads, ports.readout).direct
     p = start.problem
