@@ -69,9 +69,43 @@ def continuation(family, p_end: float, settings=CONTINUATION, bounds=None,
 
     branch = continue_branch(orbits, (z0, p0), (z1, p1), (lo, hi), settings,
                              stop=through_zero, progress=progress)
+    return _read_out(family, branch, zero, abs(p_end - p0), t_wall)
+
+
+def continuation_from_threshold(family, p_from: float, p_to: float, settings=CONTINUATION,
+                                progress=None) -> dict:
+    """The branch born where the zero state turns unstable between ``p_from`` and
+    ``p_to`` (:func:`dynamics.fold_curves.threshold`), followed from there across the
+    range: branch switching at the threshold, no start below it needed. ``family`` is
+    any member whose start exists (above the threshold); its start's size scales the
+    first two points, solved on the hyperplanes ⟨v, z⟩ = a (a = 5 % and 10 % of that
+    size, v the threshold's null vector), where p − p* ∝ a² is still small. The curve's
+    first row is the threshold itself (the zero state, amplitude 0); ``zero_state_at``
+    is p*."""
+    from .fold_curves import threshold
+
+    t_wall = time.perf_counter()
+    lo, hi = min(p_from, p_to), max(p_from, p_to)
+    p_star, v = threshold(family, lo, hi)
+    size = float(np.abs(family.start()).max())
+    orbits = family.branch_problem(size, hi - lo)
+    first, second = (orbits.correct(a * size * v, p_star, v, 0.0, orbits.scales(v, p_star))[:2]
+                     for a in (0.05, 0.1))
+    branch = continue_branch(orbits, first, second, (lo, hi), settings, progress=progress)
+    out = _read_out(family, branch, {"parameter": p_star}, hi - lo, t_wall)
+    birth = {**out["rows"][0], "parameter": p_star, "max_multiplier_abs": 1.0,
+             "amplitude": [0.0] * len(out["rows"][0]["amplitude"])}
+    out["rows"].insert(0, birth)
+    out["states"].insert(0, np.zeros_like(first[0]))
+    return out
+
+
+def _read_out(family, branch, zero: dict, span: float, t_wall: float) -> dict:
+    """The continuation's dict of a followed branch: its rows read out point by point."""
     if zero:
-        branch.points.pop()            # the point past zero is the same branch again
-        span = abs(p_end - p0)  # that turn is the branch point, not a fold
+        if branch.stop_reason == "the branch reached the zero state":
+            branch.points.pop()        # the point past zero is the same branch again
+        # that turn is the branch point, not a fold
         branch.folds = [f for f in branch.folds if abs(f - zero["parameter"]) > 1e-3 * span]
         branch.bifurcations = [b for b in branch.bifurcations  # its multipliers all tend to 1
                                if abs(b["parameter"] - zero["parameter"]) > 1e-3 * span]

@@ -160,6 +160,12 @@ class OrbitFamily(Protocol):
         this family's branch, with a ``start(u, p)`` that converges a first point."""
 
 
+class BelowThreshold(ValueError):
+    """No orbit of the branch at these parameters to start from: the zero state is stable
+    here (below the parametric threshold); the branch is born at the threshold
+    (:func:`dynamics.orbit_branches.continuation_from_threshold`)."""
+
+
 MARGINAL = 1e-8
 """Floquet multipliers within this of the unit circle are marginal: the orbit solvers'
 monodromy is accurate to ~1e-10, so a verdict inside it would be round-off's."""
@@ -188,6 +194,23 @@ class ShootingFamily:
                              f"{np.linalg.norm(start):.2g}): no such orbit at these parameters "
                              "(below the parametric threshold or off resonance)")
         return orbit
+
+    def value_of(self, name: str) -> float:
+        """The value of another of :data:`PARAMETERS` in this family member."""
+        from dataclasses import replace
+
+        return replace(self, parameter=check_parameter(name)).value
+
+    def with_values(self, values: dict):
+        """The family with several of :data:`PARAMETERS` set (``{name: value}``), still
+        along its own parameter: a point of a two-parameter map."""
+        from dataclasses import replace
+
+        member = self
+        for name, value in values.items():
+            member = replace(replace(member, parameter=check_parameter(name))
+                             .with_parameter(value), parameter=self.parameter)
+        return member
 
     def orbit_of(self, u):
         """The orbit through the state ``u`` at t0 (no multipliers, no iterations)."""

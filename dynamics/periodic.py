@@ -69,13 +69,28 @@ class OrbitProblem:
         return np.kron(np.eye(2), s)
 
 
+def _seeds(jacobian, size: int):
+    """The initial variational columns ``jacobian`` asks for: all (True), none (False or
+    None), or the given directions (size, k)."""
+    if jacobian is True:
+        return np.eye(size)
+    if jacobian is False or jacobian is None:
+        return None
+    return np.asarray(jacobian, float).reshape(size, -1)
+
+
 def flow(model: SecondOrderModel, z0, t0: float, t1: float, rtol: float = 1e-9,
-         jacobian: bool = True, dense: bool = False, max_evaluations: int = MAX_EVALUATIONS):
+         jacobian=True, dense: bool = False, max_evaluations: int = MAX_EVALUATIONS):
     """(z(t1), ∂z(t1)/∂z0 or None, evaluations, solution) of ż = (ẋ, −Cẋ − f(x, t));
     :class:`NotConverged` past ``max_evaluations`` right-hand sides or where DOP853
-    fails."""
+    fails. ``jacobian`` may be an array (2n, k) of initial perturbations instead of
+    True: then the second item is ∂z(t1)/∂z0 times them (k variational columns, not 2n:
+    a directional derivative costs a fraction of the whole Jacobian)."""
     n = model.mass.shape[0]
     big = 2 * n
+    seeds = _seeds(jacobian, big)
+    jacobian = seeds is not None
+    cols = seeds.shape[1] if jacobian else 0
     c = as_dense(model.damping)
     count = [0]
 
@@ -90,21 +105,21 @@ def flow(model: SecondOrderModel, z0, t0: float, t1: float, rtol: float = 1e-9,
         out[:n] = v
         out[n:big] = -(c @ v) - model.force(x, t)
         if jacobian:
-            p = y[big:].reshape(big, big)
+            p = y[big:].reshape(big, cols)
             k = as_dense(model.tangent(x, t))
-            out[big:big + n * big] = p[n:].ravel()
-            out[big + n * big:] = (-(k @ p[:n]) - c @ p[n:]).ravel()
+            out[big:big + n * cols] = p[n:].ravel()
+            out[big + n * cols:] = (-(k @ p[:n]) - c @ p[n:]).ravel()
         return out
     scale = max(np.abs(z0).max(), 1e-300)
-    y0 = np.concatenate([z0, np.eye(big).ravel()]) if jacobian else np.asarray(z0, float)
-    atol = np.concatenate([np.full(big, 1e-3 * rtol * scale), np.full(big * big, 1e-3 * rtol)]) \
+    y0 = np.concatenate([z0, seeds.ravel()]) if jacobian else np.asarray(z0, float)
+    atol = np.concatenate([np.full(big, 1e-3 * rtol * scale), np.full(big * cols, 1e-3 * rtol)]) \
         if jacobian else 1e-3 * rtol * scale
     sol = solve_ivp(rhs, (t0, t1), y0, method="DOP853", rtol=rtol, atol=atol,
                     dense_output=dense)
     if not sol.success:
         raise NotConverged(f"the flow failed: {sol.message}")
     z1 = sol.y[:big, -1]
-    phi = sol.y[big:, -1].reshape(big, big) if jacobian else None
+    phi = sol.y[big:, -1].reshape(big, cols) if jacobian else None
     return z1, phi, int(sol.nfev), sol
 
 
@@ -118,14 +133,17 @@ def monodromy(model: SecondOrderModel, t0: float, t1: float, rtol: float = 1e-11
     return phi
 
 
-def shoot(problem: OrbitProblem, z, jacobian: bool = True):
-    """(G(z) − z, ∂G/∂z − I or None) for the reduced map G = S⁻¹ φ(·; t0, t0 + T/m)."""
+def shoot(problem: OrbitProblem, z, jacobian=True):
+    """(G(z) − z, ∂G/∂z − I or None, evaluations) for the reduced map
+    G = S⁻¹ φ(·; t0, t0 + T/m). ``jacobian`` an array (2n, k) of directions D: the second
+    item is (∂G/∂z − I) D."""
     s_inv = np.linalg.inv(problem.state_symmetry())
     z1, phi, nfev, _ = flow(problem.model, z, problem.t0, problem.t0 + problem.span,
                             problem.rtol, jacobian)
     res = s_inv @ z1 - z
-    jac = s_inv @ phi - np.eye(len(z)) if jacobian else None
-    return res, jac, nfev
+    if phi is None:
+        return res, None, nfev
+    return res, s_inv @ phi - _seeds(jacobian, len(z)), nfev
 
 
 def multipliers(problem: OrbitProblem, jac) -> np.ndarray:
@@ -241,6 +259,8 @@ class OrbitBranch:
         su, sp = scales
         u0, p0 = np.array(u, float), float(p)
         u, jac, r_p, refreshed = u0.copy(), self._jacobian, None, False
+        if jac is None:             # no converged point yet (a branch born at a threshold)
+            jac = self._residual(u, p, True)[1]
         h = 1e-6 * max(abs(p0), self.sp)
         for it in range(1, 2 * self.max_corrections + 1):
             r, _ = self._residual(u, p)

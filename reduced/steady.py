@@ -14,7 +14,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from dynamics.orbits import OrbitReadout, ShootingFamily, check_parameter, read_orbit
+from dynamics.orbits import (BelowThreshold, OrbitReadout, ShootingFamily, check_parameter,
+                             read_orbit)
 from dynamics.periodic import OrbitProblem
 
 from .averaging import fixed_point_amplitude, fixed_point_phase
@@ -39,7 +40,7 @@ def averaged_guess(params: TrimerParams) -> np.ndarray:
     """The chiral state of the averaged fixed point (r*, c*) at t = 0 (eq:ansatz)."""
     r, c = fixed_point_amplitude(params), fixed_point_phase(params)
     if not np.isfinite(r):
-        raise ValueError("no chiral fixed point at these parameters (below threshold)")
+        raise BelowThreshold("no chiral fixed point at these parameters (below threshold)")
     return chiral_state(r, c, params)
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from dynamics.orbits import BelowThreshold
 from fem.steady import ModalFamily, chiral_start
 from reduced.averaging import fixed_point_amplitude, fixed_point_phase
 from reduced.model import TrimerParams
@@ -34,8 +35,8 @@ def apriori_chiral_start(model, par: dict | None = None) -> np.ndarray:
     tp = apriori_trimer(model, par)
     r, c = fixed_point_amplitude(tp), fixed_point_phase(tp)
     if not np.isfinite(r):
-        raise ValueError(f"no chiral steady state at δ′ = {model.delta_prime}: below the "
-                         "parametric threshold")
+        raise BelowThreshold(f"no chiral steady state at δ′ = {model.delta_prime}: below the "
+                             "parametric threshold")
     return chiral_start(model, r, c)
 
 

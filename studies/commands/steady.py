@@ -218,10 +218,10 @@ def _run_fem_steady(args) -> int:
 def _branch_curve(args, branch: str, start: float) -> dict:
     """One branch from ``start`` to both ends (and, for the modal chiral branch in δ′,
     the paper's rule drawn from its δ′ = 0.1 point): run in a worker process each."""
-    from dynamics.orbit_branches import continuation_between
+    from dynamics.orbit_branches import continuation_between, continuation_from_threshold
+    from dynamics.orbits import BelowThreshold
     from studies.families import paper_rule_reference
 
-    family = _family(args, args.parameter, branch, start)
     late = LateProgress(args.json)
     found = []
 
@@ -229,7 +229,17 @@ def _branch_curve(args, branch: str, start: float) -> dict:
         found.append(point.parameter)
         late(f"{branch} branch: {len(found)} point{'s' * (len(found) > 1)}, {args.parameter} "
              f"{min(found):.5g} … {max(found):.5g}")
-    curve = continuation_between(family, args.p_from, args.p_to, progress=progress)
+    try:
+        family = _family(args, args.parameter, branch, start)
+        curve = continuation_between(family, args.p_from, args.p_to, progress=progress)
+    except BelowThreshold:
+        # no orbit at the start: the branch is born at the threshold between the start
+        # and the far end; a member at that end (above it) scales its first points
+        far = args.p_to if abs(args.p_to - start) >= abs(args.p_from - start) else args.p_from
+        family = _family(args, args.parameter, branch, far)
+        late(f"{branch} branch: none at {args.parameter} = {start:g}; switching to the "
+             "branch born at the zero state's threshold")
+        curve = continuation_from_threshold(family, args.p_from, args.p_to, progress=progress)
     curve["reference"] = None
     if branch == "chiral" and args.model == "modal" and args.parameter == "delta-prime":
         curve["reference"] = paper_rule_reference(family, curve["rows"], start)
