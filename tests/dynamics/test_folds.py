@@ -10,7 +10,6 @@ from dynamics.orbit_branches import continuation, continuation_between, \
     continuation_from_threshold
 from reduced.model import TrimerParams
 from reduced.steady import TrimerFamily, steady_state, with_parameter
-from studies.tongues import TrimerTongue
 
 
 def test_the_bordered_scalar_vanishes_where_the_matrix_is_singular_with_its_derivative():
@@ -30,6 +29,17 @@ def test_the_bordered_scalar_vanishes_where_the_matrix_is_singular_with_its_deri
 
 
 BASE = with_parameter(TrimerParams(delta=0.2), "detuning", 1.005)
+
+
+def _tongue(detuning: float, params=BASE) -> float:
+    """The tongue's threshold δ at γ/2ω = ``detuning``: bisection of the full linear
+    model's largest Floquet multiplier over one pump period (``chiral-plates tongue``)."""
+    from scipy.optimize import brentq
+
+    from reduced.floquet import floquet
+
+    at = lambda d: params.with_(delta=d, gamma=2 * params.omega * detuning)  # noqa: E731
+    return brentq(lambda d: floquet(at(d)).max_abs_multiplier - 1, 0.0, 0.5, xtol=1e-12)
 
 
 def _one_parameter_fold(detuning: float) -> float:
@@ -63,13 +73,12 @@ def test_the_threshold_curve_is_the_tongue():
     in the detuning, equals the tongue's bisection of the full linear model's
     multipliers to 1e-6 at five of its points."""
     family = TrimerFamily(BASE.with_(delta=0.3))
-    tongue = TrimerTongue(BASE)
-    start = tongue.thresholds(1.005, 0.5)[0]
+    start = _tongue(1.005)
     out = threshold_curve(family, "detuning", start, (0.995, 1.01), (0.0, 0.5))
     ps, qs = np.array(out["points"]).T
     assert qs.min() <= 0.995 and qs.max() >= 1.01
     for k in np.linspace(0, len(qs) - 1, 5).astype(int):
-        assert ps[k] == pytest.approx(tongue.thresholds(qs[k], 0.5)[0], abs=1e-6)
+        assert ps[k] == pytest.approx(_tongue(qs[k]), abs=1e-6)
 
 
 def test_a_branch_asked_for_below_its_threshold_is_born_there():
@@ -78,7 +87,7 @@ def test_a_branch_asked_for_below_its_threshold_is_born_there():
     steady state solved at δ = 0.3 from the averaged fixed point."""
     family = TrimerFamily(TrimerParams(delta=0.3))
     out = continuation_from_threshold(family, 0.01, 0.3)
-    born = TrimerTongue(TrimerParams()).thresholds(1.0, 0.5)[0]
+    born = _tongue(1.0, TrimerParams())
     assert out["zero_state_at"] == pytest.approx(born, abs=1e-8)
     rows = out["rows"]
     assert rows[0]["amplitude"] == [0.0, 0.0, 0.0] and rows[0]["parameter"] == out["zero_state_at"]
