@@ -47,10 +47,12 @@ def _curve(family, second, u0, q_range, p_range, zero_state, settings, progress)
         second_point = problem.correct(first, q1, np.zeros_like(first), 1.0, (1.0, problem.sq))[0]
         legs.append(continue_branch(problem, (first, q0), (second_point, q1), (q_lo, q_hi),
                                     settings, stop=outside, progress=progress))
-    pairs = [[[float(pt.u[-1]), float(pt.parameter)] for pt in leg.points] for leg in legs]
     # from the q_lo side: the leg towards q_lo reversed, then the one towards q_hi
-    points = pairs[0] if q0 == q_lo else pairs[0][::-1] + sum((p[1:] for p in pairs[1:]), [])
-    return {"points": points, "stop_reason": "; ".join(leg.stop_reason for leg in legs),
+    found = legs[0].points if q0 == q_lo else \
+        legs[0].points[::-1] + [pt for leg in legs[1:] for pt in leg.points[1:]]
+    return {"points": [[float(pt.u[-1]), float(pt.parameter)] for pt in found],
+            "states": [pt.u[:-1] for pt in found],
+            "stop_reason": "; ".join(leg.stop_reason for leg in legs),
             "wall_s": time.perf_counter() - t_wall}
 
 
@@ -63,8 +65,9 @@ def fold_curve(family, second: str, state, p: float, q_range, p_range,
     Returns
     -------
     dict
-        ``points``: [p, q] along the curve (in the order of q's first leg reversed, then
-        its second), ``stop_reason`` of each leg, ``wall_s``.
+        ``points``: [p, q] along the curve, from the q_lo side; ``states``: the fold's
+        orbit state z at each (empty on the threshold); ``stop_reason`` of each leg;
+        ``wall_s``.
     """
     return _curve(family, second, np.r_[np.asarray(state, float), p], q_range, p_range,
                   False, settings, progress)

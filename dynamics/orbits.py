@@ -160,7 +160,12 @@ class OrbitFamily(Protocol):
         this family's branch, with a ``start(u, p)`` that converges a first point."""
 
 
-class BelowThreshold(ValueError):
+class NoStart(ValueError):
+    """No orbit of the branch found at these parameters to start from (a transient ended
+    in another state); a continuation may start it elsewhere in its range."""
+
+
+class BelowThreshold(NoStart):
     """No orbit of the branch at these parameters to start from: the zero state is stable
     here (below the parametric threshold); the branch is born at the threshold
     (:func:`dynamics.orbit_branches.continuation_from_threshold`)."""

@@ -14,7 +14,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from dynamics.orbits import (BelowThreshold, OrbitReadout, ShootingFamily, check_parameter,
+from dynamics.orbits import (BelowThreshold, NoStart, OrbitReadout, ShootingFamily, check_parameter,
                              read_orbit)
 from dynamics.periodic import OrbitProblem
 
@@ -73,7 +73,7 @@ def non_chiral_start(params: TrimerParams, seed: int = 1, t_end: float = 20000.0
     tr = trajectory(params, 0.3 * np.random.default_rng(seed).standard_normal(2 * params.n),
                     t_end=t_end, window=200.0)
     if tr.end_state["state"] == "chiral":
-        raise ValueError("the transient from a random start ended chiral: no non-chiral state "
+        raise NoStart("the transient from a random start ended chiral: no non-chiral state "
                          "found to start from at these parameters")
     return tr.y[:, -1]
 

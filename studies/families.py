@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from dynamics.orbits import MARGINAL
+from dynamics.orbits import MARGINAL, NoStart
 
 
 def transient_start(model, duration_us: float = 30.0, initial: str = "mode1"):
@@ -39,7 +39,7 @@ def modal_family_on(model, branch: str = "chiral", parameter: str = "delta-prime
         return modal_family(model, parameter)
     start, t0, end = transient_start(model)
     if end["state"] != "non-chiral":
-        raise ValueError(f"the transient from mode 1 ended {end['state']}: no non-chiral state "
+        raise NoStart(f"the transient from mode 1 ended {end['state']}: no non-chiral state "
                          "found to start from at these parameters")
     return ModalFamily(model, start, parameter, branch, t0)
 

@@ -219,7 +219,7 @@ def _branch_curve(args, branch: str, start: float) -> dict:
     """One branch from ``start`` to both ends (and, for the modal chiral branch in δ′,
     the paper's rule drawn from its δ′ = 0.1 point): run in a worker process each."""
     from dynamics.orbit_branches import continuation_between, continuation_from_threshold
-    from dynamics.orbits import BelowThreshold
+    from dynamics.orbits import BelowThreshold, NoStart
     from studies.families import paper_rule_reference
 
     late = LateProgress(args.json)
@@ -229,17 +229,26 @@ def _branch_curve(args, branch: str, start: float) -> dict:
         found.append(point.parameter)
         late(f"{branch} branch: {len(found)} point{'s' * (len(found) > 1)}, {args.parameter} "
              f"{min(found):.5g} … {max(found):.5g}")
+    far = args.p_to if abs(args.p_to - start) >= abs(args.p_from - start) else args.p_from
     try:
         family = _family(args, args.parameter, branch, start)
         curve = continuation_between(family, args.p_from, args.p_to, progress=progress)
     except BelowThreshold:
         # no orbit at the start: the branch is born at the threshold between the start
         # and the far end; a member at that end (above it) scales its first points
-        far = args.p_to if abs(args.p_to - start) >= abs(args.p_from - start) else args.p_from
         family = _family(args, args.parameter, branch, far)
         late(f"{branch} branch: none at {args.parameter} = {start:g}; switching to the "
              "branch born at the zero state's threshold")
         curve = continuation_from_threshold(family, args.p_from, args.p_to, progress=progress)
+    except NoStart as exc:
+        if args.start is not None or far == start:
+            raise
+        # the start's transient ended elsewhere: start at the far end, where a branch
+        # born at a fold inside the range (the non-chiral one) may exist, and follow it
+        # back through that fold
+        late(f"{branch} branch: {exc}; starting at {args.parameter} = {far:g} instead")
+        family = _family(args, args.parameter, branch, far)
+        curve = continuation_between(family, args.p_from, args.p_to, progress=progress)
     curve["reference"] = None
     if branch == "chiral" and args.model == "modal" and args.parameter == "delta-prime":
         curve["reference"] = paper_rule_reference(family, curve["rows"], start)

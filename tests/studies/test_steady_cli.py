@@ -156,6 +156,20 @@ def test_both_branches_keep_the_one_found_when_the_other_cannot_start(tmp_path):
     assert rows and {row["branch"] for row in rows} == {"chiral"}
 
 
+def test_a_continuation_from_below_the_threshold_starts_where_the_branch_is_born(tmp_path):
+    """δ 0.01 → 0.1 with no --start: no chiral state at 0.01, so the branch is born at the
+    threshold (δ = 0.04 = 2·2ε at resonance, the averaged closed form) and the CSV starts
+    there with the zero state."""
+    r = run_cli("continuation", "--model", "trimer", "--parameter", "delta-prime", "--from",
+                "0.01", "--to", "0.1", "-o", tmp_path / "c", "--json")
+    assert r.returncode == 0, r.stderr
+    chiral = json.loads(r.stdout.strip().splitlines()[-1])["branches"]["chiral"]
+    assert chiral["zero_state_at"] == pytest.approx(0.04, rel=1e-5)
+    rows = list(csv.DictReader(open(tmp_path / "c.csv")))
+    assert float(rows[0]["parameter"]) == pytest.approx(chiral["zero_state_at"], rel=1e-9)
+    assert float(rows[0]["amplitude_0"]) == 0 and float(rows[-1]["parameter"]) >= 0.1
+
+
 def test_an_undamped_orbit_is_marginal_not_a_verdict_of_round_off():
     """At ε = 0 the multipliers lie on the unit circle to the monodromy's accuracy
     (max |ρ| = 1 + 1e-13 here): marginal, ``stable`` null, not "unstable"."""
