@@ -35,17 +35,18 @@ def main() -> None:
     branch = continuation(family, 0.235)
     k = int(np.argmax([r["parameter"] for r in branch["rows"]]))
     t_branch = time.perf_counter() - t0
-    settings = ContinuationSettings(step=0.05, max_points=args.points)
+    # steps of 0.02: the curve over Q = 50 … 150 in ~50 points
+    settings = ContinuationSettings(step=0.02, max_points=args.points)
     curve = fold_curve(family, "q-factor", branch["states"][k], branch["rows"][k]["parameter"],
                        (50.0, 150.0), (0.02, 0.3), settings)
     n = len(curve["points"])
     misses = []
-    for i in np.linspace(1, n - 2, 5).astype(int):
+    for i in np.linspace(1, n - 2, 6).astype(int):
         p, q = curve["points"][i]
         at_q = family.with_values({"q-factor": q})
         # a short branch from 0.004 below the fold up through it, from the fold's state
         near = replace(at_q.with_parameter(p - 0.004), guess=curve["states"][i])
-        folds = continuation(near, p + 0.004)["folds"]
+        folds = continuation(near, p + 0.004, bounds=(p - 0.004, p + 0.004))["folds"]
         misses.append({"q_factor": q, "fold_curve_delta_prime": p,
                        "one_parameter_fold": folds[0] if folds else None})
     worst = max(abs(m["fold_curve_delta_prime"] - m["one_parameter_fold"]) for m in misses
@@ -58,7 +59,8 @@ def main() -> None:
                       "curve_points": n, "curve_s": round(curve["wall_s"], 1),
                       "s_per_point": round(curve["wall_s"] / n, 2),
                       "q_span": [curve["points"][0][1], curve["points"][-1][1]],
-                      "checked_points": len(misses), "max_delta_prime_difference": worst,
+                      "checked_points": sum(m["one_parameter_fold"] is not None for m in misses),
+                      "max_delta_prime_difference": worst,
                       "stop_reason": curve["stop_reason"]}))
 
 

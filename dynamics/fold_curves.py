@@ -81,10 +81,11 @@ def threshold_curve(family, second: str, p: float, q_range, p_range,
                   progress)
 
 
-def threshold(family, lo: float, hi: float, xtol: float = 1e-12) -> tuple[float, np.ndarray]:
-    """(p*, v): where between ``lo`` and ``hi`` the zero state of ``family``'s
-    (symmetry-reduced) map turns unstable, by bisection of its largest multiplier's
-    modulus, and the real null vector v (|v| = 1) of the branch born there. ValueError
+def threshold(family, lo: float, hi: float, xtol: float = 1e-12) -> tuple:
+    """(p*, v, stable_below): where between ``lo`` and ``hi`` the zero state of
+    ``family``'s (symmetry-reduced) map turns unstable, by bisection of its largest
+    multiplier's modulus, the real null vector v (|v| = 1) of the branch born there, and
+    whether the zero state is the stable one below p*. ValueError
     where the zero state's stability does not change between lo and hi, or changes by
     a multiplier other than +1 (no orbit of this symmetry is born there)."""
     from scipy.optimize import brentq
@@ -110,4 +111,4 @@ def threshold(family, lo: float, hi: float, xtol: float = 1e-12) -> tuple[float,
                          f"by the multiplier {mu[k]:.4g}, not +1: no orbit of this symmetry "
                          "is born there")
     v = np.real(vecs[:, k])
-    return float(p_star), v / np.linalg.norm(v)
+    return float(p_star), v / np.linalg.norm(v), bool(g_lo < 0)

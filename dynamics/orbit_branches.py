@@ -86,7 +86,7 @@ def continuation_from_threshold(family, p_from: float, p_to: float, settings=CON
 
     t_wall = time.perf_counter()
     lo, hi = min(p_from, p_to), max(p_from, p_to)
-    p_star, v = threshold(family, lo, hi)
+    p_star, v, _ = threshold(family, lo, hi)
     size = float(np.abs(family.start()).max())
     orbits = family.branch_problem(size, hi - lo)
     first, second = (orbits.correct(a * size * v, p_star, v, 0.0, orbits.scales(v, p_star))[:2]

@@ -67,14 +67,15 @@ def orbit_readout(orbit, params: TrimerParams, samples: int = 2048) -> OrbitRead
 
 def non_chiral_start(params: TrimerParams, seed: int = 1, t_end: float = 20000.0) -> np.ndarray:
     """A start for the non-chiral orbit: the end of a long transient (``t_end`` in 1/ω0)
-    from a seeded random state of norm ~0.3. Raises ValueError where it ends chiral."""
+    from a seeded random state of norm ~0.3. Raises :class:`~dynamics.orbits.NoStart`
+    where it ends otherwise (chiral, decayed, unsettled)."""
     from .trajectory import trajectory
 
     tr = trajectory(params, 0.3 * np.random.default_rng(seed).standard_normal(2 * params.n),
                     t_end=t_end, window=200.0)
-    if tr.end_state["state"] == "chiral":
-        raise NoStart("the transient from a random start ended chiral: no non-chiral state "
-                         "found to start from at these parameters")
+    if tr.end_state["state"] != "non-chiral":
+        raise NoStart(f"the transient from a random start ended {tr.end_state['state']}: no "
+                      "non-chiral state found to start from at these parameters")
     return tr.y[:, -1]
 
 

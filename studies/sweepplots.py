@@ -84,6 +84,41 @@ def basin(rows, ax_of, plot) -> dict:
     return {"fractions": fractions}
 
 
+BASIN_FAMILIES = {
+    "mode-1 rotations": lambda r, small: _family(r.get("initial", "mode1")) == "mode1"
+    and float(r.get("initial_amplitude_nm") or 0.005) == small,
+    "mode-1 amplitudes": lambda r, small: _family(r.get("initial", "mode1")) == "mode1"
+    and float(r.get("initial_rotation_deg") or 0.0) == 0.0,
+    "random fields": lambda r, small: _family(r.get("initial", "mode1")) == "random",
+    "all starts": lambda r, small: True}
+"""The start families of a basin fraction: mode 1 rotated in its pair at the smallest
+amplitude, mode 1 unrotated at every amplitude, the seeded random fields, all of them."""
+
+
+def basin_fraction(rows, ax_of, plot) -> dict:
+    """The fraction of each start family's runs that end chiral against a case field
+    (``x``, default ``q_factor``); returns those fractions per x."""
+    ax = ax_of(1)[0]
+    col = plot.get("x", "q_factor")
+    xs = sorted({float(r[col]) for r in rows})
+    small = min(float(r.get("initial_amplitude_nm") or 0.005) for r in rows)
+    out = {}
+    for (name, member), marker in zip(BASIN_FAMILIES.items(), "osx*"):
+        fr = []
+        for x in xs:
+            sub = [r for r in rows if float(r[col]) == x and member(r, small)]
+            fr.append(sum(r.get("end_state") == "chiral" for r in sub) / len(sub) if sub
+                      else np.nan)
+        out[name] = {f"{x:g}": f for x, f in zip(xs, fr)}
+        ax.plot(xs, fr, marker=marker, lw=2.2 if name == "all starts" else 1.2,
+                color="k" if name == "all starts" else None, label=name)
+    ax.set_xlabel({"q_factor": "Q"}.get(col, col))
+    ax.set_ylabel("fraction of starts that end chiral")
+    ax.set_ylim(-0.03, 1.03)
+    ax.legend(fontsize=8)
+    return {"fractions": out}
+
+
 def amplitude(rows, ax_of, plot) -> dict:
     """Transient end states over the continuation curve and the paper's rule."""
     ax = ax_of(1)[0]
@@ -197,9 +232,10 @@ def xy(rows, ax_of, plot) -> dict:
     return {}
 
 
-KINDS = {"basin": basin, "amplitude": amplitude, "threshold": threshold,
-         "basin-radius": basin_radius, "xy": xy}
-KEYS = {"basin": (), "amplitude": ("curve", "fit_delta_prime", "extended"), "threshold": (),
+KINDS = {"basin": basin, "basin-fraction": basin_fraction, "amplitude": amplitude,
+         "threshold": threshold, "basin-radius": basin_radius, "xy": xy}
+KEYS = {"basin": (), "basin-fraction": ("x",),
+        "amplitude": ("curve", "fit_delta_prime", "extended"), "threshold": (),
         "basin-radius": ("x",), "xy": ("x", "y", "color")}
 """The keys each kind reads besides ``kind`` and ``title``."""
 

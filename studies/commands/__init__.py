@@ -3,7 +3,8 @@ adding its parser(s) and a run function per command. To add a command: a module 
 and its name in ``GROUPS``."""
 from importlib import import_module
 
-GROUPS = ("mesh", "modes", "simulate", "trimer", "steady", "fitting", "figures", "reproduce", "sweep", "response")
+GROUPS = ("mesh", "modes", "simulate", "trimer", "steady", "fitting", "figures", "reproduce", "sweep",
+          "response", "map")
 
 
 def register_all(sub) -> None:

@@ -81,6 +81,7 @@ def _inputs(d):
         (d / name / "table.csv").write_text(table)
 
 
+MAP = ["map", "--model", "trimer"]
 RESPONSE = ["response", "--model", "trimer", "--state", "zero", "--delta-prime", "0.01",
             "--drive-region", "0"]
 MODAL_SIM = ["simulate", "--model", "modal", "--mesh", "coarse", "--delta-prime", "0.1",
@@ -315,6 +316,23 @@ CASES = {
                                         "temperature_k must be ≥ 0"),
     "trimer trajectory a drive on no oscillator": (["trimer", "trajectory", "--drive", "3:1:1"],
                                                    "the ring has oscillators 0 … 2"),
+    "map an empty range": (MAP + ["--x-range", "0.3", "0.1", "--y-range", "50", "150", "-o", "M"],
+                           "need A < B and C < D"),
+    "map a plate flag on the ring": (MAP + ["--x-range", "0.02", "0.3", "--y-range", "50", "150",
+                                            "--mesh", "coarse", "-o", "M"],
+                                     "describe a plate: use --model modal"),
+    "map Q beside a Q map": (["map", "--model", "modal", "--x-range", "0.02", "0.3",
+                              "--y-range", "50", "150", "--q-factor", "80", "-o", "M"],
+                             "Q is the map's y here"),
+    "map a reference outside": (MAP + ["--x-range", "0.02", "0.3", "--y-range", "50", "150",
+                                       "--y-reference", "200", "-o", "M"],
+                                "--y-reference must lie in --y-range"),
+    "map a detuning range too wide": (MAP + ["--y", "detuning", "--x-range", "0.02", "0.3",
+                                             "--y-range", "0.2", "1.1", "-o", "M"],
+                                      "must lie in (0.5, 1.5)"),
+    "map no threshold nor fold in range": (MAP + ["--x-range", "0.001", "0.002", "--y-range",
+                                                  "150", "250", "-o", "M"],
+                                           "no curve found"),
 }
 
 

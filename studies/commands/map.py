@@ -1,0 +1,138 @@
+"""``chiral-plates map``: where each set of steady states is stable over two parameters
+(docs/maps.md)."""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from .common import POSITIVE, LateProgress, UsageError, add_device, add_json, check_outputs, \
+    emit, number
+from .trimer import add_trimer_params, trimer_params
+
+PAPER_POINTS = ((0.1, 100.0), (0.2, 100.0))
+"""The paper's two runs (δ′ = 0.1 and 0.2 at Q = 100), marked on a (δ′, Q) map."""
+
+
+def register(sub) -> None:
+    """Add ``map``."""
+    m = sub.add_parser("map", help="two-parameter map: threshold and fold curves, regions by "
+                                   "their stable states",
+                       description="The zero state's threshold, the chiral branch's folds and "
+                                   "the non-chiral branch's fold, found on the branches at the "
+                                   "reference y and followed in y (minimally augmented "
+                                   "shooting); the regions between them labelled by their "
+                                   "stable states; the labels checked by transients from "
+                                   "three starts at 15+ points (one Dask sweep).")
+    m.add_argument("--model", choices=["trimer", "modal"], required=True)
+    add_json(m)
+    m.add_argument("--x", choices=["delta-prime"], default="delta-prime",
+                   help="the first parameter (δ′; the trimer's δ)")
+    m.add_argument("--y", choices=["q-factor", "detuning"], default="q-factor",
+                   help="the second parameter: Q or Γ/2ω1")
+    m.add_argument("--x-range", type=number(lo=0, hi=1, hi_open=True), nargs=2,
+                   required=True, metavar=("A", "B"))
+    m.add_argument("--y-range", type=POSITIVE, nargs=2, required=True, metavar=("C", "D"))
+    m.add_argument("--y-reference", type=POSITIVE, default=None,
+                   help="y of the one-parameter branches the curves start from (default: the "
+                        "device's Q, or the middle of --y-range; a detuning map's top)")
+    m.add_argument("--workers", type=number(int, lo=1, hi=64), default=None,
+                   help="Dask workers of the sample transients (default: the cores)")
+    plate = m.add_argument_group("modal plate (--model modal)")
+    plate.add_argument("--mesh", default=None, help="coarse, paper (default), fine, or a "
+                                                    "mesh file")
+    add_device(plate)
+    plate.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
+                       help="modes of the modal model (default 34)")
+    plate.add_argument("--q-factor", type=POSITIVE, default=None,
+                       help="Q when it is not the map's y (default 100)")
+    plate.add_argument("--duration-us", type=POSITIVE, default=40.0,
+                       help="each sample transient's length (default 40 µs)")
+    tri = m.add_argument_group("discrete model (--model trimer)")
+    add_trimer_params(tri, with_json=False)
+    tri.add_argument("--duration", type=POSITIVE, default=20000.0,
+                     help="each sample transient's length in 1/ω0 (default 20000)")
+    m.add_argument("-o", "--output", required=True, help="MAP prefix: MAP.csv, MAP.png, "
+                                                         "MAP.json, MAP-samples/")
+    m.set_defaults(func=run_map)
+
+
+def _check(args) -> float:
+    """Refuse what the map cannot do, before any work; returns the reference y."""
+    (x0, x1), (y0, y1) = args.x_range, args.y_range
+    if not (x0 < x1 and y0 < y1):
+        raise UsageError("--x-range A B and --y-range C D need A < B and C < D")
+    if args.y == "detuning" and not (0.5 < y0 and y1 < 1.5):
+        raise UsageError("--y-range of the detuning Γ/2ω1 must lie in (0.5, 1.5)")
+    given = getattr(args, "given", set())
+    if args.model == "trimer" and (getattr(args, "device", None) or "mesh" in given):
+        raise UsageError("--device and --mesh describe a plate: use --model modal")
+    if args.y == "q-factor" and "q_factor" in given:
+        raise UsageError("--q-factor: Q is the map's y here (--y-range)")
+    ref = args.y_reference
+    if ref is None:
+        if args.model == "trimer":
+            from reduced.steady import parameter_value
+            own = parameter_value(trimer_params(args), args.y)
+        else:
+            own = args.q_factor or 100.0
+        # a detuning map starts from its top: above resonance a hardening plate's branch
+        # is born subcritically, and the fold it turns at is followed down to the tongue's
+        # tip (from resonance that fold is not seen)
+        ref = y1 if args.y == "detuning" else own if y0 <= own <= y1 else 0.5 * (y0 + y1)
+    if not y0 <= ref <= y1:
+        raise UsageError("--y-reference must lie in --y-range")
+    return float(ref)
+
+
+def run_map(args) -> int:
+    """Curves, regions, samples; write MAP.csv, MAP.png, MAP.json."""
+    import json
+
+    from studies.mapflow import (check_samples, modal_family_of, sample_points, sample_spec,
+                                 starts_of, state_map, trimer_family_of)
+    from studies.mapplots import plot_map, write_map_csv
+    from studies.sweepcases import RUNNERS
+    from sweeps import run_sweep
+
+    t0 = time.perf_counter()
+    ref = _check(args)
+    paths = [Path(f"{args.output}.{ext}") for ext in ("csv", "png", "json")]
+    check_outputs(*paths, folders=[f"{args.output}-samples"])
+    late = LateProgress(args.json, after_s=5.0, every_s=0.0)
+    base = trimer_params(args) if args.model == "trimer" else None
+    family_of = modal_family_of(args, args.y, ref) if args.model == "modal" else \
+        trimer_family_of(base, args.y, ref)
+    m, grid = state_map(family_of, args.y, args.x_range, args.y_range, late)
+    if not m.curves:
+        raise UsageError(f"no curve found at {args.y} = {ref:g}: {m.missing}")
+    marks = () if args.model == "trimer" else \
+        PAPER_POINTS if args.y == "q-factor" else ((0.1, 1.0), (0.2, 1.0))
+    points = sample_points(args.x_range, args.y_range, marks)
+    labels = [m.label(x, y) for x, y in points]
+    spec = sample_spec(args.model, args, args.y, points, base)
+    late(f"{len(spec.cases)} sample transients ({len(points)} points × {len(starts_of(args.model))} starts)")
+    sweep = run_sweep(spec, RUNNERS[spec.kind], f"{args.output}-samples", None, args.workers,
+                      progress=False)
+    samples = check_samples(sweep.rows, points, labels, len(starts_of(args.model)))
+    write_map_csv(paths[0], m.curves, args.x, args.y)
+    plot_map(paths[1], grid, m.curves, samples, marks, args.x, args.y,
+             f"{args.model} model: stable states over ({args.x}, {args.y})")
+    out = {"model": args.model, "x": args.x, "y": args.y, "x_range": list(args.x_range),
+           "y_range": list(args.y_range), "y_reference": ref,
+           **{name: c["points"] for name, c in m.curves.items()},
+           "curves": {name: {"points": len(c["points"]), "stop_reason": c["stop_reason"],
+                             "wall_s": c["wall_s"]} for name, c in m.curves.items()},
+           "regions": grid["regions"], "samples": samples,
+           "samples_agree": sum(s["agrees"] is True for s in samples),
+           "samples_disagree": sum(s["agrees"] is False for s in samples),
+           "missing": m.missing, "unfollowed_bifurcations": m.unfollowed(),
+           "bifurcations": {b: br["bifurcations"] for b, br in m.branches.items()},
+           "folds_at_reference": {b: br["folds"] for b, br in m.branches.items()},
+           "files": [str(p) for p in paths] + [f"{args.output}-samples"],
+           "wall_s": time.perf_counter() - t0}
+    Path(paths[2]).write_text(json.dumps(out, indent=1))
+    emit(out, args.json, "\n".join(f"{r['label']}: {100 * r['area_fraction']:.1f} % of the "
+                                   f"map, e.g. at {r['at']}" for r in grid["regions"])
+         + f"\nsamples: {out['samples_agree']} agree, {out['samples_disagree']} disagree"
+         + f"\nwrote {', '.join(out['files'])}")
+    return 0
