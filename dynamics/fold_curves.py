@@ -10,7 +10,7 @@ import time
 import numpy as np
 
 from .continuation import ContinuationSettings, continue_branch
-from .folds import FoldCurve
+from .folds import FoldCurve, TorusCurve
 from .periodic import shoot
 
 CURVE = ContinuationSettings(step=0.05, max_points=300)
@@ -24,7 +24,7 @@ def problems(family, second: str):
     return lambda p, q: family.with_values({second: q}).with_parameter(p).problem()
 
 
-def _curve(family, second, u0, q_range, p_range, zero_state, settings, progress) -> dict:
+def _curve(family, second, u0, q_range, p_range, kind, settings, progress) -> dict:
     """The curve through u0 at the family's own value of ``second``, followed to both
     ends of ``q_range`` (one leg where it starts at an end); a leg stops where p leaves
     ``p_range``."""
@@ -32,17 +32,20 @@ def _curve(family, second, u0, q_range, p_range, zero_state, settings, progress)
     q0 = family.value_of(second)
     (q_lo, q_hi), (p_lo, p_hi) = sorted(q_range), sorted(p_range)
     n = 2 * family.problem().n
-    z_scale = 1.0 if zero_state else float(np.abs(u0[:-1]).max())
-    problem = FoldCurve(problems(family, second), (z_scale, p_hi - p_lo, q_hi - q_lo), n,
-                        zero_state)
+    z_scale = 1.0 if kind == "threshold" else float(np.abs(u0[:-1]).max())
+    scales = (z_scale, p_hi - p_lo, q_hi - q_lo)
+    problem = TorusCurve(problems(family, second), scales, n) if kind == "torus" else \
+        FoldCurve(problems(family, second), scales, n, kind == "threshold")
     first = problem.start(u0, q0)
-    borders = problem.borders
+    borders, pair = problem.borders, getattr(problem, "pair", None)
 
     def outside(u, q, *_):
         return "left the range of the first parameter" if not p_lo <= u[-1] <= p_hi else ""
     legs = []
     for end in [e for e in (q_lo, q_hi) if e != q0]:
         problem.borders = borders
+        if kind == "torus":
+            problem.pair = pair
         q1 = q0 + np.sign(end - q0) * 0.25 * settings.step * (q_hi - q_lo)
         second_point = problem.correct(first, q1, np.zeros_like(first), 1.0, (1.0, problem.sq))[0]
         legs.append(continue_branch(problem, (first, q0), (second_point, q1), (q_lo, q_hi),
@@ -51,6 +54,7 @@ def _curve(family, second, u0, q_range, p_range, zero_state, settings, progress)
     found = legs[0].points if q0 == q_lo else \
         legs[0].points[::-1] + [pt for leg in legs[1:] for pt in leg.points[1:]]
     return {"points": [[float(pt.u[-1]), float(pt.parameter)] for pt in found],
+            "start": 0 if q0 == q_lo else len(legs[0].points) - 1,
             "states": [pt.u[:-1] for pt in found],
             "stop_reason": "; ".join(leg.stop_reason for leg in legs),
             "wall_s": time.perf_counter() - t_wall}
@@ -65,19 +69,30 @@ def fold_curve(family, second: str, state, p: float, q_range, p_range,
     Returns
     -------
     dict
-        ``points``: [p, q] along the curve, from the q_lo side; ``states``: the fold's
+        ``points``: [p, q] along the curve, from the q_lo side; ``start``: the index of
+        the point located at the family's own q; ``states``: the fold's
         orbit state z at each (empty on the threshold); ``stop_reason`` of each leg;
         ``wall_s``.
     """
     return _curve(family, second, np.r_[np.asarray(state, float), p], q_range, p_range,
-                  False, settings, progress)
+                  "fold", settings, progress)
+
+
+def torus_curve(family, second: str, state, p: float, q_range, p_range,
+                settings: ContinuationSettings = CURVE, progress=None) -> dict:
+    """The Neimark–Sacker point of ``family``'s orbits near (``state``, p) (a branch point
+    beside a complex pair's crossing of the unit circle), located at the family's own
+    value of ``second`` and followed in it (:class:`dynamics.folds.TorusCurve`):
+    :func:`fold_curve`'s dict."""
+    return _curve(family, second, np.r_[np.asarray(state, float), p], q_range, p_range,
+                  "torus", settings, progress)
 
 
 def threshold_curve(family, second: str, p: float, q_range, p_range,
                     settings: ContinuationSettings = CURVE, progress=None) -> dict:
     """The zero state's threshold (the tongue's edge) near p, followed in ``second``:
     :func:`fold_curve`'s dict."""
-    return _curve(family, second, np.r_[float(p)], q_range, p_range, True, settings,
+    return _curve(family, second, np.r_[float(p)], q_range, p_range, "threshold", settings,
                   progress)
 
 

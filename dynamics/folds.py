@@ -100,33 +100,52 @@ class FoldCurve:
         return z, float(u[-1])
 
     def _test(self, z, p, q):
-        """(F, J, g, v, w) at (z, p, q); the borders from J's SVD at the first call."""
+        """(F, J, g, data) at (z, p, q): g from the bordered system, data = (v, w); the
+        borders from J's SVD at the first call."""
         res, jac, _ = shoot(self.problem_at(p, q), z, True)
         if self.borders is None:
             self.borders = null_borders(jac)
         g, v, w = bordered(jac, *self.borders)
-        return res, jac, g, v, w
+        return res, jac, g, (v, w)
 
-    def _derivative(self, z, p, q, res, jv0, w, along: str):
-        """(F_x, g_x) for x = p or q by a forward difference: one flow of one direction
-        (v) at the shifted parameter against ``jv0`` = (J v) of the same flow unshifted."""
+    def _accept(self, data) -> None:
+        """After a converged point: the next borders are its null vectors."""
+        v, w = data
+        self.borders = (w / np.linalg.norm(w), v / np.linalg.norm(v))
+
+    def _directions(self, data):
+        """(D, weight): the real directions D whose J-derivative g needs (v), and the
+        row vector that maps (J_x D) to g_x (−wᵀ)."""
+        v, w = data
+        return v[:, None], lambda jd: -float(w @ jd[:, 0])
+
+    def _derivative(self, z, p, q, res, jd0, rule, along: str):
+        """(F_x, g_x) for x = p or q by a forward difference: one flow of the directions
+        D at the shifted parameter against ``jd0`` = (J D, D) of the same flow unshifted."""
         scale = self.sp if along == "p" else self.sq
         h = 1e-6 * max(abs(p if along == "p" else q), scale)
         at = (p + h, q) if along == "p" else (p, q + h)
-        r1, jv1, _ = shoot(self.problem_at(*at), z, jv0[1])
-        return (r1 - res) / h, -float(w @ (jv1 - jv0[0])[:, 0]) / h
+        r1, jd1, _ = shoot(self.problem_at(*at), z, jd0[1])
+        return (r1 - res) / h, rule((jd1 - jd0[0]) / h)
 
-    def _jacobian(self, z, p, q, res, jac, v, w):
-        """The rows [F; g] of the augmented Jacobian in the unknowns (z, p, q) (no z
-        columns on the zero state)."""
-        jv0 = (shoot(self.problem_at(p, q), z, v[:, None])[1], v[:, None])
-        f_p, g_p = self._derivative(z, p, q, res, jv0, w, "p")
-        f_q, g_q = self._derivative(z, p, q, res, jv0, w, "q")
-        if self.zero_state:
-            return np.array([[g_p, g_q]])
+    def _gradient(self, z, p, q, jac, data) -> np.ndarray:
+        """g_z = −wᵀ ∂_v J (second derivatives are symmetric): one full variational flow
+        at z + h v."""
+        v, w = data
         h = 1e-6 * self.sz / np.linalg.norm(v)
         _, jac_v, _ = shoot(self.problem_at(p, q), z + h * v, True)
-        g_z = -(w @ (jac_v - jac)) / h
+        return -(w @ (jac_v - jac)) / h
+
+    def _jacobian(self, z, p, q, res, jac, data):
+        """The rows [F; g] of the augmented Jacobian in the unknowns (z, p, q) (no z
+        columns on the zero state)."""
+        seeds, rule = self._directions(data)
+        jd0 = (shoot(self.problem_at(p, q), z, seeds)[1], seeds)
+        f_p, g_p = self._derivative(z, p, q, res, jd0, rule, "p")
+        f_q, g_q = self._derivative(z, p, q, res, jd0, rule, "q")
+        if self.zero_state:
+            return np.array([[g_p, g_q]])
+        g_z = self._gradient(z, p, q, jac, data)
         return np.block([[jac, f_p[:, None], f_q[:, None]],
                          [g_z[None, :], np.array([[g_p, g_q]])]])
 
@@ -141,9 +160,9 @@ class FoldCurve:
         plane = np.r_[np.asarray(du, float) * weights, dq / scales[1]]
         lu, last = None, np.inf
         for it in range(1, self.max_iterations + 1):
-            res, jac, g, v, w = self._test(z, p, q)
+            res, jac, g, data = self._test(z, p, q)
             if lu is None:
-                rows = self._jacobian(z, p, q, res, jac, v, w)
+                rows = self._jacobian(z, p, q, res, jac, data)
                 lu = lu_factor(np.vstack([rows, plane[None, :]]))
             uz = np.r_[z, p] if not self.zero_state else np.r_[p]
             eqs = np.r_[res if not self.zero_state else [], g,
@@ -157,7 +176,7 @@ class FoldCurve:
             size = np.hypot(np.sqrt(self.inner(np.r_[z, p], np.r_[z, p])), q / self.sq)
             norm = np.hypot(np.sqrt(self.inner(step[:-1], step[:-1])), step[-1] / self.sq)
             if norm <= self.tol * max(size, 1e-300):
-                self.borders = (w / np.linalg.norm(w), v / np.linalg.norm(v))
+                self._accept(data)
                 return (np.r_[p] if self.zero_state else np.r_[z, p]), q, it
             if norm > 0.25 * last:          # the chord contracts too slowly: refresh
                 lu = None
@@ -171,3 +190,54 @@ class FoldCurve:
         zero = np.zeros_like(u)
         out, _, _ = self.correct(u, q, zero, 1.0, (1.0, self.sq))
         return out
+
+
+class TorusCurve(FoldCurve):
+    """The branch problem of a Neimark–Sacker (torus) curve: where a complex pair of the
+    reduced map's multipliers μ, μ̄ crosses the unit circle, followed in q like a fold
+    (:class:`FoldCurve`, u = (z, p)). The test is g = |μ| − 1 of the pair, tracked from
+    point to point by nearness; with the pair's right and left eigenvectors r, l,
+    dμ = lᴴ dJ r / lᴴ r, so g_z = Re(μ̄ lᴴ ∂_r J)/(|μ| lᴴ r), ∂_r J the derivative along
+    r = r′ + i r″: two variational flows, at z + h r′ and z + h r″. A regular test
+    function rather than a minimally augmented one (the pair is simple where it crosses;
+    ``pair``: μ's estimate, default the complex pair nearest the unit circle at the
+    start)."""
+
+    def __init__(self, problem_at, scales, size: int, pair: complex | None = None,
+                 tol: float = 1e-9, max_iterations: int = 10):
+        super().__init__(problem_at, scales, size, False, tol, max_iterations)
+        self.pair = pair        # None: the complex pair nearest the unit circle at the start
+
+    def _test(self, z, p, q):
+        from scipy.linalg import eig
+
+        res, jac, _ = shoot(self.problem_at(p, q), z, True)
+        mu, left, right = eig(jac + np.eye(len(jac)), left=True, right=True)
+        upper = np.nonzero(np.imag(mu) > 1e-9)[0]
+        if not len(upper):
+            raise NotConverged("no complex pair of multipliers to follow")
+        k = upper[np.argmin(np.abs(np.abs(mu[upper]) - 1) if self.pair is None
+                            else np.abs(mu[upper] - self.pair))]
+        l_r = np.conj(left[:, k]) @ right[:, k]
+        return res, jac, float(abs(mu[k]) - 1), (mu[k], right[:, k], left[:, k], l_r)
+
+    def _accept(self, data) -> None:
+        self.pair = data[0]
+
+    def _rate(self, data, jr) -> float:
+        """d|μ| from (dJ) r (a complex vector)."""
+        mu, _, left, l_r = data
+        return float(np.real(np.conj(mu) * (np.conj(left) @ jr) / l_r) / abs(mu))
+
+    def _directions(self, data):
+        r = data[1]
+        return np.column_stack([r.real, r.imag]), \
+            lambda jd: self._rate(data, jd[:, 0] + 1j * jd[:, 1])
+
+    def _gradient(self, z, p, q, jac, data) -> np.ndarray:
+        mu, r, left, l_r = data
+        h = 1e-6 * self.sz / np.linalg.norm(r)
+        d = [(shoot(self.problem_at(p, q), z + h * part, True)[1] - jac) / h
+             for part in (r.real, r.imag)]
+        row = np.conj(left) @ (d[0] + 1j * d[1])
+        return np.real(np.conj(mu) * row / l_r) / abs(mu)

@@ -44,7 +44,8 @@ def plot_map(path, grid: dict, curves: dict, samples, marks, x: str, y: str, tit
                for k, lab in enumerate(grid["labels"])]
     for name, c in curves.items():
         pts = np.asarray(c["points"])
-        colour, ls = CURVE_STYLE.get(name, ("tab:green", "-."))
+        colour, ls = CURVE_STYLE.get(name, ("tab:purple", ":") if name.startswith("torus")
+                                     else ("tab:green", "-."))
         (line,) = ax.plot(pts[:, 0], pts[:, 1], color=colour, ls=ls, lw=1.6,
                           label=name.replace("_", " "))
         handles.append(line)

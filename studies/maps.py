@@ -11,15 +11,16 @@ branch's stable stretches are named in order from its birth: ``chiral``, then ``
 loop`` (beyond the 1:3 loop, docs/steady.md), ``chiral 3``, …; where the two folds
 between two stretches have met (a fold curve that ends inside the map: a cusp) the loop
 is gone and the two stretches are one. The non-chiral branch gives ``non-chiral``; on
-the stable side of the threshold the zero state, ``zero``. A stretch that ends at a
-stability change that is no fold (a bifurcation the curves do not follow) keeps that
-end's x at every y, and the map says so (``unfollowed``).
+the stable side of the threshold the zero state, ``zero``. A stretch that ends where a
+complex pair of multipliers leaves the unit circle (Neimark–Sacker) is bounded by that
+point's torus curve (``torus_1``, …); one that ends at a real crossing that is no fold
+keeps that end's x at every y, and the map says so (``unfollowed``).
 """
 from __future__ import annotations
 
 import numpy as np
 
-from dynamics.fold_curves import fold_curve, threshold, threshold_curve
+from dynamics.fold_curves import fold_curve, threshold, threshold_curve, torus_curve
 from dynamics.orbit_branches import (continuation, continuation_between,
                                      continuation_from_threshold)
 from dynamics.orbits import NoStart
@@ -54,19 +55,39 @@ def stretches(rows, events: dict) -> list[dict]:
              "x": [rows[a]["parameter"], rows[b]["parameter"]]} for a, b in runs]
 
 
-def curve_at(points, y: float, x_range) -> float:
-    """x of a curve ([x, y] points) at ``y`` (linear between its points; the one nearest
-    the curve's first point where it crosses y more than once); the nearer x edge where the
-    curve left the map through it; NaN where it ends inside the map before y (a cusp)."""
+def _piece(ys, start: int) -> tuple[int, int]:
+    """The stretch of points around ``start`` along which y runs one way (a curve that
+    turns back in y, like the torus curve whose two ends meet at a Q below which the
+    window is closed, is two functions x(y), one each side of its turn)."""
+    n = len(ys)
+    if n < 2:
+        return 0, n - 1
+    sign = np.sign(ys[min(start + 1, n - 1)] - ys[start] if start + 1 < n else ys[start] - ys[start - 1])
+    a, b = start, start
+    while a > 0 and np.sign(ys[a] - ys[a - 1]) == sign:
+        a -= 1
+    while b < n - 1 and np.sign(ys[b + 1] - ys[b]) == sign:
+        b += 1
+    return a, b
+
+
+def curve_at(points, y: float, x_range, start: int | None = None) -> float:
+    """x of a curve ([x, y] points) at ``y``, linear between its points, on the piece of it
+    that runs one way in y through its ``start`` point (the whole curve when None); the
+    nearer x edge where that piece left the map through it; NaN where it ends inside the
+    map before y (a cusp, or a turn in y: the state it bounds is gone there)."""
     pts = np.asarray(points, float)
     xs, ys = pts[:, 0], pts[:, 1]
-    for i in range(len(ys) - 1):
+    a, b = (0, len(ys) - 1) if start is None else _piece(ys, int(start))
+    for i in range(a, b):
         if min(ys[i], ys[i + 1]) <= y <= max(ys[i], ys[i + 1]) and ys[i] != ys[i + 1]:
             return float(xs[i] + (y - ys[i]) * (xs[i + 1] - xs[i]) / (ys[i + 1] - ys[i]))
     lo, hi = x_range
-    end = xs[0] if abs(y - ys[0]) < abs(y - ys[-1]) else xs[-1]
+    k = a if abs(y - ys[a]) < abs(y - ys[b]) else b
+    if k not in (0, len(ys) - 1):
+        return float("nan")                  # the piece ends at a turn in y
     tol = 1e-3 * (hi - lo)
-    return float(lo if end - lo < tol else hi if hi - end < tol else np.nan)
+    return float(lo if xs[k] - lo < tol else hi if hi - xs[k] < tol else np.nan)
 
 
 class StateMap:
@@ -92,12 +113,54 @@ class StateMap:
         self.curves, self.stretches, self.missing, self.branches = {}, {}, {}, {}
         self.zero_below = True        # the zero state is stable at x below the threshold
 
-    def _fold(self, family, branch, k, name, events) -> None:
+    def _fold(self, family, branch, k, name, events, follow=fold_curve) -> None:
         row = branch["rows"][k]
-        self.curves[name] = fold_curve(family, self.y, branch["states"][k], row["parameter"],
-                                       self.y_range, self.x_range)
+        self.curves[name] = follow(family, self.y, branch["states"][k], row["parameter"],
+                                   self.y_range, self.x_range)
         events[k] = name
         self.progress(f"{name}: {len(self.curves[name]['points'])} points")
+
+    def _tori(self, family, branch, ks, events) -> None:
+        """Follow each stability change of ``branch`` by a complex pair (a Neimark–Sacker
+        point, not beside a fold at ``ks``) as a torus curve: ``torus_1``, …"""
+        rows, found = branch["rows"], 0
+        for k in range(1, len(rows)):
+            if rows[k]["stable"] == rows[k - 1]["stable"] or any(abs(k - t) <= 2 for t in ks):
+                continue
+            mid = 0.5 * (rows[k]["parameter"] + rows[k - 1]["parameter"])
+            crossing = min(branch["bifurcations"], key=lambda b: abs(b["parameter"] - mid),
+                           default=None)
+            if crossing is None or abs(crossing["crossing_angle_rad"]) < 1e-6:
+                continue                # a real crossing that is no fold: left unfollowed
+            found += 1
+            side = k if rows[k]["stable"] else k - 1       # a start on the stable side
+            name = f"torus_{found}"
+            if not self._on_torus(branch, side, name, events):
+                self._fold(family, branch, side, name, events, torus_curve)
+
+    def _on_torus(self, branch, k, name, events) -> bool:
+        """Whether the torus point beside row k lies on a torus curve already followed
+        (the two ends of a window are often one curve that turns in y): then that curve,
+        on its other piece through the reference y, is this one too."""
+        x = branch["rows"][k]["parameter"]
+        span = self.x_range[1] - self.x_range[0]
+        for other, c in list(self.curves.items()):
+            if not other.startswith("torus"):
+                continue
+            pts = np.asarray(c["points"])
+            y0 = pts[c["start"], 1]
+            own = range(*(lambda a, b: (a, b + 1))(*_piece(pts[:, 1], c["start"])))
+            for i in range(len(pts) - 1):
+                y1, y2 = pts[i, 1], pts[i + 1, 1]
+                if i in own or not min(y1, y2) <= y0 <= max(y1, y2) or y1 == y2:
+                    continue
+                xi = pts[i, 0] + (y0 - y1) * (pts[i + 1, 0] - pts[i, 0]) / (y2 - y1)
+                if abs(xi - x) < 0.05 * span:
+                    self.curves[name] = {**c, "start": i}
+                    events[k] = name
+                    self.progress(f"{name}: on {other}'s curve")
+                    return True
+        return False
 
     def chiral(self) -> None:
         """The threshold, the chiral branch at the reference y, and its fold curves."""
@@ -129,6 +192,7 @@ class StateMap:
             if len(ks) == 2 else [f"chiral_fold_{i + 1}" for i in range(len(ks))]
         for k, name in zip(ks, names):
             self._fold(family, branch, k, name, events)
+        self._tori(family, branch, ks, events)
         self.stretches["chiral"] = stretches(branch["rows"], events)
 
     def non_chiral(self) -> None:
@@ -164,7 +228,8 @@ class StateMap:
             return min(self.x_range, key=lambda e: abs(e - fallback))
         if isinstance(bound, dict):
             return bound["bifurcation"]
-        return curve_at(self.curves[bound]["points"], y, self.x_range)
+        c = self.curves[bound]
+        return curve_at(c["points"], y, self.x_range, c.get("start"))
 
     def spans(self, branch: str, y: float) -> list[tuple]:
         """(name, x_a, x_b) of each stable stretch of ``branch`` at y; stretches whose
@@ -178,7 +243,7 @@ class StateMap:
             if not out and np.isnan(a) and "threshold" in self.curves:
                 # the fold of a branch born subcritically ended on the threshold (the
                 # tongue's tip): past it the branch is born there supercritically
-                a = curve_at(self.curves["threshold"]["points"], y, self.x_range)
+                a = self._end("threshold", a, y)
             out.append((self._name(branch, i), a, b))
         return out
 
@@ -199,7 +264,7 @@ class StateMap:
         """The stable states at (x, y), sorted."""
         states = set()
         if "threshold" in self.curves:
-            t = curve_at(self.curves["threshold"]["points"], y, self.x_range)
+            t = self._end("threshold", x, y)
             if np.isfinite(t) and (x < t) == self.zero_below:
                 states.add("zero")
         for branch in self.stretches:
