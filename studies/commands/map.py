@@ -22,7 +22,7 @@ def register(sub) -> None:
                                    "reference y and followed in y (minimally augmented "
                                    "shooting); the regions between them labelled by their "
                                    "stable states; the labels checked by transients from "
-                                   "three starts at 15+ points (one Dask sweep).")
+                                   "two or three starts at 15+ points (one Dask sweep).")
     m.add_argument("--model", choices=["trimer", "modal"], required=True)
     add_json(m)
     m.add_argument("--x", choices=["delta-prime"], default="delta-prime",
@@ -88,8 +88,8 @@ def run_map(args) -> int:
     """Curves, regions, samples; write MAP.csv, MAP.png, MAP.json."""
     import json
 
-    from studies.mapflow import (check_samples, modal_family_of, sample_points, sample_spec,
-                                 starts_of, state_map, trimer_family_of)
+    from studies.mapflow import (ModalFamilies, TrimerFamilies, check_samples, sample_points,
+                                 sample_spec, starts_of, state_map)
     from studies.mapplots import plot_map, write_map_csv
     from studies.sweepcases import RUNNERS
     from sweeps import run_sweep
@@ -100,8 +100,8 @@ def run_map(args) -> int:
     check_outputs(*paths, folders=[f"{args.output}-samples"])
     late = LateProgress(args.json, after_s=5.0, every_s=0.0)
     base = trimer_params(args) if args.model == "trimer" else None
-    family_of = modal_family_of(args, args.y, ref) if args.model == "modal" else \
-        trimer_family_of(base, args.y, ref)
+    family_of = ModalFamilies(args, args.y, ref) if args.model == "modal" else \
+        TrimerFamilies(base, args.y, ref)
     m, grid = state_map(family_of, args.y, args.x_range, args.y_range, late)
     if not m.curves:
         raise UsageError(f"no curve found at {args.y} = {ref:g}: {m.missing}")
