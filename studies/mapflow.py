@@ -16,9 +16,10 @@ END_CLASS = {"zero": "decayed", "chiral": "chiral", "chiral loop": "chiral",
 state settles to (``chiral 3``, … are chiral too)."""
 
 STARTS = ({"initial": "mode1", "initial_amplitude_nm": 0.005},
+          {"initial": "mode1", "initial_amplitude_nm": 5.0, "initial_rotation_deg": 45.0},
           {"initial": "random0", "initial_amplitude_nm": 0.5})
-"""The modal samples' starts: mode 1 small (the paper's) and a seeded random field of the
-six lowest modes (the basin sweep, examples/basin-q.toml, takes many more)."""
+"""The modal samples' starts: mode 1 small (the paper's), mode 1 rotated 45° in its pair
+and large, a seeded random field of the six lowest modes."""
 
 TRIMER_STARTS = ({"initial": "floquet", "initial_norm": 0.01},
                  {"initial": "random", "initial_norm": 0.3, "seed": 1},
@@ -27,8 +28,7 @@ TRIMER_STARTS = ({"initial": "floquet", "initial_norm": 0.01},
 
 
 class ModalFamilies:
-    """(branch, x) → the modal family along δ′ at ``y`` = y0 started at δ′ = x (picklable:
-    the non-chiral side runs in a process of its own)."""
+    """(branch, x) → the modal family along δ′ at ``y`` = y0 started at δ′ = x."""
 
     def __init__(self, args, y: str, y0: float):
         self.mesh, self.modes, self.q_factor = args.mesh, args.modes, args.q_factor
@@ -56,14 +56,6 @@ class TrimerFamilies:
         p = with_parameter(with_parameter(self.params, self.y, self.y0), "delta-prime", x)
         guess = non_chiral_start(p) if branch == "non-chiral" else None
         return TrimerFamily(p, "delta-prime", branch, guess)
-
-
-def non_chiral_side(family_of, y: str, x_range, y_range) -> tuple:
-    """(curves, stretches, branches, missing) of :meth:`StateMap.non_chiral`, for a
-    worker process."""
-    m = StateMap(family_of, y, x_range, y_range)
-    m.non_chiral()
-    return m.curves, m.stretches, m.branches, m.missing
 
 
 def sample_points(x_range, y_range, marks) -> list[tuple]:
@@ -123,23 +115,10 @@ def check_samples(rows, points, labels, per_point: int) -> list[dict]:
 
 def state_map(family_of, y: str, x_range, y_range, progress=None, resolution=(160, 100)):
     """The map's curves and its labels over a ``resolution`` grid: (StateMap, grid dict)."""
-    import os
-    from concurrent.futures import ProcessPoolExecutor
-
     t0 = time.perf_counter()
     m = StateMap(family_of, y, x_range, y_range, progress)
-    if (os.cpu_count() or 1) > 1:      # the two branches' curves side by side
-        with ProcessPoolExecutor(max_workers=1) as pool:
-            other = pool.submit(non_chiral_side, family_of, y, x_range, y_range)
-            m.chiral()
-            for part, found in zip((m.curves, m.stretches, m.branches, m.missing),
-                                   other.result()):
-                part.update(found)
-        if m.progress and "non-chiral" in m.branches:
-            m.progress(f"non-chiral branch: folds {m.branches['non-chiral']['folds']}")
-    else:
-        m.chiral()
-        m.non_chiral()
+    m.chiral()
+    m.non_chiral()
     xs = np.linspace(*m.x_range, resolution[0])
     ys = np.linspace(*m.y_range, resolution[1])
     labels = [[m.label(x, yv) for x in xs] for yv in ys]

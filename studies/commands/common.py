@@ -182,6 +182,19 @@ def add_device(p, defaults=DEFAULTS) -> None:
     p.set_defaults(device_defaults=dict(defaults))
 
 
+def add_modal_plate(p):
+    """The modal plate's group of a command that also takes the discrete model:
+    ``--mesh``, ``--device``, ``--modes``; returns the group for the command's own
+    flags."""
+    plate = p.add_argument_group("modal plate (--model modal)")
+    plate.add_argument("--mesh", default=None, help="coarse, paper (default), fine, or a "
+                                                    "mesh file")
+    add_device(plate)
+    plate.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
+                       help="modes of the modal model (default 34)")
+    return plate
+
+
 def apply_device(args) -> None:
     """Fill the flags left unset from ``--device``, and set ``args.plate``: the plate fields
     (material, σ0, prestress model, β_dK, the device record) for the model builders. The

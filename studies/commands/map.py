@@ -5,8 +5,8 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from .common import POSITIVE, LateProgress, UsageError, add_device, add_json, check_outputs, \
-    emit, number
+from .common import POSITIVE, LateProgress, UsageError, add_json, add_modal_plate, \
+    check_outputs, emit, number
 from .trimer import add_trimer_params, trimer_params
 
 PAPER_POINTS = ((0.1, 100.0), (0.2, 100.0))
@@ -22,7 +22,7 @@ def register(sub) -> None:
                                    "reference y and followed in y (minimally augmented "
                                    "shooting); the regions between them labelled by their "
                                    "stable states; the labels checked by transients from "
-                                   "two or three starts at 15+ points (one Dask sweep).")
+                                   "three starts at 15+ points (one Dask sweep).")
     m.add_argument("--model", choices=["trimer", "modal"], required=True)
     add_json(m)
     m.add_argument("--x", choices=["delta-prime"], default="delta-prime",
@@ -37,12 +37,7 @@ def register(sub) -> None:
                         "device's Q, or the middle of --y-range; a detuning map's top)")
     m.add_argument("--workers", type=number(int, lo=1, hi=64), default=None,
                    help="Dask workers of the sample transients (default: the cores)")
-    plate = m.add_argument_group("modal plate (--model modal)")
-    plate.add_argument("--mesh", default=None, help="coarse, paper (default), fine, or a "
-                                                    "mesh file")
-    add_device(plate)
-    plate.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
-                       help="modes of the modal model (default 34)")
+    plate = add_modal_plate(m)
     plate.add_argument("--q-factor", type=POSITIVE, default=None,
                        help="Q when it is not the map's y (default 100)")
     plate.add_argument("--duration-us", type=POSITIVE, default=40.0,

@@ -9,8 +9,8 @@ from pathlib import Path
 from dynamics.orbits import PARAMETERS
 from studies.sweepchecks import TRIMER_FIELDS
 
-from .common import (POSITIVE, LateProgress, UsageError, add_device, add_json, check_outputs,
-                     emit, number)
+from .common import (POSITIVE, LateProgress, UsageError, add_device, add_json, add_modal_plate,
+                     check_outputs, emit, number)
 from .trimer import add_trimer_params, trimer_params
 
 BRANCHES = ("chiral", "non-chiral")
@@ -98,12 +98,7 @@ def register(sub) -> None:
                    default=[0.99, 1.01, 11], help="Γ/2ω1 from LO to HI in N values")
     t.add_argument("--delta-prime", type=number(), nargs=3, metavar=("LO", "HI", "N"),
                    default=[0.01, 0.3, 12], help="δ′ (trimer: δ) from LO to HI in N values")
-    plate = t.add_argument_group("modal plate (--model modal)")
-    plate.add_argument("--mesh", default=None, help="coarse, paper (default), fine, or a "
-                                                    "mesh file")
-    add_device(plate)
-    plate.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
-                       help="modes of the modal model (default 34)")
+    plate = add_modal_plate(t)
     add_trimer_params(t.add_argument_group("discrete model (--model trimer)"), with_json=False)
     t.add_argument("-o", "--output", required=True, help="TONGUE prefix: TONGUE.csv, TONGUE.png")
     t.set_defaults(func=run_tongue)
