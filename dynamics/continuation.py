@@ -191,16 +191,22 @@ def continue_branch(problem: BranchProblem, first, second, bounds,
     return branch
 
 
+def turns(parameters) -> list[int]:
+    """Indices of the points where p turns back (the point beside each fold)."""
+    p = np.asarray(parameters, float)
+    return [k for k in range(1, len(p) - 1) if (p[k] - p[k - 1]) * (p[k + 1] - p[k]) < 0]
+
+
 def folds(parameters, arclength) -> list[float]:
     """The folds of a branch sampled at ``parameters`` along ``arclength``: where p turns
-    back, the vertex of the parabola p(s) through the three points around the turn."""
+    back (:func:`turns`), the vertex of the parabola p(s) through the three points around
+    the turn."""
     p, s = np.asarray(parameters, float), np.asarray(arclength, float)
     out = []
-    for k in range(1, len(p) - 1):
-        if (p[k] - p[k - 1]) * (p[k + 1] - p[k]) < 0:
-            c = np.polyfit(s[k - 1:k + 2] - s[k], p[k - 1:k + 2], 2)
-            out.append(float(np.polyval(c, np.clip(-c[1] / (2 * c[0]), s[k - 1] - s[k],
-                                                    s[k + 1] - s[k]))))
+    for k in turns(p):
+        c = np.polyfit(s[k - 1:k + 2] - s[k], p[k - 1:k + 2], 2)
+        out.append(float(np.polyval(c, np.clip(-c[1] / (2 * c[0]), s[k - 1] - s[k],
+                                                s[k + 1] - s[k]))))
     return out
 
 

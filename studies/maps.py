@@ -20,16 +20,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from dynamics.continuation import turns
 from dynamics.fold_curves import fold_curve, threshold, threshold_curve, torus_curve
 from dynamics.orbit_branches import (continuation, continuation_between,
                                      continuation_from_threshold)
 from dynamics.orbits import NoStart
-
-
-def turns(rows) -> list[int]:
-    """Indices of the rows where the parameter turns back (the points beside a fold)."""
-    p = [r["parameter"] for r in rows]
-    return [k for k in range(1, len(p) - 1) if (p[k] - p[k - 1]) * (p[k + 1] - p[k]) < 0]
 
 
 def stretches(rows, events: dict) -> list[dict]:
@@ -186,7 +181,7 @@ class StateMap:
             self.curves["threshold"] = threshold_curve(family, self.y, born, self.y_range,
                                                        self.x_range)
             self.progress(f"threshold: {len(self.curves['threshold']['points'])} points")
-        ks = turns(branch["rows"])
+        ks = turns([r["parameter"] for r in branch["rows"]])
         xs = [branch["rows"][k]["parameter"] for k in ks]
         names = [("loop_upper_fold" if x == max(xs) else "loop_lower_fold") for x in xs] \
             if len(ks) == 2 else [f"chiral_fold_{i + 1}" for i in range(len(ks))]
@@ -216,7 +211,7 @@ class StateMap:
         self.progress(f"non-chiral branch: {len(branch['rows'])} points, folds "
                       f"{[round(f, 5) for f in branch['folds']]}")
         events = {}
-        ks = turns(branch["rows"])
+        ks = turns([r["parameter"] for r in branch["rows"]])
         if ks:
             self._fold(family, branch, ks[0], "non_chiral_fold", events)
         self.stretches["non-chiral"] = stretches(branch["rows"], events)
