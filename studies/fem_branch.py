@@ -13,14 +13,15 @@ from dynamics.orbit_branches import continuation_between
 
 from .curves import arclength, nearest_on_curve
 
-def _modal_reference(mesh, p_from, p_to, start, modes, plate=None):
-    """The modal chiral branch from ``p_from`` to ``p_to``: (model, curve, orbit_at,
+def _modal_reference(mesh, p_from, p_to, start, modes, plate=None, branch="chiral",
+                     q_factor=None):
+    """The modal ``branch`` from ``p_from`` to ``p_to``: (model, curve, orbit_at,
     fundamentals), orbit_at(i) the modal orbit of row i, fundamentals its (δ′, nm) curve."""
     from fem.modal import modal_model
-    from reduction.starts import modal_family
+    from studies.families import modal_family_on
 
-    model = modal_model(mesh, p_from if start is None else start, modes, plate=plate)
-    family = modal_family(model)
+    model = modal_model(mesh, p_from if start is None else start, modes, q_factor, plate=plate)
+    family = modal_family_on(model, branch)
     curve = continuation_between(family, p_from, p_to)
 
     def orbit_at(i):
@@ -80,11 +81,23 @@ def _branch_row(family, orbit, modal_rows, modal_curve, wall_s, rejected=()) -> 
 FLOQUET_MODES = 80
 
 
+def _past_a_fold(ends):
+    """A ``stop`` of :func:`dynamics.continuation.continue_branch`: where δ′ first moves
+    against the direction of the first step (the point past a fold, kept)."""
+    first = np.sign(ends[1].problem.delta_prime - ends[0].problem.delta_prime)
+
+    def stop(u, p, u_prev, p_prev):
+        return "past a fold" if np.sign(p - p_prev) == -first else ""
+    return stop
+
+
 def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None = None,
                      points: int = 11, harmonics=None, modes: int | None = None,
                      progress=None, floquet_modes: int = FLOQUET_MODES,
-                     plate: dict | None = None) -> dict:
-    """The full plate's chiral branch in δ′ by harmonic balance, followed by the one
+                     plate: dict | None = None, branch: str = "chiral",
+                     q_factor: float | None = None, until_fold: bool = False) -> dict:
+    """The full plate's ``branch`` (chiral or non-chiral) in δ′ by harmonic balance at
+    ``q_factor`` (default the device's, or 100), followed by the one
     continuation engine (:func:`dynamics.continuation.continue_branch` on
     :class:`fem.harmonic_continuation.HarmonicBranch`), beside the modal model's branch
     (the same engine on its shooting map, ``modes`` modes).
@@ -99,6 +112,8 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
     from the modal curve (:func:`curve_distance`; branches compared by their fundamental,
     the ω amplitude at centroid 0) and the modal point nearest it. The folds of both
     branches are reported; so is a step the continuation could not take (``failed``).
+    ``until_fold`` stops the full plate's branch one point past its first fold (the
+    non-chiral branch's fold, checked against the modal fold curve: docs/maps.md).
     """
     from dynamics.continuation import ContinuationSettings, continue_branch
     from fem.harmonic_balance import HARMONICS
@@ -108,7 +123,7 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
 
     t_wall = time.perf_counter()
     model, curve, orbit_at, modal_curve = _modal_reference(mesh, p_from, p_to, start, modes,
-                                                           plate)
+                                                           plate, branch, q_factor)
     phi = model.phi if floquet_modes <= model.n else free_mode_basis(model.sim, floquet_modes)
     arc = arclength(modal_curve)
     step = arc[-1] / max(points - 1, 1)
@@ -132,12 +147,13 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
     if bounds[0] <= ends[-1].problem.delta_prime <= bounds[1]:
         # no Floquet inside the engine: record takes each kept point's multipliers once
         plate = HarmonicBranch(ends[-1].problem)
-        branch = continue_branch(plate, *orbit_pair(*ends), bounds,
-                                 ContinuationSettings(step=step, max_points=20 * points + 2),
-                                 progress=lambda point: record(plate.last, point.rejected))
-        fem_folds = branch.folds
-        if branch.stuck:
-            failed.append({"after_parameter": rows[-1]["parameter"], "failed": branch.stop_reason,
+        followed = continue_branch(plate, *orbit_pair(*ends), bounds,
+                                   ContinuationSettings(step=step, max_points=20 * points + 2),
+                                   stop=_past_a_fold(ends) if until_fold else None,
+                                   progress=lambda point: record(plate.last, point.rejected))
+        fem_folds = followed.folds
+        if followed.stuck:
+            failed.append({"after_parameter": rows[-1]["parameter"], "failed": followed.stop_reason,
                            "wall_s": time.perf_counter() - clock[0]})
             if progress:
                 progress(failed[-1])

@@ -58,11 +58,17 @@ class TrimerFamilies:
         return TrimerFamily(p, "delta-prime", branch, guess)
 
 
-def sample_points(x_range, y_range, marks) -> list[tuple]:
-    """A 5 × 3 grid over the map's interior and the marked points (x, y) inside it."""
-    (x0, x1), (y0, y1) = x_range, y_range
-    grid = [(x0 + (i + 0.5) * (x1 - x0) / 5, y0 + (j + 0.5) * (y1 - y0) / 3)
-            for j in range(3) for i in range(5)]
+GRID = {"modal": (4, 3), "trimer": (5, 3)}
+"""The sample grid (x by y) of each model: a modal transient on ``paper`` costs ~20 s, the
+ring's ~1 s."""
+
+
+def sample_points(x_range, y_range, marks, shape=(5, 3)) -> list[tuple]:
+    """A ``shape`` grid (x by y) over the map's interior and the marked points (x, y)
+    inside it."""
+    (x0, x1), (y0, y1), (nx, ny) = x_range, y_range, shape
+    grid = [(x0 + (i + 0.5) * (x1 - x0) / nx, y0 + (j + 0.5) * (y1 - y0) / ny)
+            for j in range(ny) for i in range(nx)]
     return grid + [m for m in marks if x0 <= m[0] <= x1 and y0 <= m[1] <= y1]
 
 
@@ -111,6 +117,32 @@ def check_samples(rows, points, labels, per_point: int) -> list[dict]:
         out.append({"x": x, "y": y, "label": list(labels[i]), "end_states": ends,
                     "agrees": all(e in allowed for e in settled) if settled else None})
     return out
+
+
+class Background:
+    """``fn(*args)`` in a daemon thread: the sample sweep runs while the curves are
+    followed (it waits on Dask workers, so it holds no core of its own), and a map that
+    fails in its curves does not wait for it."""
+
+    def __init__(self, fn, *args, **kwargs):
+        import threading
+
+        self._out = {}
+
+        def run():
+            try:
+                self._out["value"] = fn(*args, **kwargs)
+            except BaseException as exc:        # re-raised in the caller's thread
+                self._out["error"] = exc
+        self._thread = threading.Thread(target=run, daemon=True)
+        self._thread.start()
+
+    def result(self):
+        """The value, once it is done (its exception re-raised)."""
+        self._thread.join()
+        if "error" in self._out:
+            raise self._out["error"]
+        return self._out["value"]
 
 
 def state_map(family_of, y: str, x_range, y_range, progress=None, resolution=(160, 100)):

@@ -42,6 +42,48 @@ DAMPING_RUN_COARSE = {"settings": {"rho_inf": 0.75, "steps_per_period": 8, "prew
 (docs/reproduce.md); a ``--model fem`` report measures it on its own mesh instead."""
 
 
+CAUSES = {
+    "omega0": "the paper's 2490-triangle mesh is 0.9 % stiff (its header); this value is "
+              "converged to 1e-5 (`chiral-plates modes --mesh paper --convergence`)",
+    "omega_ratios": "the paper's mesh, bounded: every input of its table and its geometry "
+                    "moves ω1/ω0 and ω3/ω0 the same way (ω3/ω0 by 0.13 of ω1/ω0), so none "
+                    "gives the paper's pair (−0.59 %, +0.42 % from here); a coarse ungraded "
+                    "mesh of P2 elements gives that sign pattern (+0.09 %, −0.06 %, +0.03 % "
+                    "in ω0, ω1/ω0, ω3/ω0 on 2538 triangles) "
+                    "(`python benchmarks/omega_sensitivity.py`)",
+    "amplitudes": "the 1:3 internal resonance with the A1 singlet (mode 30): without it "
+                  "(12 modes) the plate gives 2.5564 and 3.6526 nm, within 0.5 % and 0.9 % "
+                  "of the paper's, and the paper's rule holds to +0.07 % (windowed fit "
+                  "−0.24 %) as the paper's to +0.13 % "
+                  "(`chiral-plates reproduce --modes 12`, docs/modal.md); the prestress "
+                  "model bounds them too (see α, δ); its ω's and ε "
+                  "matched, the plate gives 2.4997 and 3.6542 nm "
+                  "(`chiral-plates reproduce --device "
+                  "examples/devices/trimer-paper-matched.toml`)",
+    "alpha_delta": "the rest, bounded by the prestress model: with the modulation acting "
+                   "on w alone (`prescribed`: no in-plane redistribution, a region keeps all "
+                   "of its modulation) the windowed α, δ are 0.06052, 0.09361 and R*(0.1) "
+                   "2.6831 nm, with the `equilibrated` default 0.05586, 0.08732 and 2.5420: "
+                   "the paper's lie between (`chiral-plates reproduce --device FILE` with "
+                   "`[prestress] model = \"prescribed\"`, docs/reproduce.md)",
+    "epsilon": "the paper's windowed ε is what its procedure reads from a decay rate 1.53× "
+               "its ω/Q (see 'Damping' below); with Q = 65 this plate's windowed ε is "
+               "0.01358 (`chiral-plates reproduce --device "
+               "examples/devices/trimer-paper-matched.toml`)",
+    "prediction_error": "the 1:3 internal resonance lowers the plate's chiral amplitude "
+                        "below the three-oscillator rule; without it (12 modes) the rule "
+                        "holds to +0.07 % on the global fit and −0.24 % on the windowed one, "
+                        "the paper's +0.13 % (`chiral-plates reproduce --modes 12`)",
+    "end_state": "a basin, not a bifurcation: the δ′ = 0.2 plate is multistable, and the "
+                 "paper's start ends chiral at Q = 50 and 65, non-chiral at Q ≥ 80 "
+                 "(`chiral-plates sweep examples/basin-q.toml`, docs/maps.md); at Q = 65, "
+                 "with the paper's ε, it ends chiral (`chiral-plates reproduce --device "
+                 "examples/devices/trimer-paper-matched.toml`)",
+}
+"""The measured cause of each difference in the report's table (docs/reproduce.md,
+"Against the paper"), each with the command that measured it."""
+
+
 def _chiral_reference(runs: dict, keys) -> str | None:
     """The chiral δ′ = 0.2 run the predictions are judged against (mode 1 first)."""
     for key in keys:
@@ -120,8 +162,9 @@ def _pct(x) -> str:
 
 def uncertainty_of(report: dict, delta_prime: str) -> float:
     """Relative uncertainty of a headline amplitude at δ′ (0.1 or 0.2): mesh, step (full
-    plate) and modal truncation added in quadrature, as measured."""
-    u = report["uncertainty"]["modal_truncation"][delta_prime]["relative"] ** 2
+    plate) and modal truncation added in quadrature, as measured (the truncation left out
+    where it could not be measured: the report names why)."""
+    u = (report["uncertainty"]["modal_truncation"][delta_prime]["relative"] or 0.0) ** 2
     u += MESH_UNCERTAINTY.get(report["mesh"], {}).get(delta_prime, 0.0) ** 2
     if report["model"] == "fem":
         u += STEP_UNCERTAINTY ** 2
@@ -133,30 +176,28 @@ def _table(r: dict) -> list[str]:
     bias = r["uncertainty"]["damping"]["windowed_bias"]
     ref = r["prediction_reference"]
     sim = r["R_star_nm"][ref] if ref else None
+    end = {k: r["end_state"][k] for k in r["run_keys"]["predicted"]}
     rows = [
-        ("ω0 (rad/µs)", p["omega0_rad_per_us"], w[0],
-         "the paper's 2490-triangle mesh is 0.9 % stiff (its header; docs/convergence.md)"),
-        ("ω1/ω0", p["omega1_over_omega0"], r["omega1_over_omega0"],
-         "not attributed by a measurement; this value is converged to 1e-5 (docs/convergence.md)"),
-        ("ω3 (rad/µs)", p["omega3_rad_per_us"], w[3],
-         "as ω0: the paper's mesh is stiff (this value converged to 1e-5)"),
-        ("R* at δ′ = 0.1 (nm)", p["R_star_nm"], f["R_star_nm"],
-         "the paper's procedure (mean of the filtered amplitude trace); the difference is not "
-         "attributed by a measurement (its ω0 and ω1/ω0 differ, above)"),
+        ("ω0 (rad/µs)", p["omega0_rad_per_us"], w[0], CAUSES["omega0"]),
+        ("ω1/ω0", p["omega1_over_omega0"], r["omega1_over_omega0"], CAUSES["omega_ratios"]),
+        ("ω3 (rad/µs)", p["omega3_rad_per_us"], w[3], CAUSES["omega_ratios"]),
+        ("R* at δ′ = 0.1 (nm)", p["R_star_nm"], f["R_star_nm"], CAUSES["amplitudes"]),
         ("α (1/R*²), windowed", p["alpha"], f["alpha"],
-         f"the paper's procedure; on exact discrete traces it reads α {_pct(bias['alpha'])}"),
+         f"the paper's procedure reads α {_pct(bias['alpha'])} on exact discrete traces; "
+         + CAUSES["alpha_delta"]),
         ("δ, windowed", p["delta"], f["delta"],
-         f"the paper's procedure; on exact discrete traces it reads δ {_pct(bias['delta'])}"),
-        ("ε, windowed", p["epsilon"], f["epsilon"], "see 'Damping' below"),
+         f"the paper's procedure reads δ {_pct(bias['delta'])} on exact discrete traces; "
+         + CAUSES["alpha_delta"]),
+        ("ε, windowed", p["epsilon"], f["epsilon"], CAUSES["epsilon"]),
         ("predicted R*(0.2) (nm), paper's rule", p["predicted_R_star_nm_0.2"],
-         r[r["predicted_key"]]["paper_rule_windowed"], "the paper's rule, windowed fit"),
+         r[r["predicted_key"]]["paper_rule_windowed"], "the paper's rule on the windowed fit: "
+         "its inputs' causes are those above"),
         ("simulated chiral R*(0.2) (nm)", p["simulated_R_star_nm_0.2"], sim,
-         f"run {ref}" if ref else "no chiral δ′ = 0.2 run"),
+         (f"run {ref}; " if ref else "no chiral δ′ = 0.2 run; ") + CAUSES["amplitudes"]),
         ("prediction error", _pct(p["prediction_error_rel"]),
-         _pct(r["prediction_error_rel"]["paper_rule_windowed"]),
-         "the 1:3 internal resonance with the A1 singlet (mode 30) lowers the plate's chiral "
-         "amplitude below the three-oscillator rule (docs/steady.md: with 12 modes the rule "
-         "holds); the paper's model was not checked for it"),
+         _pct(r["prediction_error_rel"]["paper_rule_windowed"]), CAUSES["prediction_error"]),
+        ("end state at δ′ = 0.2 from the paper's start", "chiral", end[r["run_keys"]["predicted"][0]],
+         CAUSES["end_state"]),
     ]
     out = ["| quantity | paper (COMSOL) | this run | cause of the difference |", "|---|---|---|---|"]
     for name, a, b, why in rows:
@@ -171,7 +212,8 @@ def _damping(r: dict) -> list[str]:
     eps = r["fit"]["epsilon"]
     g = r["fit"]["global"]["epsilon"]
     lines = [
-        f"The Rayleigh damping gives ε = ω/Q = {d['epsilon_rayleigh']:.5f} (Q = 100 at ω1). "
+        f"The Rayleigh damping gives ε = ω/Q = {d['epsilon_rayleigh']:.5f} "
+        f"(Q = {d.get('q_factor', 100.0):g} at ω1). "
         f"This run's windowed fit reads ε = {eps:.5f} ({_pct(eps / d['epsilon_rayleigh'] - 1)}), "
         f"its global fit {g['value']:.5f} ± {g['stderr']:.1g}. On synthetic traces of the exact "
         f"discrete model with ε = ω/Q, the windowed procedure reads "
@@ -245,11 +287,14 @@ def markdown(r: dict) -> str:
               "resonators, the modes near 3ω1 and the first higher doublet (`fit --model "
               "extended`, then `predict`'s R_star_nm; docs/modal.md); modal: the modal model's "
               "own chiral steady state (shooting, docs/steady.md).",
+              *(["", "## The device", "", *_device(r)] if "device" in r else []),
+              # the paper's numbers are a trimer's: compared for any three-resonator plate
               *(["", "## Against the paper", "", *_table(r), "", "## Damping", "", *_damping(r)]
-                if "device" not in r else ["", "## The device", "", *_device(r)]), "",
+                if r.get("device", {}).get("resonators", 3) == 3 else []), "",
               "## Uncertainty", "",
               "Each ± above adds in quadrature: the modal truncation measured here (" + ", ".join(
                   f"δ′ = {d}: {m['modes'][0]} → {m['modes'][1]} modes {_pct(m['relative'])}"
+                  if m["relative"] is not None else f"δ′ = {d}: not measured, {m['missing']}"
                   for d, m in r["uncertainty"]["modal_truncation"].items())
               + "), the mesh (`paper` → `fine`, docs/modal.md) and, for the full plate, the "
               "step (docs/transient.md).", ""]
@@ -263,8 +308,9 @@ def _device(r: dict) -> list[str]:
     return [f"Device `{d['name']}`: {d['resonators']} resonators; C_N labels of the modes "
             f"{d['symmetry_m']}; pumped doublet m = {p['m']} (modes {p['modes'][0]}, "
             f"{p['modes'][1]}, ω1 = {p['omega_rad_per_us']:.5f} rad/µs), the runs' standing "
-            f"start mode {p['modes'][0]}. The paper's numbers are the trimer's and are not "
-            "compared here (docs/devices.md, docs/rings.md).", "",
+            f"start mode {p['modes'][0]}. The paper's numbers are the trimer's: they are "
+            "compared below for a three-resonator device only (docs/devices.md, "
+            "docs/rings.md).", "",
             "```json", json.dumps(d["file"], indent=1, ensure_ascii=False), "```"]
 
 

@@ -104,6 +104,8 @@ def plot_comsol_d(report: dict, path) -> Path:
         run = read_run(report["files"]["runs"][key])
         _traces(ax, run, 0.3)
         for name, value in preds.items():
+            if value is None:          # a predictor without an answer (predictors_missing)
+                continue
             color, lw = styles.get(name, ("gray", 1.0))
             ax.axhline(value, color=color, lw=lw, label=f"predicted: {name} {value:.4f} nm")
             ax.axhline(-value, color=color, lw=lw)

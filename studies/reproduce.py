@@ -295,9 +295,10 @@ def extended_rule(fit: dict, s: Settings) -> float:
 
 # --- 5. what the uncertainty and the damping question rest on -------------------------
 def uncertainty_stage(s: Settings, root, progress) -> dict:
-    """Modal truncation (34 against 40 modes, steady states at δ′ = 0.1 and 0.2) and the
-    damping measurements of :func:`studies.reproduce_damping.damping_question`."""
-    st = stage_store(root, "uncertainty", s.keyed({"mesh": s.mesh, "modes": s.modes, "schema": 2,
+    """Modal truncation (34 against 40 modes, steady states at δ′ = 0.1 and 0.2; where a
+    δ′ has no chiral steady state from the a-priori start, its reason under ``missing``)
+    and the damping measurements of :func:`studies.reproduce_damping.damping_question`."""
+    st = stage_store(root, "uncertainty", s.keyed({"mesh": s.mesh, "modes": s.modes, "schema": 3,
                                               "delta_prime": [s.delta_prime_from,
                                                               s.delta_prime_to]}))
     done = st.load()
@@ -307,13 +308,18 @@ def uncertainty_stage(s: Settings, root, progress) -> dict:
     plate, q = s.plate(), s.q_factor()
     truncation = {}
     for d in (s.delta_prime_from, s.delta_prime_to):
-        a = modal_steady_nm(s.mesh, d, s.modes, plate, q)
-        b, n_more = _more_modes(s, d, plate, q)
+        try:
+            a = modal_steady_nm(s.mesh, d, s.modes, plate, q)
+            b, n_more = _more_modes(s, d, plate, q)
+        except (ValueError, RuntimeError) as exc:    # no chiral steady state to compare there
+            truncation[f"{d:g}"] = {"modes": [s.modes, None], "R_star_nm": [None, None],
+                                    "relative": None, "missing": str(exc).splitlines()[0]}
+            continue
         truncation[f"{d:g}"] = {"modes": [s.modes, n_more], "R_star_nm": [a["R_star_nm"], b["R_star_nm"]],
                               "relative": b["R_star_nm"] / a["R_star_nm"] - 1}
     from .reproduce_damping import damping_question
 
-    return st.commit({"modal_truncation": truncation, "damping": damping_question()})
+    return st.commit({"modal_truncation": truncation, "damping": damping_question(q or 100.0)})
 
 
 def _more_modes(s: Settings, delta_prime: float, plate, q) -> tuple:

@@ -35,7 +35,8 @@ def damping_question(q_factor: float = 100.0) -> dict:
             dt = 2 * np.pi / omega / n            # τ units: ω0 = 1, ω1 = ω
             rows.append({"rho_inf": rho, "steps_per_period": n,
                          "epsilon_num": 2 * algorithmic_damping(GeneralizedAlpha(rho), omega, dt)})
-    return {"epsilon_rayleigh": eps_rayleigh, "windowed_epsilon_on_exact_model": windowed,
+    return {"q_factor": q_factor, "epsilon_rayleigh": eps_rayleigh,
+            "windowed_epsilon_on_exact_model": windowed,
             "windowed_bias_rel": bias["epsilon"], "windowed_bias": bias, "algorithmic": rows}
 
 

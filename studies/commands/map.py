@@ -22,7 +22,7 @@ def register(sub) -> None:
                                    "reference y and followed in y (minimally augmented "
                                    "shooting); the regions between them labelled by their "
                                    "stable states; the labels checked by transients from "
-                                   "three starts at 15+ points (one Dask sweep).")
+                                   "three starts at 12+ points (one Dask sweep, beside the curves).")
     m.add_argument("--model", choices=["trimer", "modal"], required=True)
     add_json(m)
     m.add_argument("--x", choices=["delta-prime"], default="delta-prime",
@@ -83,8 +83,9 @@ def run_map(args) -> int:
     """Curves, regions, samples; write MAP.csv, MAP.png, MAP.json."""
     import json
 
-    from studies.mapflow import (ModalFamilies, TrimerFamilies, check_samples, sample_points,
-                                 sample_spec, starts_of, state_map)
+    from studies.mapflow import (GRID, Background, ModalFamilies, TrimerFamilies,
+                                 check_samples, sample_points, sample_spec, starts_of,
+                                 state_map)
     from studies.mapplots import plot_map, write_map_csv
     from studies.sweepcases import RUNNERS
     from sweeps import run_sweep
@@ -97,18 +98,20 @@ def run_map(args) -> int:
     base = trimer_params(args) if args.model == "trimer" else None
     family_of = ModalFamilies(args, args.y, ref) if args.model == "modal" else \
         TrimerFamilies(base, args.y, ref)
+    marks = () if args.model == "trimer" else \
+        PAPER_POINTS if args.y == "q-factor" else ((0.1, 1.0), (0.2, 1.0))
+    points = sample_points(args.x_range, args.y_range, marks, GRID[args.model])
+    spec = sample_spec(args.model, args, args.y, points, base)
+    late(f"{len(spec.cases)} sample transients ({len(points)} points × "
+         f"{len(starts_of(args.model))} starts), beside the curves")
+    # the samples do not depend on the curves: their sweep runs while the curves are followed
+    sweep = Background(run_sweep, spec, RUNNERS[spec.kind], f"{args.output}-samples", None,
+                       args.workers, progress=False)
     m, grid = state_map(family_of, args.y, args.x_range, args.y_range, late)
     if not m.curves:
         raise UsageError(f"no curve found at {args.y} = {ref:g}: {m.missing}")
-    marks = () if args.model == "trimer" else \
-        PAPER_POINTS if args.y == "q-factor" else ((0.1, 1.0), (0.2, 1.0))
-    points = sample_points(args.x_range, args.y_range, marks)
     labels = [m.label(x, y) for x, y in points]
-    spec = sample_spec(args.model, args, args.y, points, base)
-    late(f"{len(spec.cases)} sample transients ({len(points)} points × {len(starts_of(args.model))} starts)")
-    sweep = run_sweep(spec, RUNNERS[spec.kind], f"{args.output}-samples", None, args.workers,
-                      progress=False)
-    samples = check_samples(sweep.rows, points, labels, len(starts_of(args.model)))
+    samples = check_samples(sweep.result().rows, points, labels, len(starts_of(args.model)))
     write_map_csv(paths[0], m.curves, args.x, args.y)
     plot_map(paths[1], grid, m.curves, samples, marks, args.x, args.y,
              f"{args.model} model: stable states over ({args.x}, {args.y})")

@@ -64,6 +64,7 @@ def run(args) -> int:
     rs, ref = report["R_star_nm"], report["prediction_reference"]
     human = ["R* (nm): " + ", ".join(f"{k} {v:.4f} ({report['end_state'][k]})" for k, v in rs.items()),
              "predicted R*(0.2) (nm): " + ", ".join(
+                 f"{k} —" if v is None else
                  f"{k} {v:.4f} ({100 * report['prediction_error_rel'][k]:+.2f} %)" if ref else
                  f"{k} {v:.4f}" for k, v in report[report["predicted_key"]].items()),
              f"report: {files[1]} ({report['wall_s']:.0f} s)"]

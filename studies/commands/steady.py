@@ -308,13 +308,15 @@ def run_continuation(args) -> int:
 
 
 def _run_fem_continuation(args, paths, start) -> int:
-    """The full plate's chiral branch in δ′ by harmonic balance, beside the modal one."""
+    """The full plate's chiral or non-chiral branch in δ′ by harmonic balance, beside the
+    modal one."""
 
     from studies.steadyplots import plot_fem_continuation, write_fem_curve_csv
     from studies.fem_branch import FLOQUET_MODES, fem_continuation
 
-    if args.parameter != "delta-prime" or args.branch != "chiral":
-        raise UsageError("--model fem follows the chiral branch in delta-prime only")
+    if args.parameter != "delta-prime" or args.branch == "both":
+        raise UsageError("--model fem follows one branch (chiral or non-chiral) in "
+                         "delta-prime only")
     if not (0 < min(args.p_from, args.p_to) and max(args.p_from, args.p_to) < 1):
         raise UsageError("--from and --to must lie in (0, 1) for delta-prime")
 
@@ -334,7 +336,8 @@ def _run_fem_continuation(args, paths, start) -> int:
                   file=sys.stderr, flush=True)
     result = fem_continuation(args.mesh, args.p_from, args.p_to, start, args.points,
                               args.harmonics, args.modes, progress,
-                              args.floquet_modes or FLOQUET_MODES, plate=args.plate)
+                              args.floquet_modes or FLOQUET_MODES, plate=args.plate,
+                              branch=args.branch, q_factor=args.q_factor)
     write_fem_curve_csv(paths[0], result)
     plot_fem_continuation(paths[1], result, args.mesh)
     rows = result["rows"]           # never empty: fem_continuation raises when it cannot start

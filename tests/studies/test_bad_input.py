@@ -249,6 +249,10 @@ CASES = {
                                           "delta-prime", "--from", "0.05",
                                           "--to", "0.1", "--transients", "x", "-o", "c"],
                                          "--transients marks runs"),
+    "continuation fem both branches": (["continuation", "--model", "fem", "--parameter",
+                                        "delta-prime", "--from", "0.15", "--to", "0.2",
+                                        "--branch", "both", "-o", "c"],
+                                       "follows one branch (chiral or non-chiral)"),
     "tongue reversed": (["tongue", "--model", "trimer", "--detuning", "1.02", "0.98", "5", "-o", "t"],
                         "LO < HI"),
     # reproduce and sweeps

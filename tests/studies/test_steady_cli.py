@@ -193,3 +193,19 @@ def test_a_steady_state_past_the_branch_fold_stops_in_one_line(cli_here):
     assert "stagnated at relative residual" in lines[-1] and "no orbit near" in lines[-1]
     assert all("Newton" in line for line in lines[:-1])             # progress lines only
     assert time.perf_counter() - t0 < 60
+
+
+def test_the_full_plate_branch_stops_one_point_past_its_first_fold():
+    """``fem_continuation(until_fold=True)`` (benchmarks/folds_fem.py): the stop fires
+    where δ′ first moves against the first step's direction, not before."""
+    from types import SimpleNamespace
+
+    from studies.fem_branch import _past_a_fold
+
+    def orbit(p):
+        return SimpleNamespace(problem=SimpleNamespace(delta_prime=p))
+    stop = _past_a_fold([orbit(0.20), orbit(0.19)])          # going down in δ′
+    assert stop(None, 0.15, None, 0.17) == ""
+    assert stop(None, 0.1362, None, 0.1361) == "past a fold"
+    up = _past_a_fold([orbit(0.10), orbit(0.11)])
+    assert up(None, 0.12, None, 0.11) == "" and up(None, 0.118, None, 0.12) == "past a fold"
