@@ -112,8 +112,9 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
     from the modal curve (:func:`curve_distance`; branches compared by their fundamental,
     the ω amplitude at centroid 0) and the modal point nearest it. The folds of both
     branches are reported; so is a step the continuation could not take (``failed``).
-    ``until_fold`` stops the full plate's branch one point past its first fold (the
-    non-chiral branch's fold, checked against the modal fold curve: docs/maps.md).
+    ``until_fold`` starts the full plate five modal points before the modal branch's
+    first fold, at their spacing, and stops it one point past its own (the non-chiral
+    branch's fold, checked against the modal fold curve: docs/maps.md).
     """
     from dynamics.continuation import ContinuationSettings, continue_branch
     from fem.harmonic_balance import HARMONICS
@@ -138,8 +139,13 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
         if progress:
             progress(rows[-1])
 
-    ends = []
-    for i in (0, min(int(np.searchsorted(arc, step - 1e-12)), len(arc) - 1)):
+    ends, first = [], 0
+    if until_fold:     # from a few modal points before the modal fold, at their spacing
+        from dynamics.continuation import turns
+
+        first = max((turns([r["parameter"] for r in curve["rows"]]) or [5])[0] - 5, 0)
+        step = arc[first + 1] - arc[first]
+    for i in (first, min(int(np.searchsorted(arc, arc[first] + step - 1e-12)), len(arc) - 1)):
         ends.append(_corrected_modal_point(model, kept, orbit_at, modal_curve, i))
         record(ends[-1])
     bounds = (min(p_from, p_to) * (1 - 1e-9), max(p_from, p_to) * (1 + 1e-9))
