@@ -30,10 +30,18 @@ def one_parameter_fold(mesh, branch, state, p, q):
     from fem.modal import modal_model
     from fem.steady import ModalFamily
 
-    near = ModalFamily(modal_model(mesh, p - HALF_WIDTH, q_factor=q), np.asarray(state),
-                       "delta-prime", branch)
-    folds = continuation(near, p + HALF_WIDTH, bounds=(p - HALF_WIDTH, p + HALF_WIDTH))["folds"]
-    return min(folds, key=lambda f: abs(f - p)) if folds else None
+    from dynamics.bounds import NotConverged
+
+    # a fold where δ′ has a maximum has its orbits below it, one at a minimum above it
+    for a, b in ((p - HALF_WIDTH, p + HALF_WIDTH), (p + HALF_WIDTH, p - HALF_WIDTH)):
+        near = ModalFamily(modal_model(mesh, a, q_factor=q), np.asarray(state), "delta-prime",
+                           branch)
+        try:
+            folds = continuation(near, b, bounds=(p - HALF_WIDTH, p + HALF_WIDTH))["folds"]
+        except (NotConverged, ValueError):         # no orbit on this side of the fold
+            continue
+        return min(folds, key=lambda f: abs(f - p)) if folds else None
+    return None
 
 
 def one_parameter_torus(mesh, state, p, q):
