@@ -57,7 +57,7 @@ def one_parameter_torus(mesh, state, p, q):
     def excess(d):
         family = ModalFamily(modal_model(mesh, d, q_factor=q), guess[0])
         orbit = family.solve()
-        guess[0] = orbit.z0 if hasattr(orbit, "z0") else guess[0]
+        guess[0] = orbit.z0
         return float(np.abs(family.stability(orbit)[1]).max() - 1)
     a, b = p - HALF_WIDTH / 4, p + HALF_WIDTH / 4
     return brentq(excess, a, b, xtol=1e-9) if excess(a) * excess(b) < 0 else None

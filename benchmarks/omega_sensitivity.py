@@ -21,11 +21,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-PAPER = {"omega0_rad_per_us": 52.607, "omega1_over_omega0": 1.04297, "omega3_rad_per_us": 76.67}
-"""The paper's eigen numbers (Fig. comsol(b) and its caption, on its 2490-triangle mesh)."""
+from studies.report import PAPER  # noqa: E402  the paper's numbers have one home
 
 MATERIAL = ("thickness_nm", "youngs_modulus_pa", "poisson_ratio", "density_kg_per_m3")
-GEOMETRY = ("side_um", "hole_side_um")
 
 
 def spectrum(side_um=16.5, hole_side_um=3.0, sigma0_pa=1e7, **material) -> dict:
@@ -116,7 +114,9 @@ def main() -> None:
     coarse = coarse_discretization()
     print(f"paper against here: {paper_vs_here}\ncoarse P2 mesh: {coarse}", file=sys.stderr)
     print(json.dumps({"benchmark": "omega_sensitivity", "mesh": "paper", "step": args.step,
-                      "base": base, "paper": PAPER, "paper_against_here": paper_vs_here,
+                      "base": base, "paper": {k: PAPER[k] for k in (
+                          "omega0_rad_per_us", "omega1_over_omega0", "omega3_rad_per_us")},
+                      "paper_against_here": paper_vs_here,
                       "coarse_p2_discretization": coarse,
                       "paper_omega3_over_omega0": PAPER["omega3_rad_per_us"] / PAPER["omega0_rad_per_us"],
                       "sensitivities": rows, "wall_s": round(time.perf_counter() - t0, 1)}))
