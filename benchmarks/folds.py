@@ -11,12 +11,13 @@ import argparse
 import json
 import sys
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from map_curves import one_parameter_fold  # noqa: E402  (the map's check, both sides)
 
 
 def main() -> None:
@@ -43,12 +44,9 @@ def main() -> None:
     misses = []
     for i in np.linspace(1, n - 2, 6).astype(int):
         p, q = curve["points"][i]
-        at_q = family.with_values({"q-factor": q})
-        # a short branch from 0.004 below the fold up through it, from the fold's state
-        near = replace(at_q.with_parameter(p - 0.004), guess=curve["states"][i])
-        folds = continuation(near, p + 0.004, bounds=(p - 0.004, p + 0.004))["folds"]
         misses.append({"q_factor": q, "fold_curve_delta_prime": p,
-                       "one_parameter_fold": folds[0] if folds else None})
+                       "one_parameter_fold": one_parameter_fold(args.mesh, "chiral",
+                                                                curve["states"][i], p, q)})
     worst = max(abs(m["fold_curve_delta_prime"] - m["one_parameter_fold"]) for m in misses
                 if m["one_parameter_fold"] is not None)
     for m in misses:

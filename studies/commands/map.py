@@ -86,6 +86,8 @@ def run_map(args) -> int:
     from studies.mapflow import (GRID, Background, ModalFamilies, TrimerFamilies,
                                  check_samples, sample_points, sample_spec, starts_of,
                                  state_map)
+    from threadpoolctl import threadpool_limits
+
     from studies.mapplots import plot_map, write_map_csv
     from studies.sweepcases import RUNNERS
     from sweeps import run_sweep
@@ -107,7 +109,11 @@ def run_map(args) -> int:
     # the samples do not depend on the curves: their sweep runs while the curves are followed
     sweep = Background(run_sweep, spec, RUNNERS[spec.kind], f"{args.output}-samples", None,
                        args.workers, progress=False)
-    m, grid = state_map(family_of, args.y, args.x_range, args.y_range, late)
+    # one BLAS thread for the curves while the sweep's workers hold the cores: a
+    # two-thread OpenBLAS product of the modal quartic on an oversubscribed core costs
+    # ~70× its one-thread time (docs/maps.md)
+    with threadpool_limits(limits=1):
+        m, grid = state_map(family_of, args.y, args.x_range, args.y_range, late)
     if not m.curves:
         raise UsageError(f"no curve found at {args.y} = {ref:g}: {m.missing}")
     labels = [m.label(x, y) for x, y in points]
