@@ -109,9 +109,9 @@ def run_map(args) -> int:
     # the samples do not depend on the curves: their sweep runs while the curves are followed
     sweep = Background(run_sweep, spec, RUNNERS[spec.kind], f"{args.output}-samples", None,
                        args.workers, progress=False)
-    # one BLAS thread for the curves while the sweep's workers hold the cores: a
-    # two-thread OpenBLAS product of the modal quartic on an oversubscribed core costs
-    # ~70× its one-thread time (docs/maps.md)
+    # one BLAS thread for the curves while the sweep's workers hold the cores: a second
+    # thread only waits for a core there, and slows the workers too (docs/maps.md,
+    # benchmarks/blas_threads.py)
     with threadpool_limits(limits=1):
         m, grid = state_map(family_of, args.y, args.x_range, args.y_range, late)
     if not m.curves:
