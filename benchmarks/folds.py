@@ -1,9 +1,10 @@
 """A fold curve of the modal plate in two parameters: the upper fold of the chiral 1:3
 loop on ``paper`` (δ′ ≈ 0.220 at Q = 100) followed in Q over 50 … 150
 (:func:`dynamics.fold_curves.fold_curve`, minimally augmented, docs/maps.md), its cost a
-point, and at five of its points the fold found independently by a one-parameter
+point, and at six of its points the fold found independently by a one-parameter
 continuation in δ′ at that Q (shooting and pseudo-arclength only, the parabola through
-the points at the turn) started beside it. One JSON line last.
+the points at the turn), started beside it on the side where the fold's orbits are
+(``benchmarks/map_curves.py``'s check). One JSON line last.
 
     python benchmarks/folds.py [--mesh paper] [--points 50]
 """

@@ -83,11 +83,11 @@ def run_map(args) -> int:
     """Curves, regions, samples; write MAP.csv, MAP.png, MAP.json."""
     import json
 
+    from threadpoolctl import threadpool_limits
+
     from studies.mapflow import (GRID, Background, ModalFamilies, TrimerFamilies,
                                  check_samples, sample_points, sample_spec, starts_of,
                                  state_map)
-    from threadpoolctl import threadpool_limits
-
     from studies.mapplots import plot_map, write_map_csv
     from studies.sweepcases import RUNNERS
     from sweeps import run_sweep
