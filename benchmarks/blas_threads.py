@@ -1,12 +1,12 @@
 """The cost of a second BLAS thread in a process that shares the cores: the modal
-quartic's force (fem/quartic.py's dsymv on the 34-mode quartic, 595 × 595) called on one
+quartic's force (fem/quartic.py's dsymv on the default 34-mode quartic, 595 × 595) called on one
 and on two BLAS threads, alone and beside ``--busy`` processes that each do a fixed
 amount of work on one core (as a map's sample workers do beside its curves,
 docs/maps.md). Beside them the figure that counts is the makespan (the wall time until
 the forces and the others' work are all done): an idle BLAS thread spins for its next
 call on a core that another process needs. One JSON line last.
 
-    python benchmarks/blas_threads.py [--modes 34] [--busy 2]
+    python benchmarks/blas_threads.py [--modes N] [--busy 2]
 """
 import argparse
 import json
@@ -59,10 +59,11 @@ def timings(quartic, q, calls: int) -> dict:
 
 
 def main() -> None:
+    from fem.modal import DEFAULT_MODES
     from fem.quartic import StretchingQuartic
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--modes", type=int, default=34)
+    ap.add_argument("--modes", type=int, default=DEFAULT_MODES)
     ap.add_argument("--busy", type=int, default=os.cpu_count() or 1,
                     help="processes that hold a core each during the loaded timing")
     ap.add_argument("--calls", type=int, default=2000, help="forces of the idle timing")
@@ -72,7 +73,7 @@ def main() -> None:
                     help="units of work of each busy process")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
-    pairs = args.modes * (args.modes + 1) // 2
+    pairs = len(StretchingQuartic.mode_pairs(args.modes))
     a = rng.standard_normal((pairs, pairs))
     quartic = StretchingQuartic(None, np.empty((0, args.modes)), a + a.T)
     q = rng.standard_normal(args.modes)
