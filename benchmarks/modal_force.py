@@ -2,7 +2,9 @@
 quartic and the same q in the same run, agreeing to round-off: one stretching force
 ∂U_nl/∂q, the symmetric dsymv on the full quartic against the packed dspmv; one Jacobian
 (what the shooting's variational flow evaluates at every stage), Dᵀ on its fixed sparsity
-pattern against D built from triplets. One JSON line last.
+pattern against D built from triplets; one first-order right-hand side of a modal
+transient, compiled (fem/modal_rhs.py) against the numpy one (``ModalModel.rhs``). One JSON
+line last.
 
     python benchmarks/modal_force.py [--mesh coarse] [--modes 34]
 """
@@ -39,7 +41,10 @@ def main():
     ap.add_argument("--modes", type=int, default=DEFAULT_MODES)
     ap.add_argument("--calls", type=int, default=3000)
     args = ap.parse_args()
-    quartic = modal_model(args.mesh, 0.1, args.modes).stretch
+    from fem.modal_rhs import compiled_rhs
+
+    model = modal_model(args.mesh, 0.1, args.modes)
+    quartic = model.stretch
     q = np.random.default_rng(0).standard_normal(quartic.n) * 1e-3
     packed = quartic.matrix[np.tril_indices(len(quartic.pairs))]
 
@@ -64,6 +69,11 @@ def main():
     new_us = per_call_us(lambda: quartic.force(q), args.calls)
     old_us = per_call_us(packed_force, args.calls)
     f_new, f_old = quartic.force(q), packed_force()
+    z = np.concatenate([q, 30 * q])
+    rhs = compiled_rhs(model)
+    rhs_us = per_call_us(lambda: rhs(0.3, z), args.calls)
+    numpy_rhs_us = per_call_us(lambda: model.rhs(0.3, z), args.calls)
+    r_new, r_old = rhs(0.3, z), model.rhs(0.3, z)
     out = {"benchmark": "modal_force", "mesh": args.mesh, "modes": quartic.n,
            "pairs": len(quartic.pairs), "dsymv_us": round(new_us, 1),
            "packed_dspmv_us": round(old_us, 1), "speedup": round(old_us / new_us, 2),
@@ -71,7 +81,10 @@ def main():
            "jacobian_us": round(jac_us, 1), "triplet_jacobian_us": round(jac_old_us, 1),
            "jacobian_speedup": round(jac_old_us / jac_us, 2),
            "jacobian_max_rel_difference": float(np.abs(j_new - j_old).max()
-                                                / np.abs(j_old).max())}
+                                                / np.abs(j_old).max()),
+           "compiled_rhs_us": round(rhs_us, 1), "numpy_rhs_us": round(numpy_rhs_us, 1),
+           "rhs_speedup": round(numpy_rhs_us / rhs_us, 2),
+           "rhs_max_rel_difference": float(np.abs(r_new - r_old).max() / np.abs(r_old).max())}
     print(json.dumps(out))
 
 

@@ -252,7 +252,14 @@ def _integrate(cfg, model, z0, t0, t_out, rtol, dense):
         return sol, {"ode": "langevin-splitting", "step_us": step,
                      "temperature_k": cfg.temperature_k, "seed": cfg.seed}
     scale = max(np.abs(z0[:model.n]).max(), 1e-30)
-    rhs = first_order_rhs(driven) if drives else model.rhs
+    if drives:
+        rhs = first_order_rhs(driven)
+    elif model.nonlinear:
+        from .modal_rhs import compiled_rhs
+
+        rhs = compiled_rhs(model)
+    else:
+        rhs = model.rhs
     sol = solve_ivp(rhs, (t0, t_out[-1]), z0, method="DOP853", t_eval=t_out, rtol=rtol,
                     atol=rtol * scale * 1e-3, dense_output=dense)
     return sol, {"ode": "DOP853", "rtol": rtol}

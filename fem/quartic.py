@@ -22,7 +22,7 @@ class StretchingQuartic:
         for i, (l, m) in enumerate(self.pairs):
             self.index[l, m] = self.index[m, l] = i
         self.weight = np.array([1.0 if l == m else 2.0 for l, m in self.pairs])
-        self._left, self._right = np.array(self.pairs).T
+        self._left, self._right = np.array(self.pairs, dtype=np.int64).reshape(-1, 2).T
         # Dᵀ = ∂(pair products)/∂q transposed, N × P, has a fixed pattern: entries (l, p)
         # and (m, p) of pair p = (l, m), merged where l = m; its values are summed into
         # the pattern's slots (building it from triplets each call cost 40 % of a Jacobian)
@@ -69,6 +69,12 @@ class StretchingQuartic:
         keep = [old[(modes[a], modes[b])] for a, b in self.mode_pairs(len(modes))]
         return StretchingQuartic(None, np.empty((0, len(modes))),
                                  self.matrix[np.ix_(keep, keep)])
+
+    def packed_arrays(self):
+        """(left, right, weight, A for BLAS): the pairs p = (left[p], right[p]), their
+        weights and the quartic as ``dsymv`` reads it, for a compiled force
+        (fem/modal_rhs.py)."""
+        return self._left, self._right, self.weight, self._blas
 
     def pair_products(self, q):
         """w_p q_l q_m over the packed pairs p = (l, m) (off-diagonal pairs count twice)."""

@@ -51,12 +51,21 @@ def real_reduced_rhs(t, rc, params: TrimerParams):
 
 def integrate_reduced(params: TrimerParams, a0: complex, t_eval, rtol=1e-9, atol=1e-12):
     """Integrate eq:reducedeom from A(0) = a0; returns A(t) at ``t_eval`` (complex)."""
+    import cmath
+
     from scipy.integrate import solve_ivp
 
     t_eval = np.asarray(t_eval, float)
+    # reduced_rhs on Python scalars: a fit integrates this ~10⁵ times, and numpy's
+    # per-call cost on a two-number state was 80 % of it
+    w, dg = float(params.omega), float(params.delta_gamma)
+    pump, loss = 0.25j * float(params.delta) / w, 0.5 * float(params.epsilon)
+    kerr = 1.5j * float(params.alpha) / w
 
     def f(t, y):
-        d = reduced_rhs(t, y[0] + 1j * y[1], params)
+        re, im = float(y[0]), float(y[1])
+        a = complex(re, im)
+        d = pump * a.conjugate() * cmath.exp(1j * dg * t) - loss * a + kerr * (re * re + im * im) * a
         return [d.real, d.imag]
 
     sol = solve_ivp(f, (t_eval[0], t_eval[-1]), [a0.real, a0.imag], t_eval=t_eval,

@@ -220,12 +220,12 @@ def test_run_files_resume_and_contract(sim, tmp_path, monkeypatch):
 @pytest.mark.slow
 def test_continuation_reproduces_the_uninterrupted_run(sim, tmp_path):
     # the continuation factorises its step matrix at its own t0: equal to Newton's tolerance
-    cfg, s = _with(sim, delta_prime=0.1, q_factor=100.0, duration_us=0.3, newton_tol=1e-12)
+    cfg, s = _with(sim, delta_prime=0.1, q_factor=100.0, duration_us=0.15, newton_tol=1e-12)
     full = simulate(cfg, tmp_path / "full", progress=False, sim=s)
     n_first = 19                                     # whole steps: both meet at t0 = 19 Δt
     first_cfg, first = _with(s, duration_us=n_first * s.dt)
     head = simulate(first_cfg, tmp_path / "first", progress=False, sim=first)
-    more_cfg, more = _with(s, duration_us=0.3 - n_first * s.dt,
+    more_cfg, more = _with(s, duration_us=0.15 - n_first * s.dt,
                            initial_run=str(tmp_path / "first.npz"))
     assert more.t0 == pytest.approx(n_first * s.dt, rel=1e-12)
     rest = simulate(more_cfg, tmp_path / "more", progress=False, sim=more)

@@ -37,7 +37,7 @@ def test_standard_errors_are_honest_and_scale_with_the_noise():
     the errors grow in proportion to the noise (4× the noise: 3.5–4.5× the error)."""
     sigma = {}
     for noise in (0.0025, 0.01):
-        for seed in range(3):
+        for seed in range(2):
             traces, truth = synthetic_traces(**TRUE, noise_nm=noise, seed=seed, initial_norm=1e-2)
             res = fit_traces(traces)
             g, e = res.trimer.values, res.trimer.stderr

@@ -56,14 +56,30 @@ def standalone(quick, tmp_path_factory):
     return out, fit, pred
 
 
-def test_report_equals_the_standalone_commands(quick, standalone, tmp_path):
+@pytest.fixture(scope="module")
+def changed(quick):
+    """The quick report with δ′ = 0.15 for the predicted runs, into the same folder: the
+    report and what it said it computed."""
+    from studies.report import assemble
+    from studies.reproduce import Settings, reproduce
+
+    out, _, _ = quick
+    said = []
+    s = replace(Settings.quick(), delta_prime_to=0.15)
+    return assemble(s, reproduce(s, out, progress=said.append)), said
+
+
+def test_report_equals_the_standalone_commands(quick, standalone, changed, tmp_path):
+    """The report's runs and fits are what ``simulate``, ``fit`` and ``predict`` give (the
+    standalone run is the changed report's δ′ = 0.15 ccw run: one run fewer)."""
     _, report, _ = quick
     _, fit, pred = standalone
-    r = last_json(run_cli("simulate", "--model", "modal", "--mesh", "coarse", "--delta-prime", "0.2",
-                          "--initial", "ccw", "--duration-us", "30", "-o", tmp_path / "ccw",
-                          "--quiet", "--json"))
-    assert np.mean(r["steady_amplitude_nm"]) == pytest.approx(report["R_star_nm"]["0.2/ccw"], rel=1e-12)
-    assert r["end_state"]["state"] == report["end_state"]["0.2/ccw"]
+    r = last_json(run_cli("simulate", "--model", "modal", "--mesh", "coarse", "--delta-prime",
+                          "0.15", "--initial", "ccw", "--duration-us", "30", "-o",
+                          tmp_path / "ccw", "--quiet", "--json"))
+    ran = changed[0]
+    assert np.mean(r["steady_amplitude_nm"]) == pytest.approx(ran["R_star_nm"]["0.15/ccw"], rel=1e-12)
+    assert r["end_state"]["state"] == ran["end_state"]["0.15/ccw"]
     for k in ("alpha", "delta", "epsilon", "omega"):
         assert fit[k] == pytest.approx(report["fit"][k], rel=1e-12)
     own = json.loads(Path(report["files"]["fit"]).read_text())     # reproduce's fit.json
@@ -86,14 +102,9 @@ def test_a_second_run_computes_nothing(quick):
     assert again["wall_s"] < 5
 
 
-def test_a_changed_delta_prime_recomputes_only_what_depends_on_it(quick):
-    from studies.report import assemble
-    from studies.reproduce import Settings, reproduce
-
-    out, first, _ = quick
-    said = []
-    s = replace(Settings.quick(), delta_prime_to=0.15)
-    report = assemble(s, reproduce(s, out, progress=said.append))
+def test_a_changed_delta_prime_recomputes_only_what_depends_on_it(quick, changed):
+    _, first, _ = quick
+    report, said = changed
     assert said[0] == "run 0.15/mode1 (modal)" and said[1] == "run 0.15/ccw (modal)", said
     assert not any(m.startswith(("eigen", "fit", "run 0.1/")) for m in said), said
     assert report["R_star_nm"]["0.1/mode1"] == first["R_star_nm"]["0.1/mode1"]

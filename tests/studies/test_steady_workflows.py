@@ -41,6 +41,7 @@ def test_transients_stay_on_stable_parts_of_the_resonance_loop_and_leave_its_mid
     from scipy.integrate import solve_ivp
 
     from dynamics.continuation import ContinuationSettings
+    from fem.modal_rhs import compiled_rhs
     from reduction.starts import modal_family
     from dynamics.orbit_branches import continuation
     m = modal_model("coarse", 0.19)
@@ -54,7 +55,7 @@ def test_transients_stay_on_stable_parts_of_the_resonance_loop_and_leave_its_mid
         model = m.with_pump(delta_prime=rows[i]["parameter"])
         kick = 1e-4 * np.abs(states[i]).max() * np.random.default_rng(2).standard_normal(2 * m.n)
         t = np.arange(0.0, 10.0, 0.01)
-        sol = solve_ivp(model.rhs, (0.0, t[-1]), states[i] + kick, method="DOP853", t_eval=t,
+        sol = solve_ivp(compiled_rhs(model), (0.0, t[-1]), states[i] + kick, method="DOP853", t_eval=t,
                         rtol=1e-8, atol=1e-12)   # the outcome is the same as at 1e-9 / 1e-15
         late = 1e3 * np.abs(model.probe @ sol.y[: m.n, t > 9.0]).max(axis=1)
         stayed = np.allclose(late, rows[i]["amplitude"], rtol=2e-3)
