@@ -109,9 +109,11 @@ def _settled(rtol: float):
 
 
 def _least_squares(residual, start: dict, diff_step: float, model: str, count,
-                   extra: int = 0, names=NAMES) -> GlobalFit:
+                   extra: int = 0, names=NAMES, batch=None) -> GlobalFit:
     """Bounded least squares over (α, δ, ε, …) from the windowed values; ``extra``
-    nuisance parameters (unbounded, starting at 0, of order 1e-2) follow α, δ, ε."""
+    nuisance parameters (unbounded, starting at 0, of order 1e-2) follow α, δ, ε.
+    ``batch(thetas)``, where given, evaluates the residuals of the finite-difference
+    Jacobian's columns in one call (least_squares' ``workers``, a map over them)."""
     lo = np.array([1e-6, 1e-6, 0.0] + [-np.inf] * extra)
     hi = np.full(3 + extra, np.inf)
     x0 = np.concatenate([np.clip([start["alpha"], start["delta"], start["epsilon"]], 2e-6, None),
@@ -119,7 +121,8 @@ def _least_squares(residual, start: dict, diff_step: float, model: str, count,
     scale = np.concatenate([np.abs(x0[:3]) + [0, 0, 1e-3], np.full(extra, 1e-2)])
     res = least_squares(residual, x0, bounds=(lo, hi), x_scale=scale, diff_step=diff_step,
                         xtol=1e-10, ftol=1e-10, max_nfev=MAX_EVALUATIONS,
-                        callback=_settled(STEADY_DIGITS))
+                        callback=_settled(STEADY_DIGITS),
+                        workers=None if batch is None else (lambda _, xs: batch(list(xs))))
     values, err, rms = _stats(res, names)
     return GlobalFit(model, values, err, rms, count[0])
 
@@ -174,22 +177,28 @@ def _fit_ring(tau, x, omega, start, grid, model, name) -> GlobalFit:
     count = [0]
     max_steps = int(200 * (1 + extra) * tau[-1]) + 10_000   # ~1250 steps a period: a bound
 
-    def residual(theta):
-        count[0] += 1
-        p = model(*theta[:3])
-        y0 = y_est + s * theta[3:]
-        y0 = np.concatenate([y0[:n], rest, y0[n:], rest])
-        res = integrate_ensemble(y0[None], p, (0.0, tau[-1]), tau, rtol=RING_RTOL,
+    def residuals(thetas):
+        # one ensemble call for all of them: each trajectory is integrated on its own,
+        # so a batch gives each the numbers it gets alone, and its threads share the work
+        count[0] += len(thetas)
+        ps = [model(*theta[:3]) for theta in thetas]
+        y0 = np.array([np.concatenate([y[:n], rest, y[n:], rest])
+                       for y in (y_est + s * theta[3:] for theta in thetas)])
+        res = integrate_ensemble(y0, ps, (0.0, tau[-1]), tau, rtol=RING_RTOL,
                                  atol=RING_ATOL, max_steps=max_steps)
-        if not res.success[0]:
-            return np.full(data.size, 1e3)
-        readout = getattr(p, "centroid_readout", None)
-        w = readout(res.y[0]) if readout else res.y[0][:n]
-        return envelopes_at(tau, w, times, windows) - data
+        out = []
+        for i, p in enumerate(ps):
+            if not res.success[i]:
+                out.append(np.full(data.size, 1e3))
+                continue
+            readout = getattr(p, "centroid_readout", None)
+            w = readout(res.y[i]) if readout else res.y[i][:n]
+            out.append(envelopes_at(tau, w, times, windows) - data)
+        return out
 
     names = NAMES[:3] + tuple(f"initial_{k}" for k in range(2 * n))
-    return _least_squares(residual, start, RING_DIFF_STEP, name, count, extra=2 * n,
-                          names=names)
+    return _least_squares(lambda theta: residuals([theta])[0], start, RING_DIFF_STEP, name,
+                          count, extra=2 * n, names=names, batch=residuals)
 
 
 def fit_reduced(tau, x, omega: float, start: dict, grid, env) -> GlobalFit:

@@ -24,8 +24,9 @@ from runfiles.keyed import KeyedResult
 from .spec import SweepSpec
 from .table import write_table
 
-WORKER_ENV = {"MKL_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
-"""One BLAS/PARDISO thread per worker: the workers are the parallelism."""
+WORKER_ENV = {"MKL_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+              "NUMBA_NUM_THREADS": "1"}
+"""One BLAS/PARDISO/numba thread per worker: the workers are the parallelism."""
 
 
 @dataclass

@@ -11,9 +11,10 @@ if "PYTEST_XDIST_WORKER" not in os.environ or "CHIRAL_PLATES_TEST_CACHE" not in 
     os.environ["CHIRAL_PLATES_TEST_CACHE"] = tempfile.mkdtemp(prefix="chiral-plates-test-cache-")
 os.environ["CHIRAL_PLATES_CACHE"] = os.environ["CHIRAL_PLATES_TEST_CACHE"]
 os.environ.setdefault("MPLBACKEND", "Agg")
-# one BLAS/PARDISO thread per test worker: the workers are the parallelism
+# one BLAS/PARDISO/numba thread per test worker: the workers are the parallelism
 os.environ.setdefault("MKL_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 
 # The longest modules first: xdist (--dist loadscope) hands modules out in collection
