@@ -33,6 +33,26 @@ def test_cubic_tensor_matches_condensed_energy_and_force(sim):
         assert fd == pytest.approx(m.stretching_force(q) @ d, rel=1e-6)
 
 
+def test_the_compiled_right_hand_side_is_the_models(sim):
+    """fem/modal_rhs.py: the same ż as ``ModalModel.rhs`` to round-off, at any pump phase,
+    with the modulation on (δ′ = 0.1) and the quartic engaged."""
+    from fem.modal_rhs import compiled_rhs
+
+    m = ModalModel(sim, 8)
+    rhs = compiled_rhs(m)
+    rng = np.random.default_rng(1)
+    for t in (0.0, 0.0371, 1.9):
+        z = np.concatenate([rng.standard_normal(8) * 3e-3, rng.standard_normal(8) * 0.1])
+        want = m.rhs(t, z)
+        assert np.abs(rhs(t, z) - want).max() <= 1e-14 * np.abs(want).max()
+    # beyond the linear model's ż: the stretching force, large at a few nm
+    f_nl = m.stretching_force(z[:8])
+    beyond = rhs(1.9, z) - ModalModel(sim, 8, nonlinear=False).rhs(1.9, z)
+    assert np.abs(f_nl).max() > 1e-3 * np.abs(want).max()
+    assert np.allclose(beyond, np.concatenate([np.zeros(8), -f_nl]), rtol=0,
+                       atol=1e-13 * np.abs(want).max())
+
+
 def test_modal_basis_is_mass_orthonormal_with_the_eigenfrequencies(sim):
     m = ModalModel(sim, 6)
     assert np.allclose(m.phi.T @ (sim.plate.mass @ m.phi), np.eye(6), atol=1e-10)
