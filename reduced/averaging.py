@@ -56,8 +56,9 @@ def integrate_reduced(params: TrimerParams, a0: complex, t_eval, rtol=1e-9, atol
     from scipy.integrate import solve_ivp
 
     t_eval = np.asarray(t_eval, float)
-    # reduced_rhs on Python scalars: a fit integrates this ~10⁵ times, and numpy's
-    # per-call cost on a two-number state was 80 % of it
+    # reduced_rhs (eq:reducedeom) on Python scalars: a fit integrates this ~10⁵ times,
+    # and numpy's per-call cost on a two-number state dominates it (36 against 53 ms
+    # for a 2000-unit trajectory)
     w, dg = float(params.omega), float(params.delta_gamma)
     pump, loss = 0.25j * float(params.delta) / w, 0.5 * float(params.epsilon)
     kerr = 1.5j * float(params.alpha) / w
