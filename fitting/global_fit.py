@@ -33,14 +33,19 @@ from .traces import TraceError
 
 NAMES = ("alpha", "delta", "epsilon", "log_scale")
 MAX_EVALUATIONS = 400     # of the model, per global fit (a fit takes ~60)
-RING_RTOL, RING_ATOL = 1e-9, 1e-12
+RING_RTOL, RING_ATOL = 1e-11, 1e-14
 """The ring's integration tolerances inside a fit. The residual must be smooth far below
 the parameters' standard errors, or the finite-difference Jacobian is wrong and the trust
 region collapses short of the optimum, where the traces' last digits (the thread count
 of the run that made them) decide the answer: at the paper's rtol 1e-6 the step choices
 put steps of ~1e-6 into the residual. The model's peaks are read in the data's windows
 (``envelopes_at``) for the same reason."""
-RING_DIFF_STEP = 1e-5     # relative; √ of the residual's noise at RING_RTOL
+RING_DIFF_STEP = 1e-5     # relative; √ of the residual's noise (~1e-10 with RK45 at rtol 1e-9)
+RING_METHOD = "DOP853"
+"""The ring's integrator inside a fit (reduced/dop853.py). At RING_RTOL it takes 1.6
+(trimer) to 2.1 (extended model) times fewer evaluations than RK45 at rtol 1e-9 and the
+fit ends within 1.5e-8 of RK45's; at rtol 1e-10 or 3e-11 its fits stopped 2e-7 short of
+the optimum (on reproduce --quick's δ′ = 0.1 run), hence the tighter tolerance."""
 
 
 @dataclass(frozen=True)
@@ -185,7 +190,7 @@ def _fit_ring(tau, x, omega, start, grid, model, name) -> GlobalFit:
         y0 = np.array([np.concatenate([y[:n], rest, y[n:], rest])
                        for y in (y_est + s * theta[3:] for theta in thetas)])
         res = integrate_ensemble(y0, ps, (0.0, tau[-1]), tau, rtol=RING_RTOL,
-                                 atol=RING_ATOL, max_steps=max_steps)
+                                 atol=RING_ATOL, max_steps=max_steps, method=RING_METHOD)
         out = []
         for i, p in enumerate(ps):
             if not res.success[i]:

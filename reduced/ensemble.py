@@ -1,4 +1,4 @@
-"""Many trimer trajectories at once: scipy's RK45, compiled, one trajectory per thread.
+"""Many ring trajectories at once: scipy's RK45 or DOP853, compiled, one per thread.
 
 The kernel is a line-by-line port of scipy's ``RK45`` (Dormand–Prince 5(4), the same
 initial-step rule, error norm, step-size controller and quartic dense output), so each
@@ -10,7 +10,8 @@ atol 1e-9; app:methods); this does the same work some hundreds of times faster.
 
 The same kernel integrates the extended model of reduced/extended.py (the trimer plus
 its A1 singlets; with none it is the trimer's arithmetic exactly), which the extended
-global fit (fitting/global_fit.py) integrates once per evaluation.
+global fit (fitting/global_fit.py) integrates once per evaluation, there with
+``method="DOP853"`` (the port of scipy's DOP853 in reduced/dop853.py).
 """
 from __future__ import annotations
 
@@ -19,7 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from .model import oscillator_acceleration
+from .dop853 import DOP853_TABLES, dop853_trajectory
+from .ring_rhs import (MAX_STEPS, NOT_FINITE, SUCCESS, TOO_SMALL_STEP, initial_step, ring_rhs,
+                       step_factor)
 
 _C = np.array([0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1])
 _A = np.array([
@@ -40,56 +43,6 @@ _P = np.array([
     [0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
     [0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423]])
 
-SUCCESS, TOO_SMALL_STEP, NOT_FINITE, MAX_STEPS = 0, 1, 2, 3
-
-
-_acceleration = njit(cache=True)(oscillator_acceleration)   # the one equation of motion
-
-
-@njit(cache=True, fastmath=False)
-def _rhs(t, y, p, n, out):
-    # y = (x_0 … x_{n−1}, z_0 … z_{m−1}, their velocities); p = (ε, δ, k, γ, α) and six
-    # numbers per singlet z_s of reduced/extended.py: Ω², ε_z, g, h, δ′C_own, δ′C_nb
-    eps, dlt, k, gam, alp = p[0], p[1], p[2], p[3], p[4]
-    m = (p.size - 5) // 6
-    dof = n + m
-    for j in range(n):
-        out[j] = y[dof + j]
-        out[dof + j] = _acceleration(t, 2 * np.pi * j / n, y[j], y[dof + j], y[(j + 1) % n],
-                                     y[(j + n - 1) % n], eps, dlt, k, gam, alp)
-    if m == 0:
-        return
-    sum_c, sum_x, sum_x2, sum_x3, cx = 0.0, 0.0, 0.0, 0.0, 0.0    # cx = Σ_j c_j x_j
-    for j in range(n):
-        cj = np.cos(gam * t + 2 * np.pi * j / n)
-        sum_c += cj
-        sum_x += y[j]
-        sum_x2 += y[j] * y[j]
-        sum_x3 += y[j] * y[j] * y[j]
-        cx += cj * y[j]
-    for j in range(n):
-        cj = np.cos(gam * t + 2 * np.pi * j / n)
-        for s in range(m):
-            g, h, c_own, c_nb = p[7 + 6 * s], p[8 + 6 * s], p[9 + 6 * s], p[10 + 6 * s]
-            z = y[n + s]
-            out[dof + j] -= (4 * g * z * y[j] * y[j] + (2 / 3) * h * z * z * y[j]
-                             + z * (c_nb * sum_c + (c_own - c_nb) * cj))
-    for s in range(m):
-        w2, ez, g, h = p[5 + 6 * s], p[6 + 6 * s], p[7 + 6 * s], p[8 + 6 * s]
-        c_own, c_nb = p[9 + 6 * s], p[10 + 6 * s]
-        z = y[n + s]
-        out[n + s] = y[dof + n + s]
-        out[dof + n + s] = -(ez * y[dof + n + s] + w2 * z + (4 / 3) * g * sum_x3
-                             + (2 / 3) * h * z * sum_x2 + c_nb * sum_c * sum_x
-                             + (c_own - c_nb) * cx)
-
-
-@njit(cache=True)
-def _rms(v):
-    s = 0.0
-    for i in range(v.size):
-        s += v[i] * v[i]
-    return np.sqrt(s / v.size)
 
 
 @njit(cache=True)
@@ -98,22 +51,8 @@ def _one(y0, p, n, t0, t1, t_eval, rtol, atol, max_steps, out, A, B, C, E, P):
     K = np.zeros((7, dim))
     y = y0.copy()
     f = np.empty(dim)
-    _rhs(t0, y, p, n, f)
-    # select_initial_step (Hairer, Nørsett & Wanner II.4), order 4
-    interval = abs(t1 - t0)
-    scale = atol + np.abs(y) * rtol
-    d0 = _rms(y / scale)
-    d1 = _rms(f / scale)
-    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-    h0 = min(h0, interval)
-    f1 = np.empty(dim)
-    _rhs(t0 + h0, y + h0 * f, p, n, f1)
-    d2 = _rms((f1 - f) / scale) / h0
-    if d1 <= 1e-15 and d2 <= 1e-15:
-        h1 = max(1e-6, h0 * 1e-3)
-    else:
-        h1 = (0.01 / max(d1, d2)) ** (1 / 5)
-    h_abs = min(100 * h0, h1, interval)
+    ring_rhs(t0, y, p, n, f)
+    h_abs = initial_step(t0, y, f, p, n, t1, rtol, atol, 4)
 
     t = t0
     i_eval = 0
@@ -147,13 +86,13 @@ def _one(y0, p, n, t0, t1, t_eval, rtol, atol, max_steps, out, A, B, C, E, P):
                     for q in range(s):
                         acc += K[q, d] * A[s, q]
                     ytmp[d] = y[d] + acc * h
-                _rhs(t + C[s] * h, ytmp, p, n, K[s])
+                ring_rhs(t + C[s] * h, ytmp, p, n, K[s])
             for d in range(dim):
                 acc = 0.0
                 for q in range(6):
                     acc += K[q, d] * B[q]
                 y_new[d] = y[d] + h * acc
-            _rhs(t + h, y_new, p, n, f_new)
+            ring_rhs(t + h, y_new, p, n, f_new)
             for d in range(dim):
                 K[6, d] = f_new[d]
             # error norm
@@ -168,18 +107,9 @@ def _one(y0, p, n, t0, t1, t_eval, rtol, atol, max_steps, out, A, B, C, E, P):
             error_norm = np.sqrt(s2 / dim)
             if not np.isfinite(error_norm):
                 return NOT_FINITE, steps
-            if error_norm < 1:
-                if error_norm == 0:
-                    factor = 10.0
-                else:
-                    factor = min(10.0, 0.9 * error_norm ** -0.2)
-                if rejected:
-                    factor = min(1.0, factor)
-                h_abs *= factor
-                accepted = True
-            else:
-                h_abs *= max(0.2, 0.9 * error_norm ** -0.2)
-                rejected = True
+            accepted, factor = step_factor(error_norm, -0.2, rejected)
+            h_abs *= factor
+            rejected = not accepted
         # dense output on (t, t_new]: y_old + h Q p(x), Q = Kᵀ P
         while i_eval < n_eval and t_eval[i_eval] <= t_new:
             x = (t_eval[i_eval] - t) / h
@@ -204,10 +134,14 @@ def _one(y0, p, n, t0, t1, t_eval, rtol, atol, max_steps, out, A, B, C, E, P):
 
 @njit(parallel=True, cache=True)
 def _ensemble(y0, params, n, t0, t1, t_eval, rtol, atol, max_steps, out, status, steps,
-              A, B, C, E, P):
+              dop853, A, B, C, E, P, A8, B8, C8, E3, E5, D8):
     for i in prange(y0.shape[0]):
-        st, ns = _one(y0[i], params[i], n, t0, t1, t_eval, rtol, atol, max_steps, out[i],
-                      A, B, C, E, P)
+        if dop853:
+            st, ns = dop853_trajectory(y0[i], params[i], n, t0, t1, t_eval, rtol, atol,
+                                       max_steps, out[i], A8, B8, C8, E3, E5, D8)
+        else:
+            st, ns = _one(y0[i], params[i], n, t0, t1, t_eval, rtol, atol, max_steps, out[i],
+                          A, B, C, E, P)
         status[i] = st
         steps[i] = ns
 
@@ -242,7 +176,7 @@ def _param_rows(params, m: int) -> tuple[np.ndarray, int, int]:
 
 
 def integrate_ensemble(y0, params, t_span, t_eval, rtol: float = 1e-6, atol: float = 1e-9,
-                       max_steps: int = 50_000_000) -> EnsembleResult:
+                       max_steps: int = 50_000_000, method: str = "RK45") -> EnsembleResult:
     """Integrate eq:trimereomwithalpha (or the extended model) for every row of ``y0``.
 
     Parameters
@@ -259,8 +193,13 @@ def integrate_ensemble(y0, params, t_span, t_eval, rtol: float = 1e-6, atol: flo
     t_eval
         Increasing output times inside ``t_span`` (dense output, as solve_ivp's).
     rtol, atol
-        Tolerances of scipy's RK45 error control.
+        Tolerances of the error control.
+    method
+        "RK45" (the paper's, the default) or "DOP853" (reduced/dop853.py: far fewer
+        steps at tight tolerances), each as solve_ivp's method of that name.
     """
+    if method not in ("RK45", "DOP853"):
+        raise ValueError(f"method must be 'RK45' or 'DOP853', not {method!r}")
     y0 = np.atleast_2d(np.asarray(y0, float))
     rows, n, dof = _param_rows(params, y0.shape[0])
     if y0.shape[1] != 2 * dof:
@@ -275,7 +214,7 @@ def integrate_ensemble(y0, params, t_span, t_eval, rtol: float = 1e-6, atol: flo
     status = np.zeros(y0.shape[0], np.int64)
     steps = np.zeros(y0.shape[0], np.int64)
     _ensemble(y0, rows, n, t0, t1, t_eval, float(rtol), float(atol), int(max_steps), out,
-              status, steps, _A, _B, _C, _E, _P)
+              status, steps, method == "DOP853", _A, _B, _C, _E, _P, *DOP853_TABLES)
     return EnsembleResult(t_eval, out, status, steps)
 
 

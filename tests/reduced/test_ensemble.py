@@ -1,4 +1,4 @@
-"""The compiled RK45 ensemble against scipy's solve_ivp, trajectory by trajectory."""
+"""The compiled RK45 and DOP853 ensembles against scipy's solve_ivp, trajectory by trajectory."""
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -8,17 +8,21 @@ from reduced.ensemble import integrate_ensemble, uniform_times
 from reduced.model import TrimerParams, trimer_rhs
 
 
-def test_matches_solve_ivp_on_random_initial_conditions():
+@pytest.mark.parametrize("method, rtol, atol, t_end, agree", [
+    ("RK45", 1e-6, 1e-9, 150.0, 1e-8), ("DOP853", 1e-6, 1e-9, 150.0, 1e-9),
+    ("DOP853", 1e-11, 1e-14, 30.0, 1e-12)])     # the global fit's (fitting/global_fit.py)
+def test_matches_solve_ivp_on_random_initial_conditions(method, rtol, atol, t_end, agree):
     p = TrimerParams(epsilon=0.06, delta=0.6, k=1.0)
     rng = np.random.default_rng(42)
     y0 = rng.standard_normal((6, 6)) * 0.7
-    t = uniform_times(0.0, 150.0, 0.1)
-    res = integrate_ensemble(y0, p, (0, 150.0), t)
+    t = uniform_times(0.0, t_end, 0.1)
+    res = integrate_ensemble(y0, p, (0, t_end), t, rtol=rtol, atol=atol, method=method)
     assert np.all(res.success)
     for i in range(len(y0)):
-        ref = solve_ivp(trimer_rhs, (0, 150.0), y0[i], t_eval=t, args=(p,), rtol=1e-6, atol=1e-9)
+        ref = solve_ivp(trimer_rhs, (0, t_end), y0[i], t_eval=t, args=(p,), rtol=rtol,
+                        atol=atol, method=method)
         # same algorithm step for step: agreement far inside the tolerance
-        assert np.abs(ref.y - res.y[i]).max() < 1e-8
+        assert np.abs(ref.y - res.y[i]).max() < agree
 
 
 def test_per_trajectory_parameters():
@@ -38,6 +42,8 @@ def test_bad_input():
         integrate_ensemble(np.zeros((2, 5)), p, (0, 1), [0.0, 1.0])
     with pytest.raises(ValueError, match="inside t_span"):
         integrate_ensemble(np.zeros((1, 6)), p, (0, 1), [0.0, 2.0])
+    with pytest.raises(ValueError, match="method"):
+        integrate_ensemble(np.zeros((1, 6)), p, (0, 1), [0.0, 1.0], method="LSODA")
 
 
 def test_uniform_times_never_pass_the_end():
