@@ -34,6 +34,15 @@ STAGNATION = (6, 0.5)
 """Newton on the orbit stops when its residual |G(z) − z| has not halved over the last
 6 iterations: it sits in a local minimum of the residual with no orbit near the start."""
 
+CHORD_RATE = 0.2
+"""Newton on the orbit keeps its Jacobian while a full step shrinks the residual relative
+to the state at least this much (5×); a slower step takes the Jacobian afresh."""
+
+STATE_RTOL = 0.1
+"""The tolerance of a shot without its variational equations, relative to the problem's:
+without them in its error control DOP853 takes longer steps, and a weakly damped orbit
+(multipliers near 1) amplifies the residual's error by 1/(1 − μ) into the orbit."""
+
 
 @dataclass(frozen=True)
 class OrbitProblem:
@@ -133,13 +142,13 @@ def monodromy(model: SecondOrderModel, t0: float, t1: float, rtol: float = 1e-11
     return phi
 
 
-def shoot(problem: OrbitProblem, z, jacobian=True):
+def shoot(problem: OrbitProblem, z, jacobian=True, rtol: float | None = None):
     """(G(z) − z, ∂G/∂z − I or None, evaluations) for the reduced map
     G = S⁻¹ φ(·; t0, t0 + T/m). ``jacobian`` an array (2n, k) of directions D: the second
-    item is (∂G/∂z − I) D."""
+    item is (∂G/∂z − I) D. ``rtol`` the flow's, the problem's unless given."""
     s_inv = np.linalg.inv(problem.state_symmetry())
     z1, phi, nfev, _ = flow(problem.model, z, problem.t0, problem.t0 + problem.span,
-                            problem.rtol, jacobian)
+                            problem.rtol if rtol is None else rtol, jacobian)
     res = s_inv @ z1 - z
     if phi is None:
         return res, None, nfev
@@ -169,18 +178,31 @@ class PeriodicOrbit:
         return bool(np.abs(self.multipliers).max() < 1)
 
     def sample(self, t):
-        """States (2n, len(t)) along the orbit at times ``t`` within one period of t0."""
+        """States (2n, len(t)) along the orbit at times ``t`` within one period of t0:
+        one shot T/m is integrated and the rest follows from z(t + kT/m) = Sᵏ z(t)."""
         p = self.problem
-        _, _, _, sol = flow(p.model, self.z0, p.t0, p.t0 + p.period, p.rtol * 1e-2,
+        _, _, _, sol = flow(p.model, self.z0, p.t0, p.t0 + p.span, p.rtol * 1e-2,
                             jacobian=False, dense=True)
-        return sol.sol(np.asarray(t))
+        t = np.asarray(t, float)
+        k = np.clip(np.floor((t - p.t0) / p.span), 0, p.order - 1).astype(int)
+        z = sol.sol(np.atleast_1d(t - k * p.span).ravel()).reshape(-1, np.size(t))
+        s, out = p.state_symmetry(), np.empty_like(z)
+        power = np.eye(len(s))
+        for shot in range(p.order):
+            sel = np.atleast_1d(k).ravel() == shot
+            out[:, sel] = power @ z[:, sel]
+            power = s @ power
+        return out if np.ndim(t) else out[:, 0]
 
 
 def solve_orbit(problem: OrbitProblem, z_guess, tol: float = 1e-10, max_iterations: int = 25,
                 verbose=None) -> PeriodicOrbit:
     """Newton on G(z) = z from ``z_guess`` (a transient's end, a lifted averaged fixed
     point, or the previous continuation point). Steps are halved while they do not lower
-    the residual. ``verbose(iteration, relative residual, evaluations so far)`` after
+    the residual. The Jacobian (a variational flow, most of an iteration's cost) is
+    reused while a step shrinks the residual by :data:`CHORD_RATE` or better (chord
+    Newton), refreshed where it does not, and taken afresh at the converged orbit for its
+    multipliers. ``verbose(iteration, relative residual, evaluations so far)`` after
     each iteration. :class:`NotConverged` after ``max_iterations``, or sooner where the
     residual stagnates (:data:`STAGNATION`)."""
     z = np.asarray(z_guess, float).copy()
@@ -191,12 +213,13 @@ def solve_orbit(problem: OrbitProblem, z_guess, tol: float = 1e-10, max_iteratio
         lam, norm0 = 1.0, np.linalg.norm(res)
         while True:
             trial = z + lam * dz
-            r_trial, j_trial, nfev = shoot(problem, trial)
+            r_trial, _, nfev = shoot(problem, trial, False, STATE_RTOL * problem.rtol)
             total += nfev
             if np.linalg.norm(r_trial) < norm0 or lam < 1e-3:
                 break
             lam *= 0.5
-        z, res, jac = trial, r_trial, j_trial
+        size0 = max(np.linalg.norm(z), 1e-300)        # the step's start
+        z, res = trial, r_trial
         size = max(np.linalg.norm(z), 1e-300)
         relative = float(np.linalg.norm(res) / size)
         history.append(float(np.linalg.norm(res)))    # absolute: a fall to z = 0 converges
@@ -204,16 +227,23 @@ def solve_orbit(problem: OrbitProblem, z_guess, tol: float = 1e-10, max_iteratio
             verbose(it, relative, total)
         small = np.linalg.norm(res) <= 10 * tol * size
         # converged: the step was below tol, or the residual is so far below it that the
-        # next step would be too (Newton is quadratic there)
+        # next step would be too
         if small and (np.linalg.norm(lam * dz) <= tol * size
                       or np.linalg.norm(res) <= 1e-2 * tol * size):
-            return PeriodicOrbit(problem, z, multipliers(problem, jac), it, relative, total)
+            _, jac, nfev = shoot(problem, z)
+            return PeriodicOrbit(problem, z, multipliers(problem, jac), it, relative,
+                                 total + nfev)
         span, factor = STAGNATION
         if len(history) > span and history[-1] > factor * history[-1 - span]:
             raise NotConverged(
                 f"Newton on the periodic orbit stagnated at relative residual {relative:.1e} "
                 f"(not halved over its last {span} of {it} iterations, {total} evaluations): "
                 "no orbit near the start")
+        if relative > CHORD_RATE * norm0 / size0 or lam < 1:
+            # a slow step (relative to the state: a fall to the zero state shrinks both),
+            # or one that needed halving: the Jacobian where z is now
+            _, jac, nfev = shoot(problem, z)
+            total += nfev
     raise NotConverged(f"the periodic orbit did not converge in {max_iterations} Newton "
                        f"iterations (relative residual {relative:.1e}, {total} evaluations)")
 

@@ -90,14 +90,15 @@ def test_newton_that_stagnates_stops_early_with_its_residual(monkeypatch):
 
     calls = []
 
-    def shoot(problem, z, jacobian=True):
+    def shoot(problem, z, jacobian=True, rtol=None):
         calls.append(1)
         return (np.array([z[0] ** 2 + 1, z[1]]), np.diag([2 * z[0], 1.0]), 10)
     monkeypatch.setattr(periodic, "shoot", shoot)
     with pytest.raises(NotConverged, match="stagnated at relative residual"):
         solve_orbit(_problem(Forced()), np.array([0.5, 0.0]), max_iterations=200)
     window = periodic.STAGNATION[0]
-    assert len(calls) <= (window + 2) * 12        # ≤ window + 1 iterations of ≤ 11 shots
+    # ≤ window + 1 iterations of ≤ 11 line-search shots and a renewed Jacobian
+    assert len(calls) <= (window + 2) * 12
 
 
 def test_a_fall_to_the_zero_state_is_not_stagnation():
