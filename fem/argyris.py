@@ -11,8 +11,11 @@ is O(1)-conditioned on every element. The function space and dofs are the same.
 """
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 from skfem import ElementTriArgyris
+from skfem.element.discrete_field import DiscreteField
 
 
 class _LocalMonomial:
@@ -30,6 +33,8 @@ class _LocalMonomial:
 
 class ElementTriArgyrisLocal(ElementTriArgyris):
     """Argyris element (21 dofs, C¹, quintic) evaluated in element-local scaled monomials."""
+
+    _memo = None          # (mapping, X, tind, monomials) of the basis being built
 
     def _frame(self, mesh, tind=None):
         p = mesh.p[:, mesh.t]                       # (2, 3, nelems)
@@ -56,16 +61,42 @@ class ElementTriArgyrisLocal(ElementTriArgyris):
             self._pbasis = pbasis
 
     def gbasis(self, mapping, X, i, tind=None):
-        """The global basis, evaluated in element-local scaled monomials."""
+        """The global basis function ``i``, evaluated in element-local scaled monomials.
+
+        scikit-fem's ``ElementGlobal.gbasis`` evaluates all 21 monomials and their first
+        and second derivatives again for each of the 21 basis functions; a basis asks
+        for the functions one after another at the same points, so the monomials are
+        evaluated once for all of them (kept until the last function) and combined in
+        scikit-fem's own order: the same arrays bit for bit, ~4× faster on `coarse`.
+        """
         if self.V is None:
             self._pbasis_init(self.maxdeg, self.dim, self.derivatives, self.tensorial_basis)
             self.V = np.linalg.inv(self._eval_dofs(mapping.mesh))
-        if tind is None:
-            tind = np.arange(mapping.mesh.t.shape[1])
-        center, scale = self._frame(mapping.mesh, tind)
+        memo = self._memo
+        # the same objects (kept alive by the memo, so never a reused id): the same points
+        if memo is None or memo[0] is not mapping or memo[1] is not X or memo[2] is not tind:
+            memo = self._memo = (mapping, X, tind, self._monomials(mapping, X, tind))
+        monomials = memo[3]
+        cells = np.arange(mapping.mesh.t.shape[1]) if tind is None else tind
+        v = self.V[cells]
+        shape = monomials[()][0].shape
+        u = [np.zeros((self.dim,) * k + shape) for k in range(self.derivatives + 1)]
+        n = len(monomials[()])
+        for k in range(self.derivatives + 1):
+            diffs = list(itertools.product(*((list(range(self.dim)),) * k)))
+            for itr in range(n):
+                for diff in diffs:
+                    u[k][diff] += v[:, itr, i][:, None] * monomials[diff][itr]
+        if i == n - 1:
+            self._memo = None
+        hod = {f"grad{k + 3}": u[k + 3] for k in range(self.derivatives - 2)}
+        return (DiscreteField(value=u[0], grad=u[1], hess=u[2], **hod),)
+
+    def _monomials(self, mapping, X, tind):
+        """Every monomial and derivative the basis combines, at the mapped points."""
+        cells = np.arange(mapping.mesh.t.shape[1]) if tind is None else tind
+        center, scale = self._frame(mapping.mesh, cells)
         tail = X.shape[1:] if X.ndim == 2 else X.shape[2:]
-        pbasis, self._pbasis = self._pbasis, self._local(center, scale, tail)
-        try:
-            return super().gbasis(mapping, X, i, tind)
-        finally:
-            self._pbasis = pbasis
+        x = mapping.F(X, tind=cells)
+        return {diff: [f(*x) for f in funcs]
+                for diff, funcs in self._local(center, scale, tail).items()}
