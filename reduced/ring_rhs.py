@@ -1,7 +1,8 @@
-"""The ring's equation of motion compiled for the ensemble kernels (RK45 in
-reduced/ensemble.py, DOP853 in reduced/dop853.py): eq:trimereomwithalpha for each
+"""What the two compiled ensemble kernels (RK45 in reduced/ensemble.py, DOP853 in
+reduced/dop853.py) share: the ring's equation of motion, eq:trimereomwithalpha for each
 oscillator (the one home of its arithmetic is :func:`reduced.model.oscillator_acceleration`)
-and the A1 singlets of the extended model (reduced/extended.py)."""
+with the A1 singlets of the extended model (reduced/extended.py); scipy's initial-step
+rule and step-size controller; the exit statuses."""
 import numpy as np
 from numba import njit
 
