@@ -184,15 +184,15 @@ class PeriodicOrbit:
         _, _, _, sol = flow(p.model, self.z0, p.t0, p.t0 + p.span, p.rtol * 1e-2,
                             jacobian=False, dense=True)
         t = np.asarray(t, float)
-        k = np.clip(np.floor((t - p.t0) / p.span), 0, p.order - 1).astype(int)
-        z = sol.sol(np.atleast_1d(t - k * p.span).ravel()).reshape(-1, np.size(t))
+        flat = np.atleast_1d(t).ravel()
+        k = np.clip(np.floor((flat - p.t0) / p.span), 0, p.order - 1).astype(int)
+        z = sol.sol(flat - k * p.span)
         s, out = p.state_symmetry(), np.empty_like(z)
         power = np.eye(len(s))
         for shot in range(p.order):
-            sel = np.atleast_1d(k).ravel() == shot
-            out[:, sel] = power @ z[:, sel]
+            out[:, k == shot] = power @ z[:, k == shot]
             power = s @ power
-        return out if np.ndim(t) else out[:, 0]
+        return out if t.ndim else out[:, 0]
 
 
 def solve_orbit(problem: OrbitProblem, z_guess, tol: float = 1e-10, max_iterations: int = 25,

@@ -34,7 +34,7 @@ class _LocalMonomial:
 class ElementTriArgyrisLocal(ElementTriArgyris):
     """Argyris element (21 dofs, C¹, quintic) evaluated in element-local scaled monomials."""
 
-    _memo = None          # (mapping, X, tind, monomials) of the basis being built
+    _memo = None          # (mapping, X, tind, monomials, V of its cells) of the basis being built
 
     def _frame(self, mesh, tind=None):
         p = mesh.p[:, mesh.t]                       # (2, 3, nelems)
@@ -75,10 +75,10 @@ class ElementTriArgyrisLocal(ElementTriArgyris):
         memo = self._memo
         # the same objects (kept alive by the memo, so never a reused id): the same points
         if memo is None or memo[0] is not mapping or memo[1] is not X or memo[2] is not tind:
-            memo = self._memo = (mapping, X, tind, self._monomials(mapping, X, tind))
-        monomials = memo[3]
-        cells = np.arange(mapping.mesh.t.shape[1]) if tind is None else tind
-        v = self.V[cells]
+            cells = np.arange(mapping.mesh.t.shape[1]) if tind is None else tind
+            memo = self._memo = (mapping, X, tind, self._monomials(mapping, X, cells),
+                                 self.V[cells])
+        monomials, v = memo[3], memo[4]
         shape = monomials[()][0].shape
         u = [np.zeros((self.dim,) * k + shape) for k in range(self.derivatives + 1)]
         n = len(monomials[()])
@@ -92,9 +92,9 @@ class ElementTriArgyrisLocal(ElementTriArgyris):
         hod = {f"grad{k + 3}": u[k + 3] for k in range(self.derivatives - 2)}
         return (DiscreteField(value=u[0], grad=u[1], hess=u[2], **hod),)
 
-    def _monomials(self, mapping, X, tind):
-        """Every monomial and derivative the basis combines, at the mapped points."""
-        cells = np.arange(mapping.mesh.t.shape[1]) if tind is None else tind
+    def _monomials(self, mapping, X, cells):
+        """Every monomial and derivative the basis combines, at the mapped points of
+        ``cells``."""
         center, scale = self._frame(mapping.mesh, cells)
         tail = X.shape[1:] if X.ndim == 2 else X.shape[2:]
         x = mapping.F(X, tind=cells)

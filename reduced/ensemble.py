@@ -44,7 +44,6 @@ _P = np.array([
     [0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423]])
 
 
-
 @njit(cache=True)
 def _one(y0, p, n, t0, t1, t_eval, rtol, atol, max_steps, out, A, B, C, E, P):
     dim = y0.size

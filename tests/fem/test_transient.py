@@ -256,7 +256,8 @@ def test_config_validation():
 
 @pytest.mark.slow
 def test_coarse_delta_prime_01_grows_saturates_and_ends_chiral(sim, tmp_path):
-    # newton_tol 1e-5: ~1 iteration a step fewer than 1e-6 (of 4.7), far inside what is asserted
+    # newton_tol 1e-5: 3.56 iterations a step against 4.28 at 1e-6 (the first 2 µs), far
+    # inside what is asserted
     cfg, s = _with(sim, delta_prime=0.1, q_factor=100.0, initial="ccw", initial_amplitude_nm=0.5,
                    duration_us=16.0, steps_per_period=20, frequency_correction=True,
                    newton_tol=1e-5)
