@@ -120,18 +120,18 @@ def check_samples(rows, points, labels, per_point: int) -> list[dict]:
 
 
 class Background:
-    """``fn(*args)`` in a daemon thread: the sample sweep runs while the curves are
-    followed (it waits on Dask workers, so it holds no core of its own), and a map that
-    fails in its curves does not wait for it."""
+    """``fn(*args, stop=event, **kwargs)`` in a daemon thread: the sample sweep runs while
+    the curves are followed (it waits on Dask workers, so it holds no core of its own);
+    a map that fails in its curves stops it (:meth:`cancel`) instead of waiting for it."""
 
     def __init__(self, fn, *args, **kwargs):
         import threading
 
-        self._out = {}
+        self._out, self._stop = {}, threading.Event()
 
         def run():
             try:
-                self._out["value"] = fn(*args, **kwargs)
+                self._out["value"] = fn(*args, stop=self._stop, **kwargs)
             except BaseException as exc:        # re-raised in the caller's thread
                 self._out["error"] = exc
         self._thread = threading.Thread(target=run, daemon=True)
@@ -143,6 +143,11 @@ class Background:
         if "error" in self._out:
             raise self._out["error"]
         return self._out["value"]
+
+    def cancel(self) -> None:
+        """Ask ``fn`` to stop and wait until it has (its value or error dropped)."""
+        self._stop.set()
+        self._thread.join()
 
 
 def state_map(family_of, y: str, x_range, y_range, progress=None, resolution=(160, 100)):

@@ -97,6 +97,21 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None):
     return Client(cluster), cluster
 
 
+def _completed(futures, stop):
+    """The futures as they finish; None once ``stop`` is set (polled every 0.1 s)."""
+    from dask.distributed import as_completed
+
+    done = as_completed(futures)
+    while not done.is_empty():
+        if stop is not None and stop.is_set():
+            yield None
+            return
+        if stop is None or done.has_ready():
+            yield next(done)
+        else:
+            time.sleep(0.1)
+
+
 def _row(index, case, store, status, result) -> dict:
     row = {"case": index, "key": store.key, "status": status, "folder": str(store.folder), **case}
     row.update({k: v for k, v in result.items() if k != "traceback"})
@@ -104,7 +119,8 @@ def _row(index, case, store, status, result) -> dict:
 
 
 def run_sweep(spec: SweepSpec, runner, out, scheduler: str | None = None,
-              n_workers: int | None = None, progress: bool = True, retries: int = 1) -> SweepResult:
+              n_workers: int | None = None, progress: bool = True, retries: int = 1,
+              stop=None) -> SweepResult:
     """Every case of ``spec`` through ``runner(case, folder) -> dict`` on Dask.
 
     Parameters
@@ -122,8 +138,11 @@ def run_sweep(spec: SweepSpec, runner, out, scheduler: str | None = None,
     retries
         Extra tries of a task that raised outside the runner (Dask's own retry; a worker
         that died is handled by the scheduler's allowed-failures).
+    stop
+        A :class:`threading.Event` (for a sweep run in a thread beside other work): once it
+        is set, the tasks not finished are cancelled, the cluster is closed (a case being
+        computed is dropped) and the rows so far are returned.
     """
-    from dask.distributed import as_completed
     from tqdm import tqdm
 
     t0 = time.perf_counter()
@@ -140,7 +159,7 @@ def run_sweep(spec: SweepSpec, runner, out, scheduler: str | None = None,
         else:
             rows[i] = _row(i, c, stores[i], "reused", result)
     files = write_table(out, [rows[i] for i in sorted(rows)]) if rows else []
-    if pending:
+    if pending and not (stop is not None and stop.is_set()):
         client, cluster = open_client(scheduler, n_workers)
         bar = tqdm(total=len(cases), initial=len(rows), desc="cases", unit="case",
                    disable=not progress)
@@ -148,7 +167,10 @@ def run_sweep(spec: SweepSpec, runner, out, scheduler: str | None = None,
             batches = [pending[i:i + spec.batch] for i in range(0, len(pending), spec.batch)]
             futures = {client.submit(run_batch, runner, spec.kind, str(out), b, retries=retries,
                                      pure=False): b for b in batches}
-            for fut in as_completed(futures):
+            for fut in _completed(futures, stop):
+                if fut is None:                               # stopped from outside
+                    client.cancel(list(futures))
+                    break
                 try:
                     results = fut.result()
                 except Exception as exc:  # noqa: BLE001 — e.g. KilledWorker after its retries

@@ -12,3 +12,11 @@ def square_case(case, folder):
         marker.write_text("the first attempt killed its worker")
         os.kill(os.getpid(), signal.SIGKILL)
     return {"y": case["x"] ** 2, "pid": os.getpid(), "attempts": 2 if marker.exists() else 1}
+
+
+def sleep_case(case, folder):
+    """Sleeps ``case["s"]`` seconds: a case still running when a sweep is stopped."""
+    import time
+
+    time.sleep(case["s"])
+    return {"slept_s": case["s"]}

@@ -2,6 +2,7 @@
 (docs/maps.md)."""
 from __future__ import annotations
 
+import shutil
 import time
 from pathlib import Path
 
@@ -106,16 +107,24 @@ def run_map(args) -> int:
     spec = sample_spec(args.model, args, args.y, points, base)
     late(f"{len(spec.cases)} sample transients ({len(points)} points × "
          f"{len(starts_of(args.model))} starts), beside the curves")
+    folder = Path(f"{args.output}-samples")
+    fresh = not folder.exists()
     # the samples do not depend on the curves: their sweep runs while the curves are followed
-    sweep = Background(run_sweep, spec, RUNNERS[spec.kind], f"{args.output}-samples", None,
-                       args.workers, progress=False)
-    # one BLAS thread for the curves while the sweep's workers hold the cores: a second
-    # thread only waits for a core there, and slows the workers too (docs/maps.md,
-    # benchmarks/blas_threads.py)
-    with threadpool_limits(limits=1):
-        m, grid = state_map(family_of, args.y, args.x_range, args.y_range, late)
-    if not m.curves:
-        raise UsageError(f"no curve found at {args.y} = {ref:g}: {m.missing}")
+    sweep = Background(run_sweep, spec, RUNNERS[spec.kind], folder, None, args.workers,
+                       progress=False)
+    try:
+        # one BLAS thread for the curves while the sweep's workers hold the cores: a second
+        # thread only waits for a core there, and slows the workers too (docs/maps.md,
+        # benchmarks/blas_threads.py)
+        with threadpool_limits(limits=1):
+            m, grid = state_map(family_of, args.y, args.x_range, args.y_range, late)
+        if not m.curves:
+            raise UsageError(f"no curve found at {args.y} = {ref:g}: {m.missing}")
+    except BaseException as exc:
+        sweep.cancel()
+        if isinstance(exc, UsageError) and fresh:     # bad input leaves no files behind
+            shutil.rmtree(folder, ignore_errors=True)
+        raise       # otherwise the committed samples stay for a re-run to reuse
     labels = [m.label(x, y) for x, y in points]
     samples = check_samples(sweep.result().rows, points, labels, len(starts_of(args.model)))
     write_map_csv(paths[0], m.curves, args.x, args.y)

@@ -59,6 +59,26 @@ kill = true
     assert again.computed == 0 and again.reused == 6 and again.failed == 1   # only the error retried
 
 
+def test_a_stopped_sweep_returns_at_once_with_the_rows_so_far(scheduler, tmp_path):
+    """``stop`` set from another thread (the map's curves failing): the sweep does not wait
+    for its running cases."""
+    import threading
+    import time
+
+    from sweephelpers import sleep_case
+
+    from sweeps import SweepSpec
+
+    spec = SweepSpec("sleep", {"s": 4.0}, cases=[{"i": i} for i in range(4)])
+    stop = threading.Event()
+    threading.Timer(0.5, stop.set).start()
+    t0 = time.perf_counter()
+    res = run_sweep(spec, sleep_case, tmp_path / "out", scheduler=scheduler, progress=False,
+                    stop=stop)
+    assert time.perf_counter() - t0 < 3.0 and res.rows == [] and res.computed == 0
+    assert run_sweep(spec, sleep_case, tmp_path / "out2", progress=False, stop=stop).rows == []
+
+
 def test_the_table_equals_the_standalone_commands(scheduler, tmp_path):
     spec = spec_file(tmp_path, """
 kind = "trimer"
