@@ -115,7 +115,8 @@ def assemble(s, stages: dict) -> dict:
         "device": {"name": s.device["device"].get("name"), "resonators": modes["resonators"],
                    "pumped_doublet": modes["pumped_doublet"], "symmetry_m": modes["symmetry_m"],
                    "file": s.device["device"]},
-        "predictors_missing": predicted.get("missing", {})}
+        "predictors_missing": predicted.get("missing", {}),
+        "pump_levels": stages["pump_levels"]}
     return {**device,
         "model": s.model, "mesh": s.mesh, "settings": asdict(s),
         "omega_rad_per_us": modes["omega_rad_per_us"],
@@ -276,7 +277,7 @@ def markdown(r: dict) -> str:
                      + " / ".join(f"{p:.3f}" for p in r["phase_steps_rad"][k]) + " rad")
     lines += ["", f"Chiral δ′ = {d1} amplitude: **{rs[ref]:.4f} nm ± {100 * u2:.2f} %** (run {ref})."
               if ref else f"No δ′ = {d1} run ended chiral.", "",
-              "| predictor | R*(0.2) (nm) | error |", "|---|---|---|"]
+              f"| predictor | R*({d1}) (nm) | error |", "|---|---|---|"]
     missing = r.get("predictors_missing", {})
     for k, v in r[r["predicted_key"]].items():
         lines.append(f"| {k} | {'—' if v is None else f'{v:.4f}'} | "
@@ -290,7 +291,8 @@ def markdown(r: dict) -> str:
               *(["", "## The device", "", *_device(r)] if "device" in r else []),
               # the paper's numbers are a trimer's: compared for any three-resonator plate
               *(["", "## Against the paper", "", *_table(r), "", "## Damping", "", *_damping(r)]
-                if r.get("device", {}).get("resonators", 3) == 3 else []), "",
+                if r.get("device", {}).get("resonators", 3) == 3
+                and r.get("pump_levels", {}).get("rule", "paper") == "paper" else []), "",
               "## Uncertainty", "",
               "Each ± above adds in quadrature: the modal truncation measured here (" + ", ".join(
                   f"δ′ = {d}: {m['modes'][0]} → {m['modes'][1]} modes {_pct(m['relative'])}"
@@ -310,8 +312,22 @@ def _device(r: dict) -> list[str]:
             f"{p['modes'][1]}, ω1 = {p['omega_rad_per_us']:.5f} rad/µs), the runs' standing "
             f"start mode {p['modes'][0]}. The paper's numbers are the trimer's: they are "
             "compared below for a three-resonator device only (docs/devices.md, "
-            "docs/rings.md).", "",
+            "docs/rings.md).", "", _levels(r["pump_levels"]), "",
             "```json", json.dumps(d["file"], indent=1, ensure_ascii=False), "```"]
+
+
+def _levels(p: dict) -> str:
+    """Which δ′ the runs are at, and why (studies/pump_levels.py)."""
+    th = p["threshold_delta_prime"]
+    if p["rule"] == "paper":
+        return (f"The a-priori threshold is δ′_th = {th:.4g}: the paper's δ′ = "
+                f"{p['delta_prime_from']:g} ({p['delta_prime_from'] / th:.1f} δ′_th) and "
+                f"{p['delta_prime_to']:g} are kept.")
+    return (f"**δ′ = 0.1 is below {p['near']:g} × this device's a-priori threshold "
+            f"δ′_th = {th:.4g}**: the runs are at δ′ = {p['delta_prime_from']:g} and "
+            f"{p['delta_prime_to']:g} ({p['paper_multiple']:g} and "
+            f"{2 * p['paper_multiple']:g} δ′_th, the multiples of the paper's trimer), and the "
+            "paper's table is not compared.")
 
 
 def _amps(r: dict, key: str) -> list[float]:

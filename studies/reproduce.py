@@ -158,6 +158,24 @@ def modes_stage(s: Settings, root, progress) -> dict:
     return st.commit(out)
 
 
+def pump_stage(s: Settings, root, progress) -> dict:
+    """A device's two δ′ (:func:`studies.pump_levels.pump_levels`) from its a-priori
+    threshold."""
+    st = stage_store(root, "pump", s.keyed({"mesh": s.mesh, "delta_prime": [
+        s.delta_prime_from, s.delta_prime_to]}))
+    done = st.load()
+    if done is not None:
+        return done
+    from reduction.parameters import discrete_parameters, plate_of_run
+
+    from .pump_levels import discrete_threshold, pump_levels
+
+    progress("a-priori threshold")
+    threshold = discrete_threshold(discrete_parameters(plate_of_run(s.run_config(
+        s.delta_prime_from, s.start))))
+    return st.commit(pump_levels(threshold, s.delta_prime_from, s.delta_prime_to).to_dict())
+
+
 # --- 2. the runs ----------------------------------------------------------------------
 def runs_stage(s: Settings, root, progress) -> dict:
     """The three runs (key → summary); finished runs are read back, not rerun."""
@@ -261,7 +279,7 @@ def predict_stage(s: Settings, fit: dict, root, progress) -> dict:
     done = st.load()
     if done is not None:
         return done
-    progress("predictions of the δ′ = 0.2 amplitude")
+    progress(f"predictions of the δ′ = {s.delta_prime_to:g} amplitude")
     f = fit["fit"]
     out, missing = {}, {}
     predictors = {"paper_rule": lambda: paper_rule(f, s.delta_prime_to, "global"),
@@ -344,8 +362,11 @@ def reproduce(s: Settings, root, progress=print) -> dict:
         from dataclasses import replace
 
         pumped = modes["pumped_doublet"]
+        levels = pump_stage(s, root, progress)
         s = replace(s, pumped_mode=pumped["modes"][0],
-                    output_interval_us=trace_interval_us(pumped["omega_rad_per_us"]))
+                    output_interval_us=trace_interval_us(pumped["omega_rad_per_us"]),
+                    delta_prime_from=levels["delta_prime_from"],
+                    delta_prime_to=levels["delta_prime_to"])
     runs = runs_stage(s, root, progress)
     fit = fit_stage(s, runs, root, progress)
     predicted = predict_stage(s, fit, root, progress)
@@ -355,4 +376,5 @@ def reproduce(s: Settings, root, progress=print) -> dict:
 
         uncertainty = {**uncertainty, "damping_run": damping_run_stage(s, root, progress)}
     return {"modes": modes, "runs": runs, "fit": fit, "predicted": predicted,
-            "uncertainty": uncertainty, "wall_s": time.perf_counter() - t0, "settings": s}
+            "uncertainty": uncertainty, "wall_s": time.perf_counter() - t0, "settings": s,
+            **({"pump_levels": levels} if s.device is not None else {})}
