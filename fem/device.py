@@ -17,6 +17,8 @@ format and the example devices (``examples/devices/``)::
     q_factor = 100
     [pump]            # delta_prime, gamma_rad_per_us (default 2ω1) or detuning (Γ/2ω1)
     delta_prime = 0.1
+    [modal]           # modes: the modal model's default count for this device
+    modes = 61        # (--modes overrides; without it fem.modal.DEFAULT_MODES)
 
 A device whose geometry and grading are a committed preset's uses that preset's mesh
 (the paper's trimer is ``paper``, bit for bit); any other mesh is generated once and kept
@@ -42,6 +44,7 @@ SECTIONS = {
     "prestress": ("sigma0_pa", "model"),
     "damping": ("q_factor", "stiffness_damping_us"),
     "pump": ("delta_prime", "gamma_rad_per_us", "detuning"),
+    "modal": ("modes",),
 }
 """The sections of a device file and their keys: anything else is refused."""
 
@@ -80,6 +83,10 @@ class Device:
         ``gamma_rad_per_us``).
     source
         The file's content, as read (what a run records).
+    modes
+        The modal model's mode count for this device (``[modal] modes``), or None: a ring's
+        modes are shared by N resonators, so a larger ring needs more of them than the
+        trimer's default for the same accuracy (docs/rings.md).
     """
 
     name: str
@@ -87,6 +94,7 @@ class Device:
     material: Material
     fields: dict = field(default_factory=dict)
     source: dict = field(default_factory=dict)
+    modes: int | None = None
 
     @classmethod
     def from_dict(cls, raw: dict, name: str = "device") -> "Device":
@@ -112,8 +120,12 @@ class Device:
                 raise ValueError(f"unknown key '{bad[0]}' in [{section}] "
                                  f"(one of {', '.join(keys)})")
             sections[section] = body
+        modes = sections["modal"].get("modes")
+        if modes is not None and not 3 <= _number("[modal] modes", modes, True) <= 200:
+            raise ValueError(f"[modal] modes must be 3 to 200, got {modes}")
         return cls(str(raw.get("name", name)), _spec(sections["geometry"], name),
-                   _material(sections["material"], name), _fields(sections, name), dict(raw))
+                   _material(sections["material"], name), _fields(sections, name), dict(raw),
+                   modes)
 
     @classmethod
     def read(cls, path) -> "Device":

@@ -83,7 +83,7 @@ def simulate_case(case: dict, folder) -> dict:
     if model == "modal":
         from fem.modal import modal_simulation
         sim = _PREPARED[cfg.mesh] = modal_simulation(cfg, _PREPARED.get(cfg.mesh))
-    result = run_plate(cfg, prefix, model, case.get("modes"), resume=None, progress=False,
+    result = run_plate(cfg, prefix, model, fields.get("modes"), resume=None, progress=False,
                        sim=sim)
     meta = result.meta
     if meta["status"] != "completed":

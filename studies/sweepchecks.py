@@ -89,7 +89,8 @@ def check_case(kind: str, case: dict) -> None:
 
 
 def with_device(case: dict) -> tuple[dict, dict]:
-    """(case, plate): the case's fields over its ``device`` file's (a case's Γ or detuning
+    """(case, plate): the case's fields over its ``device`` file's (its ``[modal] modes``
+    as ``modes``; a case's Γ or detuning
     over the device's pump in either form), and the plate's own description apart
     (:func:`fem.device.plate_part`: material, σ0, prestress model, β_dK, the pump's
     detuning, the device record), for the model builders' ``plate=``."""
@@ -97,7 +98,10 @@ def with_device(case: dict) -> tuple[dict, dict]:
     from fem.device import Device, plate_part
 
     own = {k: v for k, v in case.items() if k != "device"}
-    device = Device.read(case["device"]).config_fields() if "device" in case else {}
+    device = {}
+    if "device" in case:
+        d = Device.read(case["device"])
+        device = {**d.config_fields(), **({"modes": d.modes} if d.modes is not None else {})}
     rest, plate = plate_part(over_pump(device, own))     # the case's pump over the device's
     own_rest, own_plate = plate_part(own)
     return {**rest, **own_rest}, {**plate, **own_plate}

@@ -190,9 +190,15 @@ def add_modal_plate(p):
     plate.add_argument("--mesh", default=None, help="coarse, paper (default), fine, or a "
                                                     "mesh file")
     add_device(plate)
-    plate.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
-                       help="modes of the modal model (default 34)")
+    add_modes(plate)
     return plate
+
+
+def add_modes(p) -> None:
+    """``--modes``: the modal model's mode count (a device's ``[modal] modes`` fills it)."""
+    p.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
+                   help="modes of the modal model (default: the device's [modal] modes, "
+                        "else 34)")
 
 
 def apply_device(args) -> None:
@@ -213,6 +219,9 @@ def apply_device(args) -> None:
                 plate[name] = value
             else:
                 fields[name] = value
+        if device.modes is not None and getattr(args, "modes", 0) is None:
+            args.modes = device.modes
+            applied.add("modes")
         plate["material"] = {**plate["material"], **given(args, MATERIAL_FIELDS)}
         for name in ("sigma0_pa", "stiffness_damping_us"):
             if getattr(args, name, None) is not None:

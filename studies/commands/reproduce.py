@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import sys
 
-from .common import UsageError, add_device, add_json, check_outputs, emit, number
+from .common import UsageError, add_device, add_json, add_modes, check_outputs, emit, number
 
 
 def register(sub) -> None:
@@ -19,8 +19,7 @@ def register(sub) -> None:
                    help="34-mode modal model (default, minutes) or the full plate (hours)")
     r.add_argument("--mesh", default=None, help="coarse, paper, fine, or a mesh file "
                                                 "(default paper; --quick: coarse)")
-    r.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
-                   help="modes of the modal model (default 34)")
+    add_modes(r)
     add_device(r, defaults={})
     r.add_argument("--quick", action="store_true",
                    help="the coarse mesh: the whole workflow in about a minute")

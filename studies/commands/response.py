@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .common import (NON_NEGATIVE, POSITIVE, UsageError, add_device, add_json, check_outputs,
+from .common import (NON_NEGATIVE, POSITIVE, UsageError, add_device, add_json, add_modes,
+                     check_outputs,
                      emit, number)
 from .trimer import add_trimer_params
 
@@ -37,8 +38,7 @@ def register(sub) -> None:
     plate = r.add_argument_group("modal plate (--model modal)")
     plate.add_argument("--mesh", default=None, help="coarse, paper (default), fine, or a mesh file")
     add_device(plate)
-    plate.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
-                       help="modes of the modal model (default 34)")
+    add_modes(plate)
     plate.add_argument("--q-factor", type=POSITIVE, default=None, help="Q at ω1 (default 100)")
     plate.add_argument("--gamma-rad-per-us", type=POSITIVE, default=None,
                        help="pump frequency Γ (default 2ω1)")

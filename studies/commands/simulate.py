@@ -7,7 +7,7 @@ the dataclass owns every default.
 from __future__ import annotations
 
 
-from .common import UsageError, add_device, add_json, emit, number
+from .common import UsageError, add_device, add_json, add_modes, emit, number
 
 # fields a run states itself: no default stands in for them
 REQUIRED = ("delta_prime", "duration_us")
@@ -61,8 +61,7 @@ def register(sub) -> None:
     sm.add_argument("--linear", action="store_true", help="drop the geometric nonlinearity")
     sm.add_argument("--model", choices=["fem", "modal"], default="fem",
                     help="full finite elements or the modal reduced-order model")
-    sm.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
-                    help="modal model: number of modes (default 34)")
+    add_modes(sm)
     sm.add_argument("--drive", action="append", default=None, metavar="REGION:FORCE_nN:OMEGA",
                     help="a harmonic point force at a region's centroid, F cos(ωt) with ω in "
                          "rad/µs (several allowed; modal model)")
@@ -137,7 +136,9 @@ def run_simulate(args) -> int:
     if args.model == "modal" and args.resume:
         raise UsageError("--resume is for the full plate (a modal run keeps no checkpoint)")
     if args.model != "modal" and args.modes is not None:
-        raise UsageError("--modes is for --model modal")
+        if "modes" not in args.device_set:
+            raise UsageError("--modes is for --model modal")
+        args.modes = None                        # a device's modal count, not this run's
     if args.model != "modal" and (cfg.drives or cfg.temperature_k > 0):
         raise UsageError("--drive and --temperature-k are for --model modal (the full plate "
                          "has no driven or Langevin run)")

@@ -10,6 +10,7 @@ from dynamics.orbits import PARAMETERS
 from studies.sweepchecks import TRIMER_FIELDS
 
 from .common import (POSITIVE, LateProgress, UsageError, add_device, add_json, add_modal_plate,
+                     add_modes,
                      check_outputs, emit, number)
 from .trimer import add_trimer_params, trimer_params
 
@@ -35,8 +36,7 @@ def _model_flags(p, with_delta_prime: bool = True):
     plate.add_argument("--mesh", default=None,
                        help="coarse, paper (default), fine, or a mesh file")
     add_device(plate)
-    plate.add_argument("--modes", type=number(int, lo=3, hi=200), default=None,
-                       help="modes of the modal model (default 34)")
+    add_modes(plate)
     plate.add_argument("--q-factor", type=POSITIVE, default=None, help="Q at ω1 (default 100)")
     if with_delta_prime:
         plate.add_argument("--delta-prime", type=number(lo=0, hi=1, hi_open=True), default=None,

@@ -28,8 +28,37 @@ def test_the_example_devices_parse():
     g = ring5.spec.geometry
     assert (g.resonators, g.side_um, g.hole_side_um) == (5, 11.0, 4.0)
     assert ring5.preset() is None and ring5.fields["q_factor"] == 100.0
+    assert ring5.modes == 61
     sin = Device.read(EXAMPLES / "sin-trimer.toml")
     assert sin.material.thickness_nm == 50.0 and sin.fields["sigma0_pa"] > 1e8
+    assert sin.modes is None
+
+
+@pytest.mark.parametrize("argv, modes", [
+    (["steady", "--model", "modal"], 61),
+    (["steady", "--model", "modal", "--modes", "40"], 40),
+    (["simulate", "--model", "modal", "-o", "R"], 61),
+    (["reproduce", "-o", "R"], 61),
+])
+def test_a_devices_mode_count_is_the_modal_default_and_a_flag_overrides_it(argv, modes):
+    from studies.cli import build_parser
+    from studies.commands.common import apply_device, given_flags
+
+    argv = [*argv, "--device", str(EXAMPLES / "ring5.toml")]
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    args.given = given_flags(parser, argv)
+    apply_device(args)
+    assert args.modes == modes
+
+
+def test_a_devices_mode_count_goes_with_it_into_a_sweep_case():
+    from studies.sweepchecks import with_device
+
+    fields, _ = with_device({"device": str(EXAMPLES / "ring5.toml"), "delta_prime": 0.2})
+    assert fields["modes"] == 61 and fields["delta_prime"] == 0.2
+    own, _ = with_device({"device": str(EXAMPLES / "ring5.toml"), "modes": 40})
+    assert own["modes"] == 40
 
 
 @pytest.mark.parametrize("body, message", [
@@ -40,6 +69,8 @@ def test_the_example_devices_parse():
     ("[material]\npreset = \"gold\"\n", "unknown material preset 'gold'"),
     ("[pump]\ndetuning = 1.01\ngamma_rad_per_us = 100.0\n", "gamma_rad_per_us or detuning, not both"),
     ("[damping]\nq_factor = \"high\"\n", "must be a number"),
+    ("[modal]\nmodes = 2\n", "[modal] modes must be 3 to 200"),
+    ("[modal]\nmodes = 40.5\n", "must be an integer"),
     ("[geometry\n", "device"),
 ])
 def test_a_bad_device_file_is_a_one_line_error(cli_here, tmp_path, body, message):
