@@ -13,9 +13,10 @@ The 1:3 terms are the resonant products: A*² B and A³ (the cubic energy), |B|�
 |A|²B (the tuning), and the pump at 2ω taking A at ω to B at 3ω and back. With g = h =
 C = 0 the B decouple and decay, and the A follow eq:complexavgeoms exactly.
 
-On resonance (Δγ = 0) the chiral state A_j = a e^{−2πij/3}, B_s = b_s is a fixed
-point: the phases of every term agree for every j, so two complex equations (a, and
-b per singlet) hold for all of them.
+On resonance (Δγ = 0) the chiral state A_j = a e^{−2πimj/N} of the pumped doublet
+m = (N − 1)/2 (e^{−2πij/3} for the trimer), B_s = b_s is a fixed point: the phases of
+every term agree for every j, so two complex equations (a, and b per singlet) hold for
+all of them.
 """
 from __future__ import annotations
 
@@ -48,8 +49,9 @@ def averaged_rhs(t, y, params: ExtendedParams) -> np.ndarray:
 
 
 def _chiral(params: ExtendedParams, a, b) -> np.ndarray:
-    n = params.trimer.n
-    return np.concatenate([a * np.exp(-2j * np.pi * np.arange(n) / n), b])
+    """The chiral state of the pumped doublet m: A_j = a e^{−2πimj/N} (m = 1 for N = 3)."""
+    p = params.trimer
+    return np.concatenate([a * np.exp(-2j * np.pi * p.mode_number * np.arange(p.n) / p.n), b])
 
 
 def chiral_fixed_point(params: ExtendedParams, guess=None) -> tuple[complex, np.ndarray]:

@@ -34,6 +34,23 @@ def test_zero_coupling_is_the_trimers_averaged_theory():
     assert np.abs(ext[[0, 1, 2, 4, 5, 6]] - tri).max() < 1e-9
 
 
+@pytest.mark.parametrize("n", [5, 7])
+def test_a_larger_rings_chiral_fixed_point_is_its_pumped_doublets(n):
+    """N = 5, 7 without singlets: the chiral state of the doublet m = (N − 1)/2 (phase step
+    −2πm/N) at the ring's averaged amplitude, and its doubling ratio the paper's rule's (a
+    chiral state of m = 1 is no fixed point there: the solve fell to a = 0)."""
+    from reduced.model import TrimerParams
+
+    ring = TrimerParams(epsilon=0.0116, delta=0.089, k=TrimerParams.coupling_for(1.142, n),
+                        alpha=0.0563, n=n)
+    plain = ExtendedParams(ring, (), 0.1)
+    a, _ = chiral_fixed_point(plain)
+    assert 2 * abs(a) == pytest.approx(fixed_point_amplitude(ring), rel=1e-12)
+    assert predict_ratio_averaged(plain, 2.0)["ratio"] == pytest.approx(
+        fixed_point_amplitude(ring.with_(delta=2 * ring.delta)) / fixed_point_amplitude(ring),
+        rel=1e-12)
+
+
 def test_the_fixed_point_is_the_orbits_first_harmonic():
     """At the plate's coupling the slow flow's a, b are the exact orbit's ω and 3ω
     Fourier amplitudes to the order of averaging (ε, δ ~ 1e-2)."""
