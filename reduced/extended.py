@@ -105,10 +105,10 @@ class ExtendedModel:
         self.damping = np.diag([p.epsilon] * n + [s.epsilon for s in params.singlets])
         self.mass_damping, self.inertia_correction = None, None
         self.norm_weights = np.ones(n + m)
+        self._gamma, self._betas = p.gamma_value, p.betas      # not recomputed per call
 
     def _pump(self, t):
-        p = self.params.trimer
-        return np.cos(p.gamma_value * t + p.betas)
+        return np.cos(self._gamma * t + self._betas)
 
     def force(self, q, t: float) -> np.ndarray:
         """f(q, t) of the module docstring."""

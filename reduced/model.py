@@ -166,15 +166,18 @@ class TrimerModel:
         self.mass_damping, self.inertia_correction = params.epsilon, None
         self.norm_weights = np.ones(n)
         self._ring = 2 * np.eye(n) - np.roll(np.eye(n), 1, axis=1) - np.roll(np.eye(n), -1, axis=1)
+        # what force needs at every call, once: an explicit integration of a few oscillators
+        # spends its time in the call's overhead (np.roll alone was 60 % of it)
+        self._next, self._prev = np.roll(np.arange(n), -1), np.roll(np.arange(n), 1)
+        self._betas, self._gamma = params.betas, params.gamma_value
 
     def force(self, x, t: float) -> np.ndarray:
         """f(x, t) = (1 + δ cos(γt + β_j)) x_j + α x_j³ + k (2x_j − x_{j+1} − x_{j−1})."""
         p = self.params
         x = np.asarray(x)
-        beta = p.betas.reshape((p.n,) + (1,) * (x.ndim - 1))   # (n,) or (n, runs)
-        return -oscillator_acceleration(t, beta, x, 0.0, np.roll(x, -1, axis=0),
-                                        np.roll(x, 1, axis=0), 0.0, p.delta, p.k,
-                                        p.gamma_value, p.alpha)
+        beta = self._betas if x.ndim == 1 else self._betas.reshape((p.n,) + (1,) * (x.ndim - 1))
+        return -oscillator_acceleration(t, beta, x, 0.0, x[self._next], x[self._prev], 0.0,
+                                        p.delta, p.k, self._gamma, p.alpha)
 
     def ports(self, drive_shape: str = "oscillator"):
         """Each oscillator driven and read directly (:class:`dynamics.drive.Ports`; the

@@ -178,7 +178,8 @@ def add_device(p, defaults=DEFAULTS) -> None:
     """The ``--device FILE`` flag (fem.device; flags given beside it override it);
     ``defaults``: the flags' defaults applied after the device (:data:`DEFAULTS`)."""
     p.add_argument("--device", help="device file (TOML: [geometry] [material] [prestress] "
-                                    "[damping] [pump], docs/devices.md); flags override it")
+                                    "[damping] [pump] [modal], docs/devices.md); flags "
+                                    "override it")
     p.set_defaults(device_defaults=dict(defaults))
 
 
