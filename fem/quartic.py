@@ -45,19 +45,47 @@ class StretchingQuartic:
         return [(l, m) for l in range(n) for m in range(l, n)]
 
     @classmethod
-    def build(cls, p, phi) -> np.ndarray:
-        """A = ∫ E_lm · hC · E_np from one in-plane solve per mode pair."""
-        pairs = cls.mode_pairs(phi.shape[1])
+    def build(cls, p, phi, block: int = 64, chunk_floats: int = 2 ** 22) -> np.ndarray:
+        """A = ∫ E_lm · hC · E_np dx from one in-plane solve per mode pair.
+
+        With E = e + ε(u), u the in-plane field that equilibrates e (K u = r = −L e, L e
+        the load of hC : e), equilibrium ∫ ε(v) · hC E = 0 for every in-plane v turns the
+        form into A_ij = ∫ e_i · hC e_j dx − u_iᵀ r_j: the pairs' in-plane fields are held
+        (free dofs × pairs), not their strains at the points (3 × points × pairs, ten
+        times more on `paper`: 4.6 GB for the 61 modes of the ring of five). Solves take
+        ``block`` pairs at once; e is recomputed from the mode gradients over blocks of
+        points of ``chunk_floats`` values.
+        """
+        pairs = np.array(cls.mode_pairs(phi.shape[1]))
+        n_pairs = len(pairs)
         gx, gy = p.gx @ phi, p.gy @ phi                      # (points, n)
-        strains = []
-        for l, m in pairs:
-            e = (0.5 * gx[:, l] * gx[:, m], 0.5 * gy[:, l] * gy[:, m],
-                 0.5 * (gx[:, l] * gy[:, m] + gy[:, l] * gx[:, m]))
-            strains.append(p.condensed_strain(e))
-        s = np.array(strains)                                  # (pairs, 3, points)
-        ns = np.array([p.membrane_resultants(*x) for x in s]) * p.dx   # hC : E, weighted
-        a = s.reshape(len(pairs), -1) @ ns.reshape(len(pairs), -1).T   # one BLAS product
-        return 0.5 * (a + a.T)
+
+        def strains(rows, l, m):
+            """e_lm = ½∇w_l ⊗ ∇w_m (sym.) at the points ``rows``: three (points, pairs)."""
+            ax, ay, bx, by = gx[rows][:, l], gy[rows][:, l], gx[rows][:, m], gy[rows][:, m]
+            return 0.5 * ax * bx, 0.5 * ay * by, 0.5 * (ax * by + ay * bx)
+
+        def inplane_load(a):
+            """r = −L e for the pairs a … a + block (free dofs, pairs)."""
+            l, m = pairs[a:a + block].T
+            return -p.inplane.load(p.dx[:, None], *p.membrane_resultants(*strains(slice(None), l, m)))
+
+        u = np.empty((len(p.inplane.free), n_pairs))
+        for a in range(0, n_pairs, block):
+            u[:, a:a + block] = p.solve_inplane(inplane_load(a))
+        out = np.empty((n_pairs, n_pairs))
+        for a in range(0, n_pairs, block):       # − u_iᵀ r_j, r recomputed (sparse products)
+            out[:, a:a + block] = -(u.T @ inplane_load(a))
+        del u
+        step = max(1, chunk_floats // (3 * n_pairs))
+        l, m = pairs.T
+        for start in range(0, len(p.dx), step):  # + ∫ e_i · hC e_j dx
+            rows = slice(start, start + step)
+            e = strains(rows, l, m)
+            ne = p.membrane_resultants(*e)
+            w = p.dx[rows][:, None]
+            out += sum(x.T @ (w * y) for x, y in zip(e, ne))
+        return 0.5 * (out + out.T)
 
     def restricted(self, modes) -> "StretchingQuartic":
         """The same quartic on the sub-basis ``modes`` (increasing column indices): the
