@@ -10,6 +10,7 @@ units of 1/√α when α = 1. A state is ``y = (x_0 … x_{N−1}, v_0 … v_{N�
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
@@ -149,10 +150,19 @@ def trimer_rhs(t, y, params: TrimerParams):
                                  ("epsilon", "delta", "k", "gamma", "alpha"))
         n = y.shape[0] // 2
     x, v = y[:n], y[n:]
-    beta = (2 * np.pi * np.arange(n) / n).reshape((n,) + (1,) * (y.ndim - 1))
-    a = oscillator_acceleration(t, beta, x, v, np.roll(x, -1, axis=0), np.roll(x, 1, axis=0),
-                                eps, dlt, k, gam, alp)
+    after, before, beta = _ring(n)
+    beta = beta if y.ndim == 1 else beta.reshape((n,) + (1,) * (y.ndim - 1))
+    a = oscillator_acceleration(t, beta, x, v, x[after], x[before], eps, dlt, k, gam, alp)
     return np.concatenate([v, a], axis=0)
+
+
+@functools.lru_cache(maxsize=8)
+def _ring(n: int) -> tuple:
+    """(j + 1, j − 1 mod N, β_j) of a ring of ``n``, read-only: once, not per right-hand side."""
+    out = np.roll(np.arange(n), -1), np.roll(np.arange(n), 1), pump_phases(n)
+    for a in out:
+        a.flags.writeable = False
+    return out
 
 
 class TrimerModel:
@@ -168,7 +178,7 @@ class TrimerModel:
         self._ring = 2 * np.eye(n) - np.roll(np.eye(n), 1, axis=1) - np.roll(np.eye(n), -1, axis=1)
         # what force needs at every call, once: an explicit integration of a few oscillators
         # spends its time in the call's overhead (np.roll alone was 60 % of it)
-        self._next, self._prev = np.roll(np.arange(n), -1), np.roll(np.arange(n), 1)
+        self._next, self._prev, _ = _ring(n)
         self._betas, self._gamma = params.betas, params.gamma_value
 
     def force(self, x, t: float) -> np.ndarray:
