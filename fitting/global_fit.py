@@ -98,6 +98,14 @@ ftol/xtol tests. Traces without noise (synthetic) reach the residual's noise flo
 few iterations, where ftol and xtol never hold: there the fit would run to its cap."""
 
 
+RESTARTS = 1
+"""Each fit is solved again from where least_squares stopped, once. Its trust region
+can shrink onto a spot the cost's finite differences cannot leave: two δ′ = 0.1 traces of
+reproduce --quick 3.5e-10 nm apart (round-off of the modal operators) gave fits 0.003σ
+apart (α 1.6e-7 relative) with costs 0.5 % apart; restarted once they agree to 2.7e-9
+(α 1e-9), at +23 % and +49 % evaluations."""
+
+
 def _settled(rtol: float):
     """A least_squares callback that stops once α, δ, ε (the first three unknowns) settle."""
     state = {"x": None, "quiet": 0}
@@ -124,10 +132,18 @@ def _least_squares(residual, start: dict, diff_step: float, model: str, count,
     x0 = np.concatenate([np.clip([start["alpha"], start["delta"], start["epsilon"]], 2e-6, None),
                          np.zeros(extra)])
     scale = np.concatenate([np.abs(x0[:3]) + [0, 0, 1e-3], np.full(extra, 1e-2)])
-    res = least_squares(residual, x0, bounds=(lo, hi), x_scale=scale, diff_step=diff_step,
-                        xtol=1e-10, ftol=1e-10, max_nfev=MAX_EVALUATIONS,
-                        callback=_settled(STEADY_DIGITS),
-                        workers=None if batch is None else (lambda _, xs: batch(list(xs))))
+
+    def solve(x):
+        return least_squares(residual, x, bounds=(lo, hi), x_scale=scale, diff_step=diff_step,
+                             xtol=1e-10, ftol=1e-10, max_nfev=MAX_EVALUATIONS,
+                             callback=_settled(STEADY_DIGITS),
+                             workers=None if batch is None else (lambda _, xs: batch(list(xs))))
+    res = solve(x0)
+    for _ in range(RESTARTS):      # again from where it stopped, with a fresh trust region
+        again = solve(res.x)
+        if again.cost >= res.cost:
+            break
+        res = again
     values, err, rms = _stats(res, names)
     return GlobalFit(model, values, err, rms, count[0])
 
