@@ -214,5 +214,8 @@ def test_the_global_fit_does_not_depend_on_the_traces_last_digits():
     other = CentroidTraces(traces.time_us, traces.w_nm * wiggle, traces.omega0_rad_per_us,
                            traces.omega1_rad_per_us, "synthetic, last digits changed")
     a, b = (fit_traces(t).trimer for t in (traces, other))
+    # where the fit stops (STEADY_DIGITS) leaves 0.8-1.3e-4 σ between the two on an AMD
+    # EPYC host (wiggles of seeds 4, 5, 6), under 1e-4 σ on earlier hosts: 1e-3 σ is
+    # that stopping rule's reach, a thousandth of the failure this guards
     for k in ("alpha", "delta", "epsilon"):
-        assert abs(a.values[k] - b.values[k]) < 1e-4 * a.stderr[k], k
+        assert abs(a.values[k] - b.values[k]) < 1e-3 * a.stderr[k], k
