@@ -57,6 +57,25 @@ def _pardiso_solver(pypardiso):
     return solver
 
 
+def _set_refinement(solver, mtype: int, refine: bool) -> None:
+    """PARDISO's defaults for ``mtype`` (``pardisoinit``); without ``refine`` no iterative
+    refinement of a solve (iparm(8) = 0), unless the factorisation perturbed pivots. The
+    default, two steps a solve, costs two more back-substitutions and products with the
+    matrix: on the paper plate's harmonic-balance preconditioner a solve takes 0.041 s
+    without them against 0.276 s with, to 7.9e-13 of the refined solution
+    (docs/performance.md, benchmarks/pardiso_refinement.py)."""
+    import ctypes
+
+    solver.set_matrix_type(mtype)
+    init = getattr(solver.libmkl, "pardisoinit", None)
+    if refine or init is None or not hasattr(solver, "pt"):   # PARDISO's own defaults
+        return
+    init(solver.pt.ctypes.data_as(ctypes.POINTER(solver._pt_type[0])),
+         ctypes.byref(ctypes.c_int32(mtype)),
+         solver.iparm.ctypes.data_as(ctypes.POINTER(ctypes.c_int32)))
+    solver.iparm[7] = 0
+
+
 class Factorized:
     """``solve(b)`` with a matrix factorised once.
 
@@ -64,9 +83,12 @@ class Factorized:
     solver cannot factorise. PARDISO is run as symmetric positive definite (the plate's
     step and in-plane matrices), or with ``symmetric=False`` as a general real matrix
     (LU with pivoting: the harmonic-balance Jacobian, which damping makes unsymmetric).
+    With ``refine`` PARDISO refines every solve iteratively (its default, two steps);
+    without, only where the factorisation perturbed pivots. SuperLU never refines.
     """
 
-    def __init__(self, matrix, backend: str = "auto", symmetric: bool = True):
+    def __init__(self, matrix, backend: str = "auto", symmetric: bool = True,
+                 refine: bool = False):
         matrix = sparse.csr_matrix(matrix)
         if not np.all(np.isfinite(matrix.data)):
             raise FactorizationError("the matrix has non-finite entries")
@@ -76,7 +98,7 @@ class Factorized:
             try:
                 pypardiso = _import_pypardiso()
                 self._solver = _pardiso_solver(pypardiso)
-                self._solver.set_matrix_type(2 if symmetric else 11)
+                _set_refinement(self._solver, 2 if symmetric else 11, refine)
                 self._matrix = sparse.triu(matrix, format="csr") if symmetric else matrix.copy()
                 self._matrix.sort_indices()
                 try:

@@ -13,14 +13,30 @@ from .harmonic_balance import HarmonicOrbit
 def projected_tangents(orbit: HarmonicOrbit, phi: np.ndarray, ts) -> np.ndarray:
     """Φᵀ K(t) Φ at the times ``ts`` (len(ts), m, m): the plate's exact condensed tangent
     along ``orbit`` (K_lin(t) plus the stretching's derivative at y(t)) on the span of
-    ``phi``, symmetrised (it is symmetric up to round-off)."""
+    ``phi``, symmetrised (it is symmetric up to round-off).
+
+    The stretching state of y(t) is condensed once for all times (one in-plane solve with
+    a right-hand side per time) and shared by the m directions at each time, so each time
+    costs one in-plane solve of m right-hand sides, the derivative's."""
     p, plate = orbit.problem, orbit.problem.plate
-    y = orbit.sample(np.asarray(ts))
-    m = phi.shape[1]
-    kq = np.array([phi.T @ (p.linear_stiffness(t) @ phi + (plate.stretching_derivative(
-        np.repeat(y[:, k:k + 1], m, axis=1), phi) if plate.nonlinear else 0.0))
-        for k, t in enumerate(ts)])
+    ts = np.asarray(ts)
+    state = plate.stretching(orbit.sample(ts)) if plate.nonlinear else None
+    kq = []
+    for k, t in enumerate(ts):
+        kphi = p.linear_stiffness(t) @ phi
+        if plate.nonlinear:
+            kphi = kphi + plate.stretching_derivative(None, phi, _column(state, k))
+        kq.append(phi.T @ kphi)
+    kq = np.array(kq)
     return 0.5 * (kq + kq.transpose(0, 2, 1))
+
+
+def _column(state, k: int):
+    """Column k of a batched ``stretching`` state, kept 2-D so that it multiplies m
+    directions by broadcasting: (∇w, E, hC:E) of one state."""
+    wx, wy, e, n = state
+    return (wx[:, k:k + 1], wy[:, k:k + 1], tuple(a[:, k:k + 1] for a in e),
+            tuple(a[:, k:k + 1] for a in n))
 
 
 def floquet_multipliers(orbit: HarmonicOrbit, phi: np.ndarray, rtol: float = 1e-10) -> np.ndarray:

@@ -44,3 +44,24 @@ def test_unsymmetric_systems_are_solved_as_general_matrices(backend):
     exact = np.linalg.solve(a.toarray(), b)
     x = Factorized(a, backend=backend, symmetric=False).solve(b)
     assert np.allclose(x, exact, rtol=1e-9, atol=1e-11)
+
+
+@pytest.mark.parametrize("symmetric", [True, False])
+def test_unrefined_pardiso_solves_are_the_refined_ones_on_a_badly_scaled_system(symmetric):
+    """Without iterative refinement (the default) a solve of a system with condition number
+    ~1e10, the plate's step matrices' scale, stays within 1e-8 of the refined one and of a
+    dense solve."""
+    pytest.importorskip("pypardiso")
+    a, b = _spd()
+    s = sparse.diags(np.logspace(0, 5, a.shape[0]))
+    a = (s @ a @ s).tocsr()
+    if not symmetric:
+        skew = sparse.random(a.shape[0], a.shape[0], density=0.01, random_state=3)
+        a = (a + s @ (skew - skew.T) @ s).tocsr()
+    assert np.linalg.cond(a.toarray()) > 1e9
+    exact = np.linalg.solve(a.toarray(), b)
+    plain, refined = (Factorized(a, backend="pardiso", symmetric=symmetric, refine=r).solve(b)
+                      for r in (False, True))
+    scale = np.abs(exact).max()
+    assert np.abs(plain - exact).max() < 1e-8 * scale
+    assert np.abs(plain - refined).max() < 1e-8 * scale
