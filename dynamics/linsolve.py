@@ -57,23 +57,27 @@ def _pardiso_solver(pypardiso):
     return solver
 
 
-def _set_refinement(solver, mtype: int, refine: bool) -> None:
+def _set_options(solver, mtype: int, refine: bool, matching: bool = True) -> None:
     """PARDISO's defaults for ``mtype`` (``pardisoinit``); without ``refine`` no iterative
     refinement of a solve (iparm(8) = 0), unless the factorisation perturbed pivots. The
     default, two steps a solve, costs two more back-substitutions and products with the
-    matrix: on the paper plate's harmonic-balance preconditioner a solve takes 0.041 s
-    without them against 0.276 s with, to 7.9e-13 of the refined solution
-    (docs/performance.md, benchmarks/pardiso_refinement.py)."""
+    matrix: on the paper plate's harmonic-balance preconditioner a solve takes 0.038 s
+    without them against 0.273 s with, to 5.9e-13 of the refined solution
+    (docs/performance.md, benchmarks/pardiso_settings.py). Without ``matching`` a
+    general matrix is factorised without PARDISO's weighted matching (iparm(13) = 0)."""
     import ctypes
 
     solver.set_matrix_type(mtype)
     init = getattr(solver.libmkl, "pardisoinit", None)
-    if refine or init is None or not hasattr(solver, "pt"):   # PARDISO's own defaults
+    if (refine and matching) or init is None or not hasattr(solver, "pt"):   # its defaults
         return
     init(solver.pt.ctypes.data_as(ctypes.POINTER(solver._pt_type[0])),
          ctypes.byref(ctypes.c_int32(mtype)),
          solver.iparm.ctypes.data_as(ctypes.POINTER(ctypes.c_int32)))
-    solver.iparm[7] = 0
+    if not refine:
+        solver.iparm[7] = 0
+    if not matching:
+        solver.iparm[12] = 0
 
 
 class Factorized:
@@ -85,10 +89,15 @@ class Factorized:
     (LU with pivoting: the harmonic-balance Jacobian, which damping makes unsymmetric).
     With ``refine`` PARDISO refines every solve iteratively (its default, two steps);
     without, only where the factorisation perturbed pivots. SuperLU never refines.
+    ``matching`` (general matrices): PARDISO's weighted matching before the ordering, its
+    default, which steadies the pivots of hard indefinite matrices; a preconditioner
+    whose solves GMRES corrects goes without it (the paper plate's harmonic-balance
+    preconditioner factorises in 3.8 s without against 5.4 s with, its factor 2.6 %
+    smaller).
     """
 
     def __init__(self, matrix, backend: str = "auto", symmetric: bool = True,
-                 refine: bool = False):
+                 refine: bool = False, matching: bool = True):
         matrix = sparse.csr_matrix(matrix)
         if not np.all(np.isfinite(matrix.data)):
             raise FactorizationError("the matrix has non-finite entries")
@@ -98,7 +107,7 @@ class Factorized:
             try:
                 pypardiso = _import_pypardiso()
                 self._solver = _pardiso_solver(pypardiso)
-                _set_refinement(self._solver, 2 if symmetric else 11, refine)
+                _set_options(self._solver, 2 if symmetric else 11, refine, matching)
                 self._matrix = sparse.triu(matrix, format="csr") if symmetric else matrix.copy()
                 self._matrix.sort_indices()
                 try:

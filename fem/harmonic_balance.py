@@ -266,8 +266,9 @@ class HarmonicBalance:
         return (self.linear + sparse.bmat(blocks, format="csr")).tocsr()
 
     def preconditioner(self, x: np.ndarray):
-        """A solve with the factorised :meth:`preconditioner_matrix` at x."""
-        return Factorized(self.preconditioner_matrix(x), symmetric=False).solve
+        """A solve with the factorised :meth:`preconditioner_matrix` at x (PARDISO without
+        weighted matching: GMRES corrects its solves; docs/performance.md)."""
+        return Factorized(self.preconditioner_matrix(x), symmetric=False, matching=False).solve
 
     def norm(self, v: np.ndarray) -> float:
         """The kinetic (mass-weighted) norm of flat unknowns."""

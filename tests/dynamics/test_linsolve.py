@@ -46,11 +46,12 @@ def test_unsymmetric_systems_are_solved_as_general_matrices(backend):
     assert np.allclose(x, exact, rtol=1e-9, atol=1e-11)
 
 
-@pytest.mark.parametrize("symmetric", [True, False])
-def test_unrefined_pardiso_solves_are_the_refined_ones_on_a_badly_scaled_system(symmetric):
-    """Without iterative refinement (the default) a solve of a system with condition number
-    ~1e10, the plate's step matrices' scale, stays within 1e-8 of the refined one and of a
-    dense solve."""
+@pytest.mark.parametrize("symmetric, matching", [(True, True), (False, True), (False, False)])
+def test_unrefined_pardiso_solves_are_the_refined_ones_on_a_badly_scaled_system(symmetric,
+                                                                                 matching):
+    """Without iterative refinement (the default), and for a general matrix without the
+    weighted matching (the harmonic-balance preconditioner's), a solve of a system with
+    condition number ~1e10 stays within 1e-8 of the refined one and of a dense solve."""
     pytest.importorskip("pypardiso")
     a, b = _spd()
     s = sparse.diags(np.logspace(0, 5, a.shape[0]))
@@ -60,8 +61,8 @@ def test_unrefined_pardiso_solves_are_the_refined_ones_on_a_badly_scaled_system(
         a = (a + s @ (skew - skew.T) @ s).tocsr()
     assert np.linalg.cond(a.toarray()) > 1e9
     exact = np.linalg.solve(a.toarray(), b)
-    plain, refined = (Factorized(a, backend="pardiso", symmetric=symmetric, refine=r).solve(b)
-                      for r in (False, True))
+    plain = Factorized(a, backend="pardiso", symmetric=symmetric, matching=matching).solve(b)
+    refined = Factorized(a, backend="pardiso", symmetric=symmetric, refine=True).solve(b)
     scale = np.abs(exact).max()
     assert np.abs(plain - exact).max() < 1e-8 * scale
     assert np.abs(plain - refined).max() < 1e-8 * scale
