@@ -1,17 +1,21 @@
 """Transient cost on a mesh: time per step against one back-substitution (the floor).
 
-Baseline in the same run: one solve with the factorised step matrix (what an implicit
-step cannot do without). Reported: the step time, its ratio to that floor, Newton
-iterations per step, and the wall time of a δ′ = 0.1 run of ``--duration-us`` with the
-default step (30 µs, the paper's run, unless shortened). One JSON line last.
+Baselines in the same run: one solve with the factorised step matrix (what an implicit
+step cannot do without), and the probe's steps on the libraries' default BLAS/MKL thread
+counts (``simulate`` steps on one thread). Reported: the step time, its ratio to that
+floor and to the default threads' step, Newton iterations per step, and the wall time of
+a δ′ = 0.1 run of ``--duration-us`` with the default step (30 µs, the paper's run,
+unless shortened). One JSON line last.
 
     python benchmarks/transient.py [--mesh paper] [--duration-us 30] [--probe-us 0.3]
 """
 import argparse
+import contextlib
 import json
 import sys
 import time
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
 
@@ -48,6 +52,12 @@ def main():
     r = simulate(cfg, progress=False, sim=sim)
     n = r.meta["newton"]
     step_s = r.meta["wall_s"] / max(n["steps"], 1)
+    # the baseline in the same run: the probe on the libraries' default thread counts
+    # (simulate's one-thread limit bypassed)
+    import fem.transient as transient
+    with mock.patch.object(transient, "threadpool_limits", lambda **_: contextlib.nullcontext()):
+        r_threads = simulate(cfg, progress=False, sim=sim)
+    step_threads_s = r_threads.meta["wall_s"] / max(r_threads.meta["newton"]["steps"], 1)
     full_cfg = SimulationConfig(mesh=args.mesh, delta_prime=0.1, duration_us=args.duration_us)
     full_sim = Simulation(full_cfg, modes=sim.modes, operators=sim.ops)
     t0 = time.perf_counter()
@@ -57,6 +67,8 @@ def main():
            "sparse_solver": fac.backend, "factorize_s": round(factor_s, 4),
            "back_substitution_s": round(solve_s, 5), "force_evaluation_s": round(force_s, 5),
            "step_s": round(step_s, 5), "step_over_back_substitution": round(step_s / solve_s, 2),
+           "step_default_threads_s": round(step_threads_s, 5),
+           "one_thread_speedup": round(step_threads_s / step_s, 2),
            "newton_iterations_per_step": round(n["mean_iterations"], 2),
            "steps_per_period": full_cfg.steps_per_period, "run_duration_us": args.duration_us,
            "run_steps": full.meta["steps"], "run_wall_s": round(full_s, 1),

@@ -14,6 +14,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from dynamics.integrators import NewtonStats, State, StepFailure, hermite
 from dynamics.linsolve import Factorized, FactorizationError
@@ -232,8 +233,12 @@ def _run(cfg, paths, resume, progress, sim) -> RunResult:
         traces.first(st.state)
         if snaps is not None:
             snaps.first(st.state)
-    status, message = _step_all(cfg, sim, st, start_step, n_steps, traces, snaps, paths,
-                                progress)
+    # the stepping on one BLAS/MKL thread: its solves and products are too small for a
+    # second thread to pay for the hand-offs (a step 1.9x faster on `paper`, 1.2x on
+    # `coarse` and `fine`; docs/performance.md, benchmarks/transient.py)
+    with threadpool_limits(limits=1):
+        status, message = _step_all(cfg, sim, st, start_step, n_steps, traces, snaps, paths,
+                                    progress)
     t_rec, w_rec = traces.done()
     meta = run_metadata(cfg, sim, st.stats, status, message, time.perf_counter() - t_wall,
                         t_rec, w_rec)
