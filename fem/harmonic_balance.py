@@ -17,11 +17,11 @@ harmonic, not a truncated set.
 
 Newton–Krylov (:mod:`dynamics.newton_krylov`): the exact Jacobian acts through the
 condensed tangent at the samples (:meth:`VonKarmanPlate.stretching_derivative`); GMRES
-is preconditioned by J_lin plus the geometric stiffness of the sampled stretching
-resultants between neighbouring harmonics, factorised by PARDISO (LU). It leaves out the
-condensed material part of the stretching tangent, which matters only in directions
-near resonance, so GMRES needs tens of iterations, not the ~800 that unpreconditioned
-shooting would (docs/steady_fem.md).
+is preconditioned by each harmonic's block of J_lin plus the geometric stiffness of the
+sampled stretching resultants, factorised by PARDISO (LU). It leaves out the couplings
+between harmonics and the condensed material part of the stretching tangent, so GMRES
+needs tens of iterations, not the ~800 that unpreconditioned shooting would
+(docs/steady_fem.md).
 
 Time t = 0 is the pump's phase origin (:class:`fem.vonkarman.Modulation`).
 """
@@ -142,36 +142,28 @@ class HarmonicBalance:
     def __init__(self, plate: VonKarmanPlate, harmonics=HARMONICS, samples: int = 0,
                  delta_prime: float | None = None):
         mod = plate.modulation
-        self.delta_prime = d = float(mod.delta_prime if delta_prime is None else delta_prime)
+        self.delta_prime = float(mod.delta_prime if delta_prime is None else delta_prime)
         if mod.gamma_rad_per_us <= 0:
             raise ValueError("harmonic balance needs a pumped plate (Γ > 0)")
         self.plate = plate
         self.basis = b = HarmonicBasis(0.5 * mod.gamma_rad_per_us, tuple(harmonics), samples)
-        ops = plate.operators
-        self.n = ops.mass.shape[0]
+        self.n = plate.operators.mass.shape[0]
         self.size = self.n * b.size
         self._e = b.values(b.sample_times())            # (samples, size)
         self._w = b.projector()
-        phase = mod.phase
-
-        def kron(s, a):
-            return sparse.kron(sparse.csr_matrix(_clean(s)), a, format="csr")
-        s_mass = b.galerkin(lambda t: b.values(t, 2))
-        s_damp = b.galerkin(lambda t: b.values(t, 1))
-        s_stiff = b.galerkin(b.values)
-        s_cos = b.galerkin(lambda t: np.cos(phase(t))[:, None] * b.values(t))
-        s_sin = b.galerkin(lambda t: -np.sin(phase(t))[:, None] * b.values(t))
-        # ∂R/∂δ′ = pump x: what a continuation in δ′ borders the Jacobian with
-        self.pump = (kron(s_cos, ops.k_cos) + kron(s_sin, ops.k_sin)).tocsr()
-        self.linear = (kron(s_mass, ops.mass) + kron(s_damp, ops.damping)
-                       + kron(s_stiff, ops.k0) + d * self.pump).tocsr()
-        self._s_stiff = _clean(s_stiff)
+        phase, g = mod.phase, b.galerkin
+        # J_lin = Σ_m S_m ⊗ A_m, kept as its small factors and applied as Σ_m A_m X S_mᵀ
+        # (the kron products would hold 24M entries a side on `paper`: docs/performance.md)
+        self._s = {name: _clean(s) for name, s in (
+            ("mass", g(lambda t: b.values(t, 2))), ("damping", g(lambda t: b.values(t, 1))),
+            ("k0", g(b.values)), ("k_cos", g(lambda t: np.cos(phase(t))[:, None] * b.values(t))),
+            ("k_sin", g(lambda t: -np.sin(phase(t))[:, None] * b.values(t))))}
 
     def at(self, delta_prime: float) -> HarmonicBalance:
-        """The same balance at another δ′, nothing reassembled: a shallow copy whose J_lin
-        differs by (δ′ − δ′0)·pump (what a continuation in δ′ needs at every step)."""
+        """The same balance at another δ′, nothing reassembled (J_lin differs by
+        (δ′ − δ′0)·pump: what a continuation in δ′ needs at every step)."""
         other = copy.copy(self)
-        other.delta_prime, other.linear = float(delta_prime), self._linear_at(delta_prime)
+        other.delta_prime = float(delta_prime)
         return other
 
     def linear_stiffness(self, t: float) -> sparse.csr_matrix:
@@ -200,70 +192,81 @@ class HarmonicBalance:
         return coef.T.ravel(order="F")
 
     # --- residual and Jacobian -----------------------------------------------------------
-    def _linear_at(self, delta_prime):
-        """J_lin at δ′ (this problem's own by default)."""
-        if delta_prime is None or delta_prime == self.delta_prime:
-            return self.linear
-        return self.linear + (delta_prime - self.delta_prime) * self.pump
+    def _product(self, x: np.ndarray, names, weights) -> np.ndarray:
+        """Σ weight·(S_m ⊗ A_m) x = vec(Σ weight·A_m X S_mᵀ) over the named operators."""
+        ops, xc = self.plate.operators, self.coefficients(x)
+        out = sum(w * (getattr(ops, m) @ xc) @ self._s[m].T for m, w in zip(names, weights))
+        return out.ravel(order="F")
+
+    def linear_times(self, x: np.ndarray, delta_prime: float | None = None) -> np.ndarray:
+        """J_lin x: mass, damping, K0 and the pump (at another δ′ if given)."""
+        d = self.delta_prime if delta_prime is None else float(delta_prime)
+        return self._product(x, ("mass", "damping", "k0", "k_cos", "k_sin"), (1, 1, 1, d, d))
+
+    def pump_times(self, x: np.ndarray) -> np.ndarray:
+        """∂R/∂δ′ = (S_c ⊗ K_c + S_s ⊗ K_s) x: what a continuation in δ′ borders with."""
+        return self._product(x, ("k_cos", "k_sin"), (1, 1))
 
     def residual(self, x: np.ndarray, delta_prime: float | None = None) -> np.ndarray:
         """R(x): the Galerkin residual of the equations of motion (at another δ′ if given)."""
-        r = self._linear_at(delta_prime) @ x
+        r = self.linear_times(x, delta_prime)
         if self.plate.nonlinear:
             r = r + self.project(self.plate.stretching_force(self.at_samples(x)))
         return r
 
     def scale(self, x: np.ndarray) -> float:
         """‖(S_K ⊗ K0) x‖: the elastic force the residual is measured against."""
-        return float(np.linalg.norm(self.plate.operators.k0 @ self.coefficients(x) @ self._s_stiff.T))
+        return float(np.linalg.norm(self.plate.operators.k0 @ self.coefficients(x) @ self._s["k0"].T))
 
     def jacobian(self, x: np.ndarray, delta_prime: float | None = None) -> LinearOperator:
         """∂R/∂x at x as an operator (exact: the condensed stretching tangent at the samples;
         at another δ′ if given)."""
-        plate, linear = self.plate, self._linear_at(delta_prime)
+        plate = self.plate
         y = self.at_samples(x)
         state = plate.stretching(y) if plate.nonlinear else None   # once, not per product
 
         def matvec(v):
-            out = linear @ v
+            out = self.linear_times(v, delta_prime)
             if plate.nonlinear:
                 out = out + self.project(plate.stretching_derivative(y, self.at_samples(v), state))
             return out
         return LinearOperator((self.size, self.size), matvec=matvec, dtype=float)
 
-    def preconditioner_matrix(self, x: np.ndarray, reach: int | None = 2) -> sparse.csr_matrix:
-        """J_lin plus the harmonic blocks of the geometric stiffness of the sampled
-        stretching resultants N(t): block (i, j) is K_geo of N̄_ij = (2/T)∫φ_iφ_j N dt.
+    def preconditioner_matrix(self, x: np.ndarray, reach: int | None = 0) -> sparse.csr_matrix:
+        """The blocks of J_lin plus the geometric stiffness of the sampled stretching
+        resultants N(t) between harmonics at most ``reach`` apart (None: all): block (i, j)
+        is Σ_m S_m[i, j] A_m + K_geo of N̄_ij = (2/T)∫φ_iφ_j N dt.
 
-        Only harmonics at most ``reach`` apart are coupled (None: all). The stretching
-        resultants live at the even harmonics, the 0th and 2nd by far the largest, so
-        ``reach = 2`` keeps the pump's and the stretching's strong couplings (the 1:3 one
-        included) and makes the matrix block tridiagonal in the harmonics, which factorises
-        with far less fill than the fully coupled one (docs/steady_fem.md).
-        """
-        p = self.plate
-        if not (p.nonlinear and np.any(x)):
-            return self.linear
-        _, _, _, (n11, n22, n12) = p.stretching(self.at_samples(x))
-        e, k = self._e, self.basis.size
+        The default, 0, couples each harmonic's cosine and sine only (the damping, the
+        pump's parametric self-coupling of the first harmonic) and leaves the couplings
+        between harmonics to GMRES: on `paper` its factor holds 4.6× fewer entries than
+        the block-tridiagonal one (``reach = 2``), for 14 and 17 GMRES iterations against
+        8 and 9 (docs/performance.md)."""
+        p, e, k = self.plate, self._e, self.basis.size
         h = np.repeat(self.basis.harmonics, 2)
-        g = sparse.vstack([p.gx, p.gy]).tocsr()
-        w = (2.0 / self.basis.samples) * p.dx[:, None]
-        blocks = [[None] * k for _ in range(k)]
-        for i in range(k):
-            for j in range(i, k):
-                if reach is not None and abs(h[i] - h[j]) > reach:
-                    continue
-                c = e[:, i] * e[:, j]                              # (samples,)
-                a11, a22, a12 = ((n @ c) * w[:, 0] for n in (n11, n22, n12))
-                d = sparse.bmat([[sparse.diags(a11), sparse.diags(a12)],
-                                 [sparse.diags(a12), sparse.diags(a22)]], format="csr")
-                blocks[i][j] = (g.T @ d @ g).tocsr()
-                if j != i:
-                    blocks[j][i] = blocks[i][j]
+        ops, d = p.operators, self.delta_prime
+        weights = {"mass": 1.0, "damping": 1.0, "k0": 1.0, "k_cos": d, "k_sin": d}
+        stretched = p.nonlinear and np.any(x)
+        if stretched:
+            _, _, _, (n11, n22, n12) = p.stretching(self.at_samples(x))
+            g = sparse.vstack([p.gx, p.gy]).tocsr()
+            w = (2.0 / self.basis.samples) * p.dx[:, None]
+        blocks, geo = [[None] * k for _ in range(k)], {}
+        for i, j in ((i, j) for i in range(k) for j in range(k)
+                     if reach is None or abs(h[i] - h[j]) <= reach):
+            blk = sum(wt * self._s[m][i, j] * getattr(ops, m) for m, wt in weights.items()
+                      if self._s[m][i, j] != 0.0)
+            if stretched and (j, i) not in geo:       # the geometric part is symmetric
+                a11, a22, a12 = ((n @ (e[:, i] * e[:, j])) * w[:, 0] for n in (n11, n22, n12))
+                geo[i, j] = g.T @ sparse.bmat([[sparse.diags(a11), sparse.diags(a12)],
+                                               [sparse.diags(a12), sparse.diags(a22)]]) @ g
+            if stretched:
+                blk = blk + geo.get((i, j), geo.get((j, i)))
+            blocks[i][j] = None if np.isscalar(blk) else sparse.csr_matrix(blk)
         for i in range(k):          # bmat needs a matrix in every block row and column
-            blocks[i][i] = blocks[i][i] if blocks[i][i] is not None else sparse.csr_matrix((self.n, self.n))
-        return (self.linear + sparse.bmat(blocks, format="csr")).tocsr()
+            if blocks[i][i] is None:
+                blocks[i][i] = sparse.csr_matrix((self.n, self.n))
+        return sparse.bmat(blocks, format="csr")
 
     def preconditioner(self, x: np.ndarray):
         """A solve with the factorised :meth:`preconditioner_matrix` at x (PARDISO without
@@ -363,7 +366,7 @@ def solve_on_branch(problem: HarmonicBalance, x0: np.ndarray, tangent, tol: floa
         return np.append(problem.residual(z[:n], z[n]), c @ (z[:n] - x0) + tp * (z[n] - p0))
 
     def jacobian(z):
-        jac, border = problem.jacobian(z[:n], z[n]), problem.pump @ z[:n]
+        jac, border = problem.jacobian(z[:n], z[n]), problem.pump_times(z[:n])
 
         def matvec(v):
             return np.append(jac @ v[:n] + v[n] * border, c @ v[:n] + tp * v[n])
@@ -371,7 +374,7 @@ def solve_on_branch(problem: HarmonicBalance, x0: np.ndarray, tangent, tol: floa
 
     def preconditioner(z):
         solve = problem.preconditioner(z[:n])
-        w = solve(problem.pump @ z[:n])
+        w = solve(problem.pump_times(z[:n]))
         schur = tp - c @ w
 
         def apply(r):

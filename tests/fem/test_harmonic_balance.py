@@ -57,8 +57,27 @@ def test_the_residual_is_the_galerkin_projection_of_the_plates_own_force(model):
     got = hb.residual(x)
     assert np.linalg.norm(got - expected) < 1e-9 * np.linalg.norm(expected)
     # the stretching matters at this size (the test is not linear algebra only)
-    lin = hb.linear @ x
+    lin = hb.linear_times(x)
     assert np.linalg.norm(got - lin) > 1e-3 * np.linalg.norm(expected)
+
+
+def test_the_preconditioners_blocks_are_the_linear_part_and_the_geometric_stiffness(model):
+    """Assembled from its blocks with every coupling kept, the preconditioner at x = 0 is
+    J_lin, the operator the residual applies without assembling it (Σ_m A_m X S_mᵀ); at
+    an orbit it adds a symmetric geometric stiffness. The default keeps no block between
+    harmonics (each harmonic's cosine and sine together)."""
+    hb = HarmonicBalance.of_modal(model, (1, 3, 5))
+    v = _random_orbit(model, hb, 3)
+    full = hb.preconditioner_matrix(np.zeros(hb.size), reach=None)
+    assert np.linalg.norm(full @ v - hb.linear_times(v)) < 1e-12 * np.linalg.norm(hb.linear_times(v))
+    x = _random_orbit(model, hb, 1)
+    geo = hb.preconditioner_matrix(x, reach=None) - full
+    assert abs(geo - geo.T).max() < 1e-12 * abs(geo).max() and abs(geo).max() > 0
+    own = hb.preconditioner_matrix(x).tocoo()
+    harmonic = lambda i: (i // hb.n) // 2  # noqa: E731 — unknowns column by column
+    assert np.all(harmonic(own.row) == harmonic(own.col))
+    whole = hb.preconditioner_matrix(x, reach=None)   # the blocks it keeps are the whole's
+    assert abs(whole.multiply(own != 0) - own).max() < 1e-12 * abs(own).max()
 
 
 def test_the_jacobian_is_exact(model):
