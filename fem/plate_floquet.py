@@ -15,28 +15,18 @@ def projected_tangents(orbit: HarmonicOrbit, phi: np.ndarray, ts) -> np.ndarray:
     along ``orbit`` (K_lin(t) plus the stretching's derivative at y(t)) on the span of
     ``phi``, symmetrised (it is symmetric up to round-off).
 
-    The stretching state of y(t) is condensed once for all times (one in-plane solve with
-    a right-hand side per time) and shared by the m directions at each time, so each time
-    costs one in-plane solve of m right-hand sides, the derivative's."""
+    K_lin(t) = K0 + δ′(cos g K_c − sin g K_s) is projected once, its three parts; the
+    stretching's part comes as Gram matrices of the points' fields
+    (:meth:`VonKarmanPlate.projected_stretching_tangents`): one in-plane solve of m
+    right-hand sides a time."""
     p, plate = orbit.problem, orbit.problem.plate
     ts = np.asarray(ts)
-    state = plate.stretching(orbit.sample(ts)) if plate.nonlinear else None
-    kq = []
-    for k, t in enumerate(ts):
-        kphi = p.linear_stiffness(t) @ phi
-        if plate.nonlinear:
-            kphi = kphi + plate.stretching_derivative(None, phi, _column(state, k))
-        kq.append(phi.T @ kphi)
-    kq = np.array(kq)
+    k0, kc, ks = (phi.T @ (k @ phi) for k in (plate.k_lin0, plate.k_cos, plate.k_sin))
+    g = np.array([plate.modulation.phase(t) for t in ts])[:, None, None]
+    kq = k0 + p.delta_prime * (np.cos(g) * kc - np.sin(g) * ks)
+    if plate.nonlinear:
+        kq = kq + plate.projected_stretching_tangents(orbit.sample(ts), phi)
     return 0.5 * (kq + kq.transpose(0, 2, 1))
-
-
-def _column(state, k: int):
-    """Column k of a batched ``stretching`` state, kept 2-D so that it multiplies m
-    directions by broadcasting: (∇w, E, hC:E) of one state."""
-    wx, wy, e, n = state
-    return (wx[:, k:k + 1], wy[:, k:k + 1], tuple(a[:, k:k + 1] for a in e),
-            tuple(a[:, k:k + 1] for a in n))
 
 
 def floquet_multipliers(orbit: HarmonicOrbit, phi: np.ndarray, rtol: float = 1e-10) -> np.ndarray:

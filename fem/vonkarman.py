@@ -250,6 +250,31 @@ class VonKarmanPlate:
         dn = self.membrane_resultants(*de)
         return self._gradient_force(vx, vy, *n) + self._gradient_force(wx, wy, *dn)
 
+    def projected_stretching_tangents(self, y: np.ndarray, phi: np.ndarray) -> np.ndarray:
+        """Φᵀ d f_nl(y_k) Φ for each column y_k of ``y``, (k, m, m): the exact condensed
+        stretching tangent on the span of ``phi`` without applying it to Φ.
+
+        Geometric part ∫ N ∇φ_i·∇φ_j; material part ∫ e_i : hC E_j with e_j = ∇w⊙∇φ_j and
+        E_j its condensed strain, which (the condensation being hC-orthogonal) is
+        ∫ e_i : hC e_j − L_iᵀ K_uu⁻¹ L_j, L_j the in-plane load of hC e_j: one in-plane
+        solve of m right-hand sides a state, and no products back onto the mesh.
+        """
+        vx, vy = self.gx @ phi, self.gy @ phi
+        wx, wy, _, (n11, n22, n12) = self.stretching(y)
+        dx = self.dx[:, None]
+        out = []
+        for k in range(y.shape[1]):
+            a, b = wx[:, k:k + 1], wy[:, k:k + 1]
+            cross = vx.T @ (dx * n12[:, k:k + 1] * vy)
+            geo = (vx.T @ (dx * n11[:, k:k + 1] * vx) + vy.T @ (dx * n22[:, k:k + 1] * vy)
+                   + cross + cross.T)
+            e = (a * vx, b * vy, a * vy + b * vx)
+            s = self.membrane_resultants(*e)
+            load = self.inplane.load(dx, *s)
+            direct = sum(e[i].T @ (dx * s[i]) for i in range(3))
+            out.append(geo + direct - load.T @ self.solve_inplane(load))
+        return np.array(out)
+
     # --- the problem interface ------------------------------------------------
     def force(self, y: np.ndarray, t: float) -> np.ndarray:
         """Internal force f(y, t) = ∂U/∂y."""

@@ -113,6 +113,17 @@ def _peak_nm(orbit):
     return np.array(periodic_maxima(orbit.problem.plate.probe @ orbit.sample(t) * 1e3))
 
 
+def test_the_projected_stretching_tangent_is_the_tangent_applied_to_the_basis(model):
+    """Φᵀ d f_nl(y) Φ as Gram matrices of the points' fields (what the Floquet multipliers
+    take) against Φᵀ of the condensed tangent applied to each column of Φ."""
+    hb = HarmonicBalance.of_modal(model, (1, 3))
+    plate, phi = hb.plate, model.phi[:, :8]
+    y = hb.at_samples(_random_orbit(model, hb, 4))[:, :3]
+    gram = plate.projected_stretching_tangents(y, phi)
+    applied = np.array([phi.T @ plate.stretching_derivative(y[:, k:k + 1], phi) for k in range(3)])
+    assert np.abs(gram - applied).max() < 1e-12 * np.abs(applied).max()
+
+
 @pytest.mark.slow
 def test_the_full_plate_orbit_lies_on_the_modal_one_and_converges_in_harmonics(model, start,
                                                                                orbits):
