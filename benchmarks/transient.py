@@ -72,6 +72,7 @@ def main():
            "newton_iterations_per_step": round(n["mean_iterations"], 2),
            "steps_per_period": full_cfg.steps_per_period, "run_duration_us": args.duration_us,
            "run_steps": full.meta["steps"], "run_wall_s": round(full_s, 1),
+           "run_newton_iterations_per_step": round(full.meta["newton"]["mean_iterations"], 3),
            "run_steady_amplitude_nm": full.meta["results"]["steady_amplitude_nm"]}
     print(json.dumps(out))
 

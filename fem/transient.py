@@ -31,6 +31,9 @@ BLOW_UP_UM = 1.0
 SLOW_ITERATIONS = 8      # refactorise the step matrix when a step needs more
 MAX_HALVINGS = 5         # a failing step is cut down to Δt/32 before the run fails
 RETRY_CHEAP_AFTER = 200  # steps on the exact tangent before the cheap matrix is tried again
+CALIBRATE_EVERY = 16     # a step on the plain update rule, measuring the contraction
+CONTRACTION_SAFETY = 2.0  # the contraction used: this times the largest of the last samples
+CONTRACTION_SAMPLES = 4
 STATS = ("steps", "iterations", "max_iterations", "factorizations", "cut_steps")
 CHECKPOINT_WALL_S = 120.0   # a checkpoint at least this often in wall time, whatever the µs
 
@@ -81,6 +84,11 @@ class _Samples:
 class _Stepper:
     """The stepping loop's state: integrator state, frozen factorisation, statistics.
 
+    Newton starts from the quadratic through the last three states (their step Δt) and
+    stops on the error it leaves, θ/(1 − θ)·|Δx|, with θ the frozen matrix's contraction
+    measured by every ``CALIBRATE_EVERY``-th step (on the plain update rule) and taken
+    ``CONTRACTION_SAFETY`` times its largest recent value (docs/performance.md).
+
     A step whose Newton iteration fails (or needs many iterations) is retried with the
     exact condensed tangent at the current state, then cut in halves (down to Δt/2⁵),
     each part with its own factorisation; only then does the run fail, with the reason.
@@ -90,12 +98,15 @@ class _Stepper:
         self.sim, self.model, self.integ, self.dt = sim, sim.model, sim.integrator, sim.dt
         self.stats = NewtonStats()
         self.robust_steps = None      # steps since the exact tangent was last needed
+        self.history = []             # (t, x) of the last states
+        self.samples = []             # the frozen matrix's measured contractions
 
     def factorize(self, y, t, dt=None, robust: bool = False):
         self.stats.factorizations += 1
         tangent = self.sim.plate.tangent(y, t, exact=True) if robust else None
         self.factor = self.integ.factorize(self.model, y, t, dt or self.dt, Factorized, tangent)
         self.fact_at = (t, y.copy())
+        self.samples = []             # a new matrix contracts at its own rate
 
     def start(self):
         sim = self.sim
@@ -105,13 +116,29 @@ class _Stepper:
                                      sim.initial_acceleration(y0, v0, mass_solve))
         self.factorize(np.zeros_like(y0), sim.t0)
 
-    def _try(self, state, dt, tol, refactorize: bool):
+    def predictor(self):
+        """x at t + Δt extrapolated by the quadratic through the last three states, where
+        they are Δt apart and end at the current one; else None (start from x_n)."""
+        h = self.history
+        if len(h) < 3 or h[-1][0] != self.state.t or \
+                not np.allclose(np.diff([t for t, _ in h]), self.dt, rtol=1e-9, atol=0):
+            return None
+        return 3 * (h[2][1] - h[1][1]) + h[0][1]
+
+    def contraction(self):
+        """θ for the error-estimate stop, or None where this step is to measure it."""
+        if not self.samples or self.stats.steps % CALIBRATE_EVERY == 0:
+            return None
+        return CONTRACTION_SAFETY * max(self.samples)
+
+    def _try(self, state, dt, tol, refactorize: bool, predictor=None, contraction=None):
         try:
             # a diverging iterate overflows on its way to the StepFailure it ends in
             with np.errstate(over="ignore", invalid="ignore"):
                 if refactorize:
                     self.factorize(state.x, state.t, dt, robust=True)
-                return self.integ.step(self.model, state, dt, self.factor, tol)
+                return self.integ.step(self.model, state, dt, self.factor, tol,
+                                       predictor=predictor, contraction=contraction)
         except (StepFailure, FactorizationError):
             return None
 
@@ -133,11 +160,13 @@ class _Stepper:
 
     def step(self, tol: float) -> list[State]:
         """One step of Δt: the states it ends in (several where it had to be cut)."""
-        new = self._try(self.state, self.dt, tol, False) or \
+        theta = self.contraction()
+        new = self._try(self.state, self.dt, tol, False, self.predictor(), theta) or \
             self._try(self.state, self.dt, tol, True)
         states = [new] if new is not None else self._cut(tol)
         for s in states:
             self.stats.record(s.iterations)
+            self.history = (self.history + [(s.t, s.x)])[-3:]
         last = states[-1]
         if len(states) > 1 or last.iterations > SLOW_ITERATIONS:
             self.factorize(last.x, last.t, robust=True)
@@ -148,6 +177,8 @@ class _Stepper:
             if self.robust_steps >= RETRY_CHEAP_AFTER:
                 self.factorize(last.x, last.t)
                 self.robust_steps = None
+        if theta is None and new is not None and new.contraction is not None:
+            self.samples = (self.samples + [new.contraction])[-CONTRACTION_SAMPLES:]
         return states
 
 
@@ -162,6 +193,9 @@ def _save_checkpoint(paths, cfg, st: _Stepper, step, traces, snaps):
     s = st.state
     arrays = dict(t=s.t, x=s.x, v=s.v, a=s.a, step=step, w_out=traces.values,
                   fact_t=st.fact_at[0], fact_y=st.fact_at[1],
+                  history_t=np.array([t for t, _ in st.history]),
+                  history_x=np.array([x for _, x in st.history]),
+                  contractions=np.array(st.samples, dtype=float),
                   **{f"stats_{k}": getattr(st.stats, k) for k in STATS})
     if snaps is not None:
         arrays["w_snap"] = snaps.values
@@ -178,6 +212,9 @@ def _restore(paths, cfg, st: _Stepper, traces, snaps) -> int:
         setattr(st.stats, k, int(c.get(f"stats_{k}", 0)))
     st.stats.factorizations -= 1          # the rebuild below counts again
     st.factorize(c["fact_y"], float(c["fact_t"]))
+    if "history_t" in c:                  # the predictor's states and the contractions
+        st.history = [(float(t), x.copy()) for t, x in zip(c["history_t"], c["history_x"])]
+        st.samples = [float(v) for v in c["contractions"]]
     return int(c["step"])
 
 

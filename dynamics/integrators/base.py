@@ -3,8 +3,8 @@
 An integrator steps a :class:`dynamics.SecondOrderModel` M ẍ + C ẋ + f(x, t) = 0: the
 Newton matrix is built from the model's ``tangent`` (an approximation of ∂f/∂x),
 factorised, and reused across iterations and steps until convergence slows. Newton
-stops when the update is below ``tol`` relative to the state in the norm weighted by
-the model's ``norm_weights``.
+stops when the update, or the error it leaves (given the iteration's contraction), is
+below ``tol`` relative to the state in the norm weighted by the model's ``norm_weights``.
 """
 from __future__ import annotations
 
@@ -30,6 +30,7 @@ class State:
     v: np.ndarray
     a: np.ndarray | None      # None: not kept (the modal model's end state)
     iterations: int = 0
+    contraction: float | None = None   # largest |Δx_k|/|Δx_k−1| seen from k = 3 on
 
 
 @dataclass
@@ -107,24 +108,31 @@ class Integrator(ABC):
         return LowRankUpdated(solve, corr.basis, (1 - am) / (beta * dt * dt) * corr.c)
 
     def step(self, model, s: State, dt: float, factor, tol: float = 1e-8,
-             max_iterations: int = 25) -> State:
+             max_iterations: int = 25, predictor=None, contraction: float | None = None) -> State:
         """One step from ``s``; ``factor`` solves with the (frozen) step matrix.
 
-        Newton on x_{n+1}; the equation is taken at t_{n+1−α_f} with the
-        accelerations at n+1−α_m (Chung–Hulbert). Raises :class:`StepFailure`.
+        Newton on x_{n+1} from ``predictor`` (default x_n); the equation is taken at
+        t_{n+1−α_f} with the accelerations at n+1−α_m (Chung–Hulbert). It stops when an
+        update is below ``tol`` of the state or, given the iteration's ``contraction``
+        θ (a bound of |Δx_k+1|/|Δx_k|), when the error it leaves, θ/(1 − θ)·|Δx|, is.
+        The state returned carries the contraction measured in this step (from the
+        third update on: the second mostly measures the low modes, which the step
+        matrix resolves far better than the mesh modes). Raises :class:`StepFailure`.
         """
         am, af, beta, gamma = self.coefficients()
         x_n, v_n, a_n = s.x, s.v, s.a
         base = x_n + dt * v_n + dt * dt * (0.5 - beta) * a_n
-        # predictor x_{n+1} = x_n: with the trapezoidal rule the stiff mesh modes keep
+        # default x_{n+1} = x_n: with the trapezoidal rule the stiff mesh modes keep
         # velocities and accelerations of size ω_max x, ω_max² x, and a Taylor predictor
         # would inject them (amplified by (ω_maxΔt)²) into the nonlinear residual
-        x = x_n.copy()
+        x = x_n.copy() if predictor is None else np.array(predictor, dtype=float)
         t_mid = s.t + (1 - af) * dt
         mass_damping, corr, wts = model.mass_damping, model.inertia_correction, model.norm_weights
         norm = lambda z: np.sqrt(wts @ (z * z))  # noqa: E731
         # relative to the state, or to its motion over a step where it passes through 0
         scale = max(norm(x_n), dt * norm(v_n), 1e-300)
+        theta = 1.0 if contraction is None else min(float(contraction), 1.0)
+        last, slow = None, None
         for it in range(1, max_iterations + 1):
             a = (x - base) / (beta * dt * dt)
             v = v_n + dt * ((1 - gamma) * a_n + gamma * a)
@@ -141,12 +149,16 @@ class Integrator(ABC):
             x = x + dx
             if not np.all(np.isfinite(dx)):
                 raise StepFailure(f"non-finite Newton update at t = {s.t:.6g}")
-            if norm(dx) <= tol * scale:
+            size = norm(dx)
+            if it >= 3 and last > 0:
+                slow = max(slow or 0.0, size / last)
+            last = size
+            if size <= tol * scale or theta * size <= (1 - theta) * tol * scale:
                 a = (x - base) / (beta * dt * dt)
                 v = v_n + dt * ((1 - gamma) * a_n + gamma * a)
-                return State(s.t + dt, x, v, a, it)
+                return State(s.t + dt, x, v, a, it, slow)
         raise StepFailure(f"Newton did not converge in {max_iterations} iterations at "
-                          f"t = {s.t:.6g} (last relative update {norm(dx) / scale:.2e})")
+                          f"t = {s.t:.6g} (last relative update {size / scale:.2e})")
 
     def describe(self) -> dict:
         """Name and coefficients, for RUN.json."""

@@ -232,8 +232,12 @@ def test_continuation_reproduces_the_uninterrupted_run(sim, tmp_path):
     assert rest.time_us[0] == pytest.approx(more.t0)
     assert np.allclose(rest.w_nm[:, 0], 1e3 * (s.plate.probe @ head.final_state.x), rtol=1e-12)
     assert rest.final_state.t == pytest.approx(full.final_state.t, rel=1e-12)
+    # in the kinetic norm the Newton tolerance is stated in (the light slope and curvature
+    # dofs of the Argyris element carry the few steps' Newton errors that the two runs,
+    # starting their predictors apart, leave: 1.1e-8 of max |x| there, 6e-11 in this norm)
+    norm = lambda z: np.sqrt(s.plate.norm_weights @ (z * z))  # noqa: E731
     for a, b in ((rest.final_state.x, full.final_state.x), (rest.final_state.v, full.final_state.v)):
-        assert np.allclose(a, b, rtol=0, atol=1e-9 * np.abs(b).max())
+        assert norm(a - b) < 1e-9 * norm(b)
     # another Γ continues the pump phase where the first run left it
     _, other = _with(s, duration_us=0.1, gamma_rad_per_us=1.01 * s.gamma,
                      initial_run=str(tmp_path / "first.npz"))
@@ -256,7 +260,7 @@ def test_config_validation():
 
 @pytest.mark.slow
 def test_coarse_delta_prime_01_grows_saturates_and_ends_chiral(sim, tmp_path):
-    # newton_tol 1e-5: 3.56 iterations a step against 4.28 at 1e-6 (the first 2 µs), far
+    # newton_tol 1e-5: 2.84 iterations a step against 3.60 at 1e-6 (the first 2 µs), far
     # inside what is asserted
     cfg, s = _with(sim, delta_prime=0.1, q_factor=100.0, initial="ccw", initial_amplitude_nm=0.5,
                    duration_us=16.0, steps_per_period=20, frequency_correction=True,
