@@ -1,14 +1,21 @@
-"""Inexact Newton with preconditioned GMRES for large residuals R(x) = 0.
+"""Inexact Newton with a preconditioned Krylov solver for large residuals R(x) = 0.
 
 Written once for any residual whose Jacobian is only available as its action
 (``jacobian(x)`` returns a :class:`scipy.sparse.linalg.LinearOperator`) and that has a
 cheap approximate Jacobian to factorise (``preconditioner(x)`` returns a solve): the
-harmonic balance of the full plate (:mod:`fem.harmonic_balance`). GMRES (scipy) solves
-each Newton correction to a relative tolerance that tightens as the residual falls
-(Eisenstat–Walker, choice 2), so the first iterations are cheap and the last ones
-quadratic; a step that raises the residual is halved (up to four times). The
-preconditioner is rebuilt only when GMRES needs more than ``refresh_after`` iterations
-(a chord in the preconditioner, exact Newton in the Jacobian).
+harmonic balance of the full plate (:mod:`fem.harmonic_balance`). A Krylov solver
+(scipy) solves each Newton correction to a relative tolerance that tightens as the
+residual falls (Eisenstat–Walker, choice 2), so the first iterations are cheap and the
+last ones quadratic; a step that raises the residual is halved (up to four times). The
+preconditioner is rebuilt only when a correction needs more than ``refresh_after``
+Jacobian products (a chord in the preconditioner, exact Newton in the Jacobian).
+
+The solver is GCROT(m, k) (``gcrotmk``), which carries ``recycle`` vectors of the space
+that converged slowest from one Newton step to the next (their images are recomputed
+with the new Jacobian): the slow directions of the preconditioned plate Jacobian (near
+resonance, near a fold) persist along a solve. On the `paper` continuation it takes
+534 Jacobian products where GMRES takes 782, the points at the 1:3 loop 15.7 and 12.3 s
+against 26.9 and 17.1 s (docs/performance.md). ``recycle = 0`` is restarted GMRES.
 """
 from __future__ import annotations
 
@@ -16,7 +23,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.sparse.linalg import LinearOperator, gmres
+from scipy.sparse.linalg import LinearOperator, gcrotmk, gmres
 
 
 @dataclass(frozen=True)
@@ -26,7 +33,7 @@ class NewtonKrylovResult:
     x: np.ndarray
     residual: float                 # ‖R(x)‖ / scale at the end
     iterations: int                 # Newton iterations
-    krylov_iterations: list = field(default_factory=list)   # GMRES iterations per Newton step
+    krylov_iterations: list = field(default_factory=list)   # Jacobian products per Newton step
     preconditioners: int = 0        # factorisations built
     converged: bool = False
     wall_s: float = 0.0
@@ -35,8 +42,8 @@ class NewtonKrylovResult:
 
 def newton_krylov(residual, jacobian, preconditioner, x0: np.ndarray, scale: float,
                   tol: float = 1e-10, step_tol: float = 1e-9, norm=None,
-                  max_iterations: int = 20, restart: int = 200, max_krylov: int = 600,
-                  refresh_after: int = 60, progress=None) -> NewtonKrylovResult:
+                  max_iterations: int = 20, restart: int = 60, max_krylov: int = 600,
+                  refresh_after: int = 60, recycle: int = 10, progress=None) -> NewtonKrylovResult:
     """Solve R(x) = 0 from ``x0``.
 
     Parameters
@@ -50,15 +57,20 @@ def newton_krylov(residual, jacobian, preconditioner, x0: np.ndarray, scale: flo
     scale
         The size residuals are measured against (``residual`` reports ‖R‖/scale).
     tol, step_tol
-        Converged when ‖R‖ ≤ tol·scale, or when a Newton step that GMRES solved changes x
+        Converged when ‖R‖ ≤ tol·scale, or when a Newton step the Krylov solver solved changes x
         by less than step_tol·‖x‖ (in ``norm``): the residual's floor is the round-off of
         the stiff operator it is made of.
     norm
         The norm of steps and states (default Euclidean).
+    restart, max_krylov
+        Inner iterations of a cycle, and Jacobian products a correction may take.
     refresh_after
-        Rebuild the preconditioner at the current x when GMRES needed more iterations.
+        Rebuild the preconditioner at the current x when a correction needed more
+        Jacobian products.
+    recycle
+        Krylov vectors carried between Newton steps (GCROT(restart, recycle)); 0: GMRES.
     progress
-        Called with (iteration, relative residual, GMRES iterations) after each step.
+        Called with (iteration, relative residual, Jacobian products) after each step.
     """
     t_wall = time.perf_counter()
     norm = np.linalg.norm if norm is None else norm
@@ -66,15 +78,20 @@ def newton_krylov(residual, jacobian, preconditioner, x0: np.ndarray, scale: flo
     r = residual(x)
     history = [float(np.linalg.norm(r) / scale)]
     solve_p, built = preconditioner(x), 1
-    krylov, eta, converged, it = [], 1e-3, history[-1] <= tol, 0
+    krylov, eta, converged, it, carried = [], 1e-3, history[-1] <= tol, 0, []
     while not converged and it < max_iterations:
         it += 1
-        jac = jacobian(x)
-        count = _Counter()
+        jac = _Counted(jacobian(x))
         m = LinearOperator(jac.shape, matvec=solve_p, dtype=float)
-        dx, info = gmres(jac, -r, rtol=eta, restart=restart, maxiter=max(1, max_krylov // restart),
-                         M=m, callback=count, callback_type="pr_norm")
-        krylov.append(count.n)
+        cycles = max(1, max_krylov // restart)
+        if recycle:
+            carried = [(None, u) for _, u in carried]    # C = J U again with this J
+            dx, info = gcrotmk(jac, -r, rtol=eta, atol=0.0, maxiter=cycles, M=m, m=restart,
+                               k=recycle, CU=carried)
+        else:
+            dx, info = gmres(jac, -r, rtol=eta, restart=restart, maxiter=cycles, M=m)
+        count = jac.products
+        krylov.append(count)
         # backtrack while the step raises the residual (far from the root, at a fold)
         lam, r_old = 1.0, np.linalg.norm(r)
         while True:
@@ -86,7 +103,7 @@ def newton_krylov(residual, jacobian, preconditioner, x0: np.ndarray, scale: flo
         dx, x, r = lam * dx, trial, r_trial
         history.append(float(np.linalg.norm(r) / scale))
         if progress:
-            progress(it, history[-1], count.n)
+            progress(it, history[-1], count)
         small_step = info == 0 and norm(dx) <= step_tol * norm(x)
         converged = history[-1] <= tol or small_step
         if converged:
@@ -97,17 +114,19 @@ def newton_krylov(residual, jacobian, preconditioner, x0: np.ndarray, scale: flo
         # over-solving the last step)
         eta = float(np.clip(max(0.9 * (history[-1] / history[-2]) ** 2,
                                 0.5 * tol / history[-1]), 1e-6, 1e-2))
-        if count.n > refresh_after or info != 0:
+        if count > refresh_after or info != 0:
             solve_p, built = preconditioner(x), built + 1
     return NewtonKrylovResult(x, history[-1], it, krylov, built, bool(converged),
                               time.perf_counter() - t_wall, history)
 
 
-class _Counter:
-    """GMRES's callback: counts its iterations."""
+class _Counted(LinearOperator):
+    """A Jacobian that counts its products (the cost of a correction)."""
 
-    def __init__(self):
-        self.n = 0
+    def __init__(self, jac):
+        super().__init__(dtype=float, shape=jac.shape)
+        self.jac, self.products = jac, 0
 
-    def __call__(self, _):
-        self.n += 1
+    def _matvec(self, v):
+        self.products += 1
+        return self.jac @ v

@@ -16,12 +16,12 @@ The in-plane field is condensed exactly at every sample, so it holds every even
 harmonic, not a truncated set.
 
 Newton–Krylov (:mod:`dynamics.newton_krylov`): the exact Jacobian acts through the
-condensed tangent at the samples (:meth:`VonKarmanPlate.stretching_derivative`); GMRES
-is preconditioned by each harmonic's block of J_lin plus the geometric stiffness of the
-sampled stretching resultants, factorised by PARDISO (LU). It leaves out the couplings
-between harmonics and the condensed material part of the stretching tangent, so GMRES
-needs tens of iterations, not the ~800 that unpreconditioned shooting would
-(docs/steady_fem.md).
+condensed tangent at the samples (:meth:`VonKarmanPlate.stretching_derivative`); the
+Krylov solver is preconditioned by each harmonic's block of J_lin plus the geometric
+stiffness of the sampled stretching resultants, factorised by PARDISO (LU). It leaves
+out the couplings between harmonics and the condensed material part of the stretching
+tangent, so a correction takes tens of Jacobian products, not the ~800 that
+unpreconditioned shooting would (docs/steady_fem.md).
 
 Time t = 0 is the pump's phase origin (:class:`fem.vonkarman.Modulation`).
 """
