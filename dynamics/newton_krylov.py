@@ -14,8 +14,8 @@ The solver is GCROT(m, k) (``gcrotmk``), which carries ``recycle`` vectors of th
 that converged slowest from one Newton step to the next (their images are recomputed
 with the new Jacobian): the slow directions of the preconditioned plate Jacobian (near
 resonance, near a fold) persist along a solve. On the `paper` continuation it takes
-534 Jacobian products where GMRES takes 782, the points at the 1:3 loop 15.7 and 12.3 s
-against 26.9 and 17.1 s (docs/performance.md). ``recycle = 0`` is restarted GMRES.
+534 Jacobian products where GMRES(200) took 775, the points at the 1:3 loop 15.7 and
+12.3 s against 26.9 and 17.1 s (docs/performance.md). ``recycle = 0`` is restarted GMRES.
 """
 from __future__ import annotations
 
