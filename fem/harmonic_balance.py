@@ -239,11 +239,10 @@ class HarmonicBalance:
 
         The default, 0, couples each harmonic's cosine and sine only (the damping, the
         pump's parametric self-coupling of the first harmonic) and leaves the couplings
-        between harmonics to GMRES: on `paper` its factor holds 4.6× fewer entries than
-        the block-tridiagonal one (``reach = 2``), for 14 and 17 GMRES iterations against
-        8 and 9 (docs/performance.md)."""
-        p, e, k = self.plate, self._e, self.basis.size
-        h = np.repeat(self.basis.harmonics, 2)
+        between harmonics to the Krylov solver: on `paper` its factor holds 4.6× fewer
+        entries than the block-tridiagonal one (``reach = 2``), for 14 and 17 GMRES
+        iterations against 8 and 9 (docs/performance.md)."""
+        p, e, k, h = self.plate, self._e, self.basis.size, np.repeat(self.basis.harmonics, 2)
         ops, d = p.operators, self.delta_prime
         weights = {"mass": 1.0, "damping": 1.0, "k0": 1.0, "k_cos": d, "k_sin": d}
         stretched = p.nonlinear and np.any(x)
@@ -251,17 +250,18 @@ class HarmonicBalance:
             _, _, _, (n11, n22, n12) = p.stretching(self.at_samples(x))
             g = sparse.vstack([p.gx, p.gy]).tocsr()
             w = (2.0 / self.basis.samples) * p.dx[:, None]
-        blocks, geo = [[None] * k for _ in range(k)], {}
-        for i, j in ((i, j) for i in range(k) for j in range(k)
-                     if reach is None or abs(h[i] - h[j]) <= reach):
+        blocks, geo = [[None] * k for _ in range(k)], {}   # geo: the symmetric part, once
+        for i, j in [(i, j) for i in range(k) for j in range(k)
+                     if reach is None or abs(h[i] - h[j]) <= reach]:
             blk = sum(wt * self._s[m][i, j] * getattr(ops, m) for m, wt in weights.items()
                       if self._s[m][i, j] != 0.0)
-            if stretched and (j, i) not in geo:       # the geometric part is symmetric
-                a11, a22, a12 = ((n @ (e[:, i] * e[:, j])) * w[:, 0] for n in (n11, n22, n12))
-                geo[i, j] = g.T @ sparse.bmat([[sparse.diags(a11), sparse.diags(a12)],
-                                               [sparse.diags(a12), sparse.diags(a22)]]) @ g
             if stretched:
-                blk = blk + geo.get((i, j), geo.get((j, i)))
+                key = (min(i, j), max(i, j))
+                if key not in geo:
+                    a11, a22, a12 = ((n @ (e[:, i] * e[:, j])) * w[:, 0] for n in (n11, n22, n12))
+                    geo[key] = g.T @ sparse.bmat([[sparse.diags(a11), sparse.diags(a12)],
+                                                  [sparse.diags(a12), sparse.diags(a22)]]) @ g
+                blk = blk + geo[key]
             blocks[i][j] = None if np.isscalar(blk) else sparse.csr_matrix(blk)
         for i in range(k):          # bmat needs a matrix in every block row and column
             if blocks[i][i] is None:
@@ -270,7 +270,7 @@ class HarmonicBalance:
 
     def preconditioner(self, x: np.ndarray):
         """A solve with the factorised :meth:`preconditioner_matrix` at x (PARDISO without
-        weighted matching: GMRES corrects its solves; docs/performance.md)."""
+        weighted matching: the Krylov solver corrects its solves; docs/performance.md)."""
         return Factorized(self.preconditioner_matrix(x), symmetric=False, matching=False).solve
 
     def norm(self, v: np.ndarray) -> float:
