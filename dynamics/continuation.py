@@ -10,7 +10,9 @@ coordinates (Δu/s_u, Δp/s_p, :meth:`BranchProblem.scales`). A step is accepted
 corrector converges and the branch turns by less than ``max_turn_rad`` over it;
 otherwise it is shortened (to a quarter when the corrector fails; towards half the
 largest turn when it turned too far). After an accepted step it grows towards a turn of
-half the largest (at most doubling).
+half the largest (at most doubling). The step that would pass an end of the parameter
+range is shortened to land on it, and corrected at that fixed p (AUTO's ``UZSTOP``): a
+branch asked for on [p_min, p_max] ends at p_max, not at the first point past it.
 
 The turn over a step is the angle θ between the last secant (length s₀) and the new one
 (length s), scaled to the new step: θ·2s/(s₀ + s), the curvature 2θ/(s₀ + s) times s.
@@ -121,20 +123,30 @@ def _turn(problem, last, direction, new) -> tuple[float, float, float]:
     return angle, angle * 2 * ms / (ds + ms), ms
 
 
-def _step(problem, prev, last, h: float, s: ContinuationSettings, min_step: float):
-    """(new point, its step, the turn, the rejected steps) or (None, h, 0, rejected)."""
+def _step(problem, prev, last, h: float, s: ContinuationSettings, min_step: float, bounds):
+    """(new point, its step, the turn, the rejected steps, whether it landed on a bound) or
+    (None, h, 0, rejected, False). A predictor that would leave ``bounds`` is shortened to
+    the bound it crosses and corrected at that fixed p (the direction (0, 1)); where that
+    fails (a fold just before the bound) the shorter steps after it are ordinary ones."""
     dx, dp, ds = _secant(problem, prev, last)
     su, sp = problem.scales(*last)
     rejected = []
     while h >= min_step:
         u_pred, p_pred = last[0] + (h / ds) * dx, last[1] + (h / ds) * dp
+        end = _crossed(bounds, last[1], p_pred)
+        if end is None:
+            direction = (dx / (ds * su), dp / (ds * sp))
+        else:
+            u_pred = last[0] + (end - last[1]) / dp * dx
+            p_pred, direction = end, (np.zeros_like(dx), 1.0)
         try:
-            u, p, its = problem.correct(u_pred, p_pred, dx / (ds * su), dp / (ds * sp),
-                                        (su, sp))
+            u, p, its = problem.correct(u_pred, p_pred, *direction, (su, sp))
         except (RuntimeError, FloatingPointError, np.linalg.LinAlgError) as exc:
             rejected.append(f"step {h:.4g}: {exc}")
             h /= 4              # a stalled corrector costs more than a short step
             continue
+        landed = end is not None and abs(p - end) <= 1e-9 * (bounds[1] - bounds[0])
+        p = end if landed else p    # the fixed-p corrector's round-off in p
         angle, turn, ms = _turn(problem, last, (dx, dp, ds), (u, p))
         if angle > 0.5 * np.pi:             # running back: the corrector left the branch
             rejected.append(f"step {h:.4g}: the secant turned back by {angle:.2f} rad")
@@ -144,18 +156,30 @@ def _step(problem, prev, last, h: float, s: ContinuationSettings, min_step: floa
             rejected.append(f"step {h:.4g}: the branch turned by {turn:.2f} rad over it")
             h *= float(np.clip(0.5 * s.max_turn_rad / turn, 0.1, 0.5))
             continue
-        return (u, p, its), ms, turn, rejected
-    return None, h, 0.0, rejected
+        return (u, p, its), ms, turn, rejected, landed
+    return None, h, 0.0, rejected, False
+
+
+def _crossed(bounds, p: float, p_pred: float):
+    """The bound that the step from p (inside ``bounds``) to p_pred passes, or None."""
+    lo, hi = bounds
+    if p_pred > hi > p:
+        return hi
+    if p_pred < lo < p:
+        return lo
+    return None
 
 
 def continue_branch(problem: BranchProblem, first, second, bounds,
                     settings: ContinuationSettings = ContinuationSettings(), stop=None,
                     progress=None) -> Branch:
     """Follow the branch through the converged points ``first`` and ``second`` ((u, p),
-    a short way apart), in the direction from the first to the second, until a point
-    lies outside ``bounds`` = (p_min, p_max) (it is kept), ``max_points`` are found, no
-    step down to ``min_step`` is accepted, or ``stop(u, p, u_prev, p_prev)`` returns a
-    reason (non-empty). ``progress(point)`` is called with every new
+    a short way apart), in the direction from the first to the second, until it reaches
+    an end of ``bounds`` = (p_min, p_max) (the step that would pass it is shortened to
+    land on it: the last point is at that end), ``max_points`` are found, no step down
+    to ``min_step`` is accepted, or ``stop(u, p, u_prev, p_prev)`` returns a reason
+    (non-empty). A point outside the bounds (a start point there, or a landing that
+    failed where a fold is just before the end) ends the branch too, and is kept. ``progress(point)`` is called with every new
     :class:`BranchPoint` as it is found (not the two given; a long run can write its
     points as it goes).
     """
@@ -171,13 +195,14 @@ def continue_branch(problem: BranchProblem, first, second, bounds,
             branch.stop_reason = "left the parameter range"
             break
         prev, last = ((q.u, q.parameter) for q in branch.points[-2:])
-        new, ms, turn, rejected = _step(problem, prev, last, h, s, min_step)
+        new, ms, turn, rejected, landed = _step(problem, prev, last, h, s, min_step, bounds)
         if new is None:
             branch.stop_reason = rejected[-1] if rejected else "no step accepted"
             branch.stuck = True
             break
         _record(branch, problem, new[0], new[1], new[2], ms, rejected, progress)
         why = stop(new[0], new[1], *last) if stop else ""
+        why = why or ("reached the end of the parameter range" if landed else "")
         if why:
             branch.stop_reason = why
             break

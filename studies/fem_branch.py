@@ -71,6 +71,7 @@ def _branch_row(family, orbit, modal_rows, modal_curve, wall_s, rejected=()) -> 
             "third_harmonic_nm": read.third_harmonic_nm[0]
             if 3 in orbit.problem.basis.harmonics else None,
             "iterations": orbit.iterations, "residual": orbit.residual,
+            "jacobian_products": int(sum(orbit.krylov_iterations)),
             "rejected_steps": len(rejected), "wall_s": wall_s}
 
 
@@ -139,18 +140,20 @@ def fem_continuation(mesh: str, p_from: float, p_to: float, start: float | None 
         if progress:
             progress(rows[-1])
 
-    ends, first = [], 0
+    ends, first, fem_folds = [], 0, []
     if until_fold:     # from a few modal points before the modal fold, at their spacing
         from dynamics.continuation import turns
 
         first = max((turns([r["parameter"] for r in curve["rows"]]) or [5])[0] - 5, 0)
         step = arc[first + 1] - arc[first]
-    for i in (first, min(int(np.searchsorted(arc, arc[first] + step - 1e-12)), len(arc) - 1)):
+    second = min(int(np.searchsorted(arc, arc[first] + step - 1e-12)), len(arc) - 1)
+    for i in (first, second):
         ends.append(_corrected_modal_point(model, kept, orbit_at, modal_curve, i))
         record(ends[-1])
-    bounds = (min(p_from, p_to) * (1 - 1e-9), max(p_from, p_to) * (1 + 1e-9))
-    fem_folds = []
-    if bounds[0] <= ends[-1].problem.delta_prime <= bounds[1]:
+    # the branch lands on the range's far end; none where the modal one is there already
+    bounds = (min(p_from, p_to), max(p_from, p_to))
+    if second < len(arc) - 1 and \
+            bounds[0] * (1 - 1e-9) <= ends[-1].problem.delta_prime <= bounds[1] * (1 + 1e-9):
         # no Floquet inside the engine: record takes each kept point's multipliers once
         plate = HarmonicBranch(ends[-1].problem)
         followed = continue_branch(plate, *orbit_pair(*ends), bounds,

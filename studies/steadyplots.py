@@ -157,7 +157,8 @@ FEM_COLUMNS = ("parameter", "modal_parameter", "amplitude_nm", "modal_amplitude_
                "fundamental_nm", "modal_fundamental_nm", "centroid_fundamental_spread",
                "curve_distance", "stable",
                "modal_stable", "max_multiplier_abs", "modal_max_multiplier_abs",
-               "third_harmonic_nm", "iterations", "residual", "rejected_steps", "wall_s")
+               "third_harmonic_nm", "iterations", "jacobian_products", "residual", "rejected_steps",
+               "wall_s")
 
 
 def write_fem_curve_csv(path, result: dict) -> Path:

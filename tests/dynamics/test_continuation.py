@@ -73,3 +73,18 @@ def test_folds_are_the_vertices_where_the_parameter_turns():
     p = 0.3 - 0.1 * (s - 0.05) ** 2                        # one turn at p = 0.3
     assert folds(p, s) == [pytest.approx(0.3, rel=1e-12)]
     assert folds(s, s) == []
+
+
+@pytest.mark.parametrize("bounds", [(0.5, 1.5), (0.5, 0.9999)])
+def test_the_branch_ends_on_the_end_of_its_range(bounds):
+    """The step that would pass an end of the range lands on it, on the branch: round the
+    fold down to p = 0.5, or at p = 0.9999 just before the fold, on the near arm."""
+    fold = SharpFold(1e-3)
+    branch = continue_branch(fold, fold.point(-0.2), fold.point(-0.195), bounds,
+                             ContinuationSettings(step=0.03, max_points=400))
+    last = branch.points[-1]
+    assert branch.stop_reason == "reached the end of the parameter range" and not branch.stuck
+    assert last.parameter == bounds[0 if bounds[1] > 1 else 1]
+    assert all(bounds[0] < q.parameter < bounds[1] for q in branch.points[:-1])
+    s = last.u[0] - 1                       # the landed point is the branch's at that p
+    assert fold.p(s) == pytest.approx(last.parameter, abs=1e-12) and (s > 0) == (bounds[1] > 1)

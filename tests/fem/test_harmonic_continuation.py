@@ -25,7 +25,8 @@ def test_the_continued_points_are_the_fixed_delta_prime_solutions():
                              ContinuationSettings(step=0.06, max_points=6),
                              progress=lambda point: found.append(problem.last))
     p = branch.parameters[2:]
-    assert len(found) == len(p) >= 2 and np.all(np.diff([0.103, *p]) > 0) and p[-1] > 0.112
+    assert len(found) == len(p) >= 2 and np.all(np.diff([0.103, *p]) > 0)
+    assert p[-1] == 0.112 and branch.stop_reason == "reached the end of the parameter range"
     assert all(q.step <= 0.06 * (1 + 1e-9) for q in branch.points[2:])
     for orbit in found:
         at = HarmonicBalance(plate, (1, 3), delta_prime=orbit.problem.delta_prime)
