@@ -261,18 +261,23 @@ class VonKarmanPlate:
         """
         vx, vy = self.gx @ phi, self.gy @ phi
         wx, wy, _, (n11, n22, n12) = self.stretching(y)
-        dx = self.dx[:, None]
+        w, zero = self.dx, np.zeros(len(self.dx))
         out = []
         for k in range(y.shape[1]):
-            a, b = wx[:, k:k + 1], wy[:, k:k + 1]
-            cross = vx.T @ (dx * n12[:, k:k + 1] * vy)
-            geo = (vx.T @ (dx * n11[:, k:k + 1] * vx) + vy.T @ (dx * n22[:, k:k + 1] * vy)
-                   + cross + cross.T)
-            e = (a * vx, b * vy, a * vy + b * vx)
-            s = self.membrane_resultants(*e)
-            load = self.inplane.load(dx, *s)
-            direct = sum(e[i].T @ (dx * s[i]) for i in range(3))
-            out.append(geo + direct - load.T @ self.solve_inplane(load))
+            a, b = wx[:, k], wy[:, k]
+            # e_j = e¹ ∂xφ_j + e² ∂yφ_j with e¹ = (a, 0, b), e² = (0, b, a): the geometric
+            # and the direct material part are one 2×2 weight Q a point on (∂xφ, ∂yφ), and
+            # the resultants hC e_j are s¹ ∂xφ_j + s² ∂yφ_j (all weighted by the points' dx)
+            s1 = [w * r for r in self.membrane_resultants(a, zero, b)]
+            s2 = [w * r for r in self.membrane_resultants(zero, b, a)]
+            q11 = w * n11[:, k] + a * s1[0] + b * s1[2]
+            q12 = w * n12[:, k] + a * s2[0] + b * s2[2]
+            q22 = w * n22[:, k] + b * s2[1] + a * s2[2]
+            gram = vx.T @ (q11[:, None] * vx + q12[:, None] * vy) + \
+                vy.T @ (q12[:, None] * vx + q22[:, None] * vy)
+            load = self.inplane.load(1.0, *(p[:, None] * vx + q[:, None] * vy
+                                            for p, q in zip(s1, s2)))
+            out.append(gram - load.T @ self.solve_inplane(load))
         return np.array(out)
 
     # --- the problem interface ------------------------------------------------
