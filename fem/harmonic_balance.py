@@ -38,6 +38,7 @@ from dynamics.bounds import NotConverged
 from dynamics.linsolve import Factorized
 from dynamics.newton_krylov import newton_krylov
 
+from .harmonic_blocks import block_pattern
 from .units import NM_PER_UM
 from .vonkarman import VonKarmanPlate
 
@@ -243,30 +244,28 @@ class HarmonicBalance:
         entries than the block-tridiagonal one (``reach = 2``), for 14 and 17 GMRES
         iterations against 8 and 9 (docs/performance.md)."""
         p, e, k, h = self.plate, self._e, self.basis.size, np.repeat(self.basis.harmonics, 2)
-        ops, d = p.operators, self.delta_prime
+        d = self.delta_prime
         weights = {"mass": 1.0, "damping": 1.0, "k0": 1.0, "k_cos": d, "k_sin": d}
+        pattern = block_pattern(p, tuple(weights))
         stretched = p.nonlinear and np.any(x)
         if stretched:
             _, _, _, (n11, n22, n12) = p.stretching(self.at_samples(x))
-            g = sparse.vstack([p.gx, p.gy]).tocsr()
-            w = (2.0 / self.basis.samples) * p.dx[:, None]
-        blocks, geo = [[None] * k for _ in range(k)], {}   # geo: the symmetric part, once
+            w = (2.0 / self.basis.samples) * p.dx
+        pairs, entries, geo = [], [], {}        # geo: the symmetric part, once
         for i, j in [(i, j) for i in range(k) for j in range(k)
                      if reach is None or abs(h[i] - h[j]) <= reach]:
-            blk = sum(wt * self._s[m][i, j] * getattr(ops, m) for m, wt in weights.items()
+            blk = sum(wt * self._s[m][i, j] * pattern.data[m] for m, wt in weights.items()
                       if self._s[m][i, j] != 0.0)
             if stretched:
                 key = (min(i, j), max(i, j))
                 if key not in geo:
-                    a11, a22, a12 = ((n @ (e[:, i] * e[:, j])) * w[:, 0] for n in (n11, n22, n12))
-                    geo[key] = g.T @ sparse.bmat([[sparse.diags(a11), sparse.diags(a12)],
-                                                  [sparse.diags(a12), sparse.diags(a22)]]) @ g
+                    geo[key] = pattern.geometric(*((n @ (e[:, i] * e[:, j])) * w
+                                                   for n in (n11, n22, n12)))
                 blk = blk + geo[key]
-            blocks[i][j] = None if np.isscalar(blk) else sparse.csr_matrix(blk)
-        for i in range(k):          # bmat needs a matrix in every block row and column
-            if blocks[i][i] is None:
-                blocks[i][i] = sparse.csr_matrix((self.n, self.n))
-        return sparse.bmat(blocks, format="csr")
+            if not np.isscalar(blk) or i == j:  # a matrix in every block row and column
+                pairs.append((i, j))
+                entries.append(np.broadcast_to(blk, (pattern.nnz,)))
+        return pattern.assemble(pairs, k, entries)
 
     def preconditioner(self, x: np.ndarray):
         """A solve with the factorised :meth:`preconditioner_matrix` at x (PARDISO without
