@@ -93,11 +93,13 @@ class Factorized:
     default, which steadies the pivots of hard indefinite matrices; a preconditioner
     whose solves GMRES corrects goes without it (the paper plate's harmonic-balance
     preconditioner factorises in 3.8 s without against 5.4 s with, its factor 2.6 %
-    smaller).
+    smaller). ``copy=False`` keeps a CSR ``matrix`` itself for the solves (its indices
+    sorted in place) instead of a copy: for a caller that drops its own reference (the
+    harmonic-balance preconditioner of `fine`, 340 MB).
     """
 
     def __init__(self, matrix, backend: str = "auto", symmetric: bool = True,
-                 refine: bool = False, matching: bool = True):
+                 refine: bool = False, matching: bool = True, copy: bool = True):
         matrix = sparse.csr_matrix(matrix)
         if not np.all(np.isfinite(matrix.data)):
             raise FactorizationError("the matrix has non-finite entries")
@@ -108,7 +110,8 @@ class Factorized:
                 pypardiso = _import_pypardiso()
                 self._solver = _pardiso_solver(pypardiso)
                 _set_options(self._solver, 2 if symmetric else 11, refine, matching)
-                self._matrix = sparse.triu(matrix, format="csr") if symmetric else matrix.copy()
+                self._matrix = sparse.triu(matrix, format="csr") if symmetric else \
+                    (matrix.copy() if copy else matrix)
                 self._matrix.sort_indices()
                 try:
                     self._solver.factorize(self._matrix)

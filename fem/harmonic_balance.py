@@ -270,7 +270,8 @@ class HarmonicBalance:
     def preconditioner(self, x: np.ndarray):
         """A solve with the factorised :meth:`preconditioner_matrix` at x (PARDISO without
         weighted matching: the Krylov solver corrects its solves; docs/performance.md)."""
-        return Factorized(self.preconditioner_matrix(x), symmetric=False, matching=False).solve
+        return Factorized(self.preconditioner_matrix(x), symmetric=False, matching=False,
+                          copy=False).solve
 
     def norm(self, v: np.ndarray) -> float:
         """The kinetic (mass-weighted) norm of flat unknowns."""

@@ -56,9 +56,10 @@ class BlockPattern:
         self._keys = np.repeat(np.arange(n, dtype=np.int64), np.diff(self.indptr)) * n \
             + self.indices
         self.data = {m: self._on_pattern(getattr(ops, m)) for m in names}
-        self.element_target = np.full(e_rows.shape, self.nnz)   # padding: a dropped slot
+        self.element_target = np.full(e_rows.shape, self.nnz, dtype=np.int32)  # pads: dropped
         self.element_target[keep] = self._positions(e_rows[keep], e_cols[keep])
-        self._layouts = {}
+        del self._keys                       # only the build needs them
+        self._orders = {}
 
     def _positions(self, r: np.ndarray, c: np.ndarray) -> np.ndarray:
         """Where each (r, c) sits among the pattern's entries (every pair is in it)."""
@@ -79,30 +80,30 @@ class BlockPattern:
 
     def assemble(self, pairs, k: int, entries) -> sparse.csr_matrix:
         """The k × k block matrix with the blocks ``pairs`` ((i, j), each n × n on the
-        pattern) and their entry arrays ``entries`` (in the order of ``pairs``)."""
-        key = (tuple(pairs), k)
-        if key not in self._layouts:
-            self._layouts[key] = self._layout(pairs, k)
-        indptr, indices, gather = self._layouts[key]
-        data = np.concatenate(entries)[gather]
-        return sparse.csr_matrix((data, indices, indptr), (k * self.n, k * self.n))
+        pattern) and their entry arrays ``entries`` (in the order of ``pairs``), filled
+        block row by block row (each row's entries from its blocks in column order)."""
+        n, lengths = self.n, np.diff(self.indptr)
+        rows = {}
+        for b, (i, j) in enumerate(pairs):
+            rows.setdefault(i, []).append((j, b))
+        counts = np.zeros(k * n, dtype=np.int64)
+        for i, blocks in rows.items():
+            counts[i * n:(i + 1) * n] = len(blocks) * lengths
+        indptr = np.r_[0, np.cumsum(counts)]
+        indices, data = np.empty(indptr[-1], dtype=np.int32), np.empty(indptr[-1])
+        for i, blocks in sorted(rows.items()):
+            blocks, order = sorted(blocks), self._order(len(blocks))
+            at = slice(indptr[i * n], indptr[(i + 1) * n])
+            indices[at] = np.concatenate([self.indices + j * n for j, _ in blocks])[order]
+            data[at] = np.concatenate([entries[b] for _, b in blocks])[order]
+        return sparse.csr_matrix((data, indices, indptr), (k * n, k * n))
 
-    def _layout(self, pairs, k: int):
-        """(indptr, indices, gather): block row by block row, each row's entries from its
-        blocks in column order; ``gather`` indexes the blocks' entries laid end to end."""
-        rows = np.repeat(np.arange(self.n), np.diff(self.indptr))
-        lengths, indices, gather = np.zeros(k * self.n, dtype=np.int64), [], []
-        for i in range(k):
-            blocks = sorted((j, b) for b, (ii, j) in enumerate(pairs) if ii == i)
-            if not blocks:
-                continue
-            order = np.argsort(np.tile(rows, len(blocks)), kind="stable")
-            indices.append(np.concatenate([self.indices + j * self.n for j, _ in blocks])[order])
-            gather.append(np.concatenate([b * self.nnz + np.arange(self.nnz)
-                                          for _, b in blocks])[order])
-            lengths[i * self.n:(i + 1) * self.n] = len(blocks) * np.diff(self.indptr)
-        return (np.r_[0, np.cumsum(lengths)], np.concatenate(indices).astype(np.int32),
-                np.concatenate(gather))
+    def _order(self, c: int) -> np.ndarray:
+        """The order that lays c blocks' entries, laid end to end, out row by row."""
+        if c not in self._orders:
+            rows = np.repeat(np.arange(self.n), np.diff(self.indptr))
+            self._orders[c] = np.argsort(np.tile(rows, c), kind="stable").astype(np.int32)
+        return self._orders[c]
 
 
 def _element_groups(gx, gy):
