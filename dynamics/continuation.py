@@ -179,9 +179,9 @@ def continue_branch(problem: BranchProblem, first, second, bounds,
     land on it: the last point is at that end), ``max_points`` are found, no step down
     to ``min_step`` is accepted, or ``stop(u, p, u_prev, p_prev)`` returns a reason
     (non-empty). A point outside the bounds (a start point there, or a landing that
-    failed where a fold is just before the end) ends the branch too, and is kept. ``progress(point)`` is called with every new
-    :class:`BranchPoint` as it is found (not the two given; a long run can write its
-    points as it goes).
+    failed where a fold is just before the end) ends the branch too, and is kept.
+    ``progress(point)`` is called with every new :class:`BranchPoint` as it is found
+    (not the two given; a long run can write its points as it goes).
     """
     s = settings
     min_step = 1e-5 * s.step if s.min_step is None else s.min_step
