@@ -5,9 +5,10 @@ Every block (i, j) of the preconditioner is Σ_m S_m[i, j] A_m + K_geo(N̄_ij) o
 plate's unknowns: the same sparsity in every block, the operators A_m fixed, and the
 geometric stiffness K_geo(a) = ∫ a11 ∂xφ∂xφ + a12 (∂xφ∂yφ + ∂yφ∂xφ) + a22 ∂yφ∂yφ linear in
 the weights a at the points. So the blocks' common pattern, each operator's entries on it,
-where each element's small geometric matrix goes in it and where each block goes in the
-whole matrix are found once; a preconditioner is then sums of entry arrays, one batched
-product over the elements a block, and one gather (docs/performance.md).
+where each element's small geometric matrix goes in it and the order that lays a block
+row out are found once; a preconditioner is then sums of entry arrays, one batched
+product over the elements a geometric block, and its block rows filled in that order
+(docs/performance.md).
 """
 from __future__ import annotations
 
@@ -53,22 +54,14 @@ class BlockPattern:
         union.sum_duplicates()
         union.sort_indices()
         self.indptr, self.indices, self.nnz = union.indptr, union.indices, union.nnz
-        self._keys = np.repeat(np.arange(n, dtype=np.int64), np.diff(self.indptr)) * n \
-            + self.indices
-        self.data = {m: self._on_pattern(getattr(ops, m)) for m in names}
+        keys = _keys(union)
+        # each operator's entries on the pattern (zeros where it has none)
+        self.data = {m: np.bincount(_positions(keys, n, a.row, a.col), a.data,
+                                    minlength=self.nnz)
+                     for m, a in ((m, getattr(ops, m).tocoo()) for m in names)}
         self.element_target = np.full(e_rows.shape, self.nnz, dtype=np.int32)  # pads: dropped
-        self.element_target[keep] = self._positions(e_rows[keep], e_cols[keep])
-        del self._keys                       # only the build needs them
+        self.element_target[keep] = _positions(keys, n, e_rows[keep], e_cols[keep])
         self._orders = {}
-
-    def _positions(self, r: np.ndarray, c: np.ndarray) -> np.ndarray:
-        """Where each (r, c) sits among the pattern's entries (every pair is in it)."""
-        return np.searchsorted(self._keys, r.astype(np.int64) * self.n + c)
-
-    def _on_pattern(self, a) -> np.ndarray:
-        """The entries of the sparse ``a`` on the pattern (zeros where it has none)."""
-        coo = a.tocoo()
-        return np.bincount(self._positions(coo.row, coo.col), coo.data, minlength=self.nnz)
 
     def geometric(self, a11, a22, a12) -> np.ndarray:
         """K_geo of the point weights a (with the points' dx in them), on the pattern."""
@@ -106,6 +99,18 @@ class BlockPattern:
         return self._orders[c]
 
 
+def _keys(a) -> np.ndarray:
+    """row·n + column of every stored entry of the CSR ``a`` (sorted indices): ascending."""
+    rows = np.repeat(np.arange(a.shape[0], dtype=np.int64), np.diff(a.indptr))
+    return rows * a.shape[1] + a.indices
+
+
+def _positions(keys: np.ndarray, n: int, r: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Where each (r, c) sits among the entries whose :func:`_keys` are ``keys`` (n
+    columns; every pair is among them)."""
+    return np.searchsorted(keys, r.astype(np.int64) * n + c)
+
+
 def _element_groups(gx, gy):
     """The points in runs that touch the same unknowns (an element's), as arrays padded
     to the longest run and the most unknowns: (points, unknowns, ∂xφ, ∂yφ) with −1 for
@@ -119,11 +124,11 @@ def _element_groups(gx, gy):
     slot = np.arange(u.nnz) - u.indptr[rows]
     cols = np.full((n_pts, r), -1)
     cols[rows, slot] = u.indices
-    keys = rows.astype(np.int64) * n + u.indices
+    keys = _keys(u)
     padded = []
     for g in (gx.tocoo(), gy.tocoo()):
         v = np.zeros((n_pts, r))
-        v[g.row, slot[np.searchsorted(keys, g.row.astype(np.int64) * n + g.col)]] = g.data
+        v[g.row, slot[_positions(keys, n, g.row, g.col)]] = g.data
         padded.append(v)
     new = np.r_[True, np.any(cols[1:] != cols[:-1], axis=1)]
     group = np.cumsum(new) - 1
