@@ -120,6 +120,11 @@ class Factorized:
                         from None
                 self.backend = "pardiso"
                 self._fast = _FastPardiso.attach(self._solver, self._matrix)
+                if self._fast is not None:
+                    # pypardiso's copy of the matrix only serves its own solve's check
+                    # that the matrix is the factorised one, which the fast solve skips
+                    # (the five harmonic blocks of `fine` held 0.5 GB of copies)
+                    self._solver.remove_stored_factorization()
                 return
             except ImportError:
                 if backend == "pardiso":

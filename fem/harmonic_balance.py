@@ -18,9 +18,10 @@ harmonic, not a truncated set.
 Newton–Krylov (:mod:`dynamics.newton_krylov`): the exact Jacobian acts through the
 condensed tangent at the samples (:meth:`VonKarmanPlate.stretching_derivative`); the
 Krylov solver is preconditioned by each harmonic's block of J_lin plus the geometric
-stiffness of the sampled stretching resultants, factorised by PARDISO (LU). It leaves
-out the couplings between harmonics and the condensed material part of the stretching
-tangent, so a correction takes tens of Jacobian products, not the ~800 that
+stiffness of the sampled stretching resultants, factorised by PARDISO (LU), with the
+blocks between neighbouring harmonics applied in one block Gauss–Seidel sweep
+(:mod:`fem.harmonic_preconditioner`). It leaves out the condensed material part of the
+stretching tangent, so a correction takes tens of Jacobian products, not the ~800 that
 unpreconditioned shooting would (docs/steady_fem.md).
 
 Time t = 0 is the pump's phase origin (:class:`fem.vonkarman.Modulation`).
@@ -35,10 +36,9 @@ from scipy import sparse
 from scipy.sparse.linalg import LinearOperator
 
 from dynamics.bounds import NotConverged
-from dynamics.linsolve import Factorized
 from dynamics.newton_krylov import newton_krylov
 
-from .harmonic_blocks import block_pattern
+from .harmonic_preconditioner import BlockGaussSeidel, preconditioner_matrix
 from .units import NM_PER_UM
 from .vonkarman import VonKarmanPlate
 
@@ -236,42 +236,19 @@ class HarmonicBalance:
     def preconditioner_matrix(self, x: np.ndarray, reach: int | None = 0) -> sparse.csr_matrix:
         """The blocks of J_lin plus the geometric stiffness of the sampled stretching
         resultants N(t) between harmonics at most ``reach`` apart (None: all): block (i, j)
-        is Σ_m S_m[i, j] A_m + K_geo of N̄_ij = (2/T)∫φ_iφ_j N dt.
-
-        The default, 0, couples each harmonic's cosine and sine only (the damping, the
-        pump's parametric self-coupling of the first harmonic) and leaves the couplings
-        between harmonics to the Krylov solver: on `paper` its factor holds 4.6× fewer
-        entries than the block-tridiagonal one (``reach = 2``), for 14 and 17 GMRES
-        iterations against 8 and 9 (docs/performance.md)."""
-        p, e, k, h = self.plate, self._e, self.basis.size, np.repeat(self.basis.harmonics, 2)
-        d = self.delta_prime
-        weights = {"mass": 1.0, "damping": 1.0, "k0": 1.0, "k_cos": d, "k_sin": d}
-        pattern = block_pattern(p, tuple(weights))
-        stretched = p.nonlinear and np.any(x)
-        if stretched:
-            _, _, _, (n11, n22, n12) = p.stretching(self.at_samples(x))
-            w = (2.0 / self.basis.samples) * p.dx
-        pairs, entries, geo = [], [], {}        # geo: the symmetric part, once
-        for i, j in [(i, j) for i in range(k) for j in range(k)
-                     if reach is None or abs(h[i] - h[j]) <= reach]:
-            blk = sum(wt * self._s[m][i, j] * pattern.data[m] for m, wt in weights.items()
-                      if self._s[m][i, j] != 0.0)
-            if stretched:
-                key = (min(i, j), max(i, j))
-                if key not in geo:
-                    geo[key] = pattern.geometric(*((n @ (e[:, i] * e[:, j])) * w
-                                                   for n in (n11, n22, n12)))
-                blk = blk + geo[key]
-            if not np.isscalar(blk) or i == j:  # a matrix in every block row and column
-                pairs.append((i, j))
-                entries.append(np.broadcast_to(blk, (pattern.nnz,)))
-        return pattern.assemble(pairs, k, entries)
+        is Σ_m S_m[i, j] A_m + K_geo of N̄_ij = (2/T)∫φ_iφ_j N dt
+        (:mod:`fem.harmonic_preconditioner`); the default, 0, each harmonic's block
+        alone (its cosine and sine coupled by the damping and, at the first harmonic, the
+        pump)."""
+        return preconditioner_matrix(self, x, reach)
 
     def preconditioner(self, x: np.ndarray):
-        """A solve with the factorised :meth:`preconditioner_matrix` at x (PARDISO without
-        weighted matching: the Krylov solver corrects its solves; docs/performance.md)."""
-        return Factorized(self.preconditioner_matrix(x), symmetric=False, matching=False,
-                          copy=False).solve
+        """A solve with the preconditioner at x: each harmonic's block of
+        :meth:`preconditioner_matrix` factorised (PARDISO without weighted matching: the
+        Krylov solver corrects its solves), the blocks between neighbouring harmonics
+        applied in one block Gauss–Seidel sweep
+        (:class:`fem.harmonic_preconditioner.BlockGaussSeidel`)."""
+        return BlockGaussSeidel(self, x).solve
 
     def norm(self, v: np.ndarray) -> float:
         """The kinetic (mass-weighted) norm of flat unknowns."""

@@ -244,11 +244,14 @@ class VonKarmanPlate:
         ``y`` and ``v`` one state each, or (n, k) arrays of matching columns; ``state`` is
         ``stretching(y)`` where the caller has it already (many v about one y).
         """
-        wx, wy, _, n = self.stretching(y) if state is None else state
+        wx, wy, _, (n11, n22, n12) = self.stretching(y) if state is None else state
         vx, vy = self.gx @ v, self.gy @ v
         de = self.condensed_strain((wx * vx, wy * vy, wx * vy + wy * vx))
-        dn = self.membrane_resultants(*de)
-        return self._gradient_force(vx, vy, *n) + self._gradient_force(wx, wy, *dn)
+        d11, d22, d12 = self.membrane_resultants(*de)
+        # N ∇v + dN ∇w summed at the points first: one product with each of ∂x, ∂y back
+        dx = self._weights(wx)
+        return (self.gxT @ (dx * (n11 * vx + n12 * vy + d11 * wx + d12 * wy))
+                + self.gyT @ (dx * (n12 * vx + n22 * vy + d12 * wx + d22 * wy)))
 
     def projected_stretching_tangents(self, y: np.ndarray, phi: np.ndarray) -> np.ndarray:
         """Φᵀ d f_nl(y_k) Φ for each column y_k of ``y``, (k, m, m): the exact condensed
