@@ -110,7 +110,7 @@ class BlockGaussSeidel:
         stiffness's point weights (3, 2, 2, points) or None."""
         rows, cols = slice(2 * a, 2 * a + 2), slice(2 * b, 2 * b + 2)
         linear = [(m, wt * pieces.s[m][rows, cols]) for m, wt in pieces.scales.items()
-                  if np.any(pieces.s[m][rows, cols])]
+                  if wt != 0.0 and np.any(pieces.s[m][rows, cols])]
         geo = None
         if pieces.stretched:
             w = [[pieces.point_weights(2 * a + r, 2 * b + c) for c in range(2)] for r in range(2)]
