@@ -1,8 +1,8 @@
 """The modal model's hot path (fem/quartic.py), each against what it replaced, on the same
 quartic and the same q in the same run, agreeing to round-off: one stretching force
 ∂U_nl/∂q, the symmetric dsymv on the full quartic against the packed dspmv; one Jacobian
-(what the shooting's variational flow evaluates at every stage), Dᵀ on its fixed sparsity
-pattern against D built from triplets; one first-order right-hand side of a modal
+(what the shooting's variational flow evaluates at every stage), one dsymv on the tangent
+quartic T = 2A + 4B against Dᵀ A D + 2S with D = ∂(pair products)/∂q sparse; one first-order right-hand side of a modal
 transient, compiled (fem/modal_rhs.py) against the numpy one (``ModalModel.rhs``), per
 call and over a whole δ′ = 0.2 run of ``--run-us`` from the ccw start (DOP853 as
 simulate_modal integrates it). One JSON line last.
@@ -78,7 +78,7 @@ def main():
         s = dspmv(len(quartic.pairs), 1.0, packed, quartic.pair_products(q))
         return 2 * (s[quartic.index] @ q)
 
-    def triplet_jacobian():
+    def sparse_jacobian():
         from scipy import sparse
         pp = quartic.pair_products(q)
         s = quartic.matrix @ pp
@@ -90,8 +90,8 @@ def main():
         return np.asarray(d.T @ (d.T @ quartic.matrix).T) + 2 * s[quartic.index]
 
     jac_us = per_call_us(lambda: quartic.jacobian(q), args.calls // 10)
-    jac_old_us = per_call_us(triplet_jacobian, args.calls // 10)
-    j_new, j_old = quartic.jacobian(q), triplet_jacobian()
+    jac_old_us = per_call_us(sparse_jacobian, args.calls // 10)
+    j_new, j_old = quartic.jacobian(q), sparse_jacobian()
     new_us = per_call_us(lambda: quartic.force(q), args.calls)
     old_us = per_call_us(packed_force, args.calls)
     f_new, f_old = quartic.force(q), packed_force()
@@ -105,7 +105,7 @@ def main():
            "pairs": len(quartic.pairs), "dsymv_us": round(new_us, 1),
            "packed_dspmv_us": round(old_us, 1), "speedup": round(old_us / new_us, 2),
            "max_rel_difference": float(np.abs(f_new - f_old).max() / np.abs(f_old).max()),
-           "jacobian_us": round(jac_us, 1), "triplet_jacobian_us": round(jac_old_us, 1),
+           "jacobian_us": round(jac_us, 1), "sparse_jacobian_us": round(jac_old_us, 1),
            "jacobian_speedup": round(jac_old_us / jac_us, 2),
            "jacobian_max_rel_difference": float(np.abs(j_new - j_old).max()
                                                 / np.abs(j_old).max()),

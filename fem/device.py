@@ -201,8 +201,7 @@ def _fields(sections: dict, name: str) -> dict:
 def cached_mesh(spec: MeshSpec) -> Path:
     """The mesh file of ``spec`` in the cache, generated (gmsh) the first time."""
     from meshes import generate_mesh, save_mesh
-
-    from .operators import cache_dir
+    from runfiles import cache_dir
 
     digest = hashlib.sha256(json.dumps(spec.to_dict(), sort_keys=True).encode()).hexdigest()
     g = spec.geometry

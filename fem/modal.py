@@ -16,6 +16,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -27,8 +28,10 @@ from runfiles import RunLock, RunPaths
 from .config import SimulationConfig, over_pump
 from .modal_operators import modal_operators
 from .simulation import Simulation
-from .transient import RunResult, run_metadata, sample_times, write_run_files
 from .units import BOLTZMANN_FJ_PER_K, NM_PER_UM
+
+if TYPE_CHECKING:
+    from .transient import RunResult
 
 
 DEFAULT_MODES = 34
@@ -198,6 +201,9 @@ def simulate_modal(cfg: SimulationConfig, output=None, n_modes: int | None = Non
 
 
 def _run_modal(cfg, paths, n_modes, sim, rtol, use_cache) -> RunResult:
+    # the run files' module on use: a steady-state command never writes a run
+    from .transient import RunResult, run_metadata, sample_times, write_run_files
+
     t_wall = time.perf_counter()
     sim = modal_simulation(cfg, sim)
     n_modes = n_modes or DEFAULT_MODES

@@ -16,10 +16,10 @@ unit coefficients, and stored under ``$CHIRAL_PLATES_CACHE`` (default
 """
 from __future__ import annotations
 
-import os
 import sys
 import time
 import zipfile
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -28,7 +28,7 @@ import numpy as np
 from scipy import sparse
 
 from meshes.io import TrimerMesh
-from runfiles import atomic_write
+from runfiles import atomic_write, cache_dir
 
 from . import forms
 from .clamp import clamp_transform
@@ -37,11 +37,6 @@ from .pointwise import field_at_points, point_weights
 
 INTORDER = 10  # exact for the quintic mass form on straight triangles
 CACHE_VERSION = 3
-
-
-def cache_dir() -> Path:
-    """Where operators are cached (``$CHIRAL_PLATES_CACHE``)."""
-    return Path(os.environ.get("CHIRAL_PLATES_CACHE", Path.home() / ".cache" / "chiral-plates"))
 
 
 def argyris_basis(tm: TrimerMesh, intorder: int = INTORDER):
@@ -143,16 +138,39 @@ def assemble_operators(tm: TrimerMesh) -> PlateOperators:
     return PlateOperators(tm, mats, arrays, time.perf_counter() - t0, False, basis)
 
 
-def _load_npz(path: Path) -> tuple[dict, dict] | None:
-    """Sparse (``name.data/indices/indptr/shape``) and dense arrays of a cache file."""
+class _CachedArrays(Mapping):
+    """The sparse (``name.data/indices/indptr/shape``) or the dense arrays of an open cache
+    file, each read on first use: a modal command on a cached plate reads 2 of the
+    operators' 14 (the file stays open while the mapping lives)."""
+
+    def __init__(self, data, sparse_kind: bool):
+        self._data, self._sparse, self._read = data, sparse_kind, {}
+        self._names = sorted({k.split(".")[0] for k in data.files if k.endswith(".indptr")}
+                             if sparse_kind else {k for k in data.files if "." not in k})
+
+    def __getitem__(self, name):
+        if name not in self._read:
+            if name not in self._names:
+                raise KeyError(name)
+            d = self._data
+            self._read[name] = sparse.csr_matrix(
+                (d[f"{name}.data"], d[f"{name}.indices"], d[f"{name}.indptr"]),
+                shape=tuple(d[f"{name}.shape"])) if self._sparse else d[name]
+        return self._read[name]
+
+    def __iter__(self):
+        return iter(self._names)
+
+    def __len__(self):
+        return len(self._names)
+
+
+def _load_npz(path: Path) -> tuple[Mapping, Mapping] | None:
+    """Sparse and dense arrays of a cache file (read as they are used), or None where its
+    index is unreadable (a truncated or foreign file)."""
     try:
-        with np.load(path) as data:
-            names = {k.split(".")[0] for k in data.files if k.endswith(".indptr")}
-            mats = {k: sparse.csr_matrix((data[f"{k}.data"], data[f"{k}.indices"],
-                                          data[f"{k}.indptr"]), shape=tuple(data[f"{k}.shape"]))
-                    for k in names}
-            dense = {k: data[k] for k in data.files if "." not in k}
-        return mats, dense
+        data = np.load(path)
+        return _CachedArrays(data, True), _CachedArrays(data, False)
     except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile):
         return None  # unreadable cache entry: rebuilt by the caller
 

@@ -2,8 +2,9 @@
 the modal coordinates, built once from one in-plane solve per mode pair."""
 from __future__ import annotations
 
+import functools
+
 import numpy as np
-from scipy import sparse
 from scipy.linalg.blas import dsymv
 
 
@@ -23,14 +24,6 @@ class StretchingQuartic:
             self.index[l, m] = self.index[m, l] = i
         self.weight = np.array([1.0 if l == m else 2.0 for l, m in self.pairs])
         self._left, self._right = np.array(self.pairs, dtype=np.int64).reshape(-1, 2).T
-        # Dᵀ = ∂(pair products)/∂q transposed, N × P, has a fixed pattern: entries (l, p)
-        # and (m, p) of pair p = (l, m), merged where l = m; its values are summed into
-        # the pattern's slots (building it from triplets each call cost 40 % of a Jacobian)
-        p = len(self.pairs)
-        flat = np.concatenate([self._left, self._right]) * p + np.tile(np.arange(p), 2)
-        pattern, self._slot = np.unique(flat, return_inverse=True)
-        self._dt_indices = (pattern % p).astype(np.int32)
-        self._dt_indptr = np.searchsorted(pattern // p, np.arange(n + 1)).astype(np.int32)
         # A is symmetric, so its C-ordered array read as Fortran (the transpose, no copy)
         # is A for BLAS: dsymv on it beats the packed dspmv 1.5× on one BLAS thread (48
         # against 69 µs a force on `coarse`'s 34 modes), 2× on two
@@ -122,14 +115,27 @@ class StretchingQuartic:
         return 2 * (s[self.index] @ q)
 
     def jacobian(self, q) -> np.ndarray:
-        """∂f_nl/∂q = Dᵀ A D + 2 S, with D = ∂(pair products)/∂q (two entries a row, so
-        sparse: the product costs 2P² rather than P²N) and S[k, m] = (A pp)_{(k,m)}."""
-        pp = self.pair_products(q)
-        s = dsymv(1.0, self._blas, pp)
-        values = np.concatenate([self.weight * q[self._right], self.weight * q[self._left]])
-        dt = sparse.csr_matrix((np.bincount(self._slot, weights=values,
-                                            minlength=len(self._dt_indices)),
-                                self._dt_indices, self._dt_indptr),
-                               shape=(self.n, len(self.pairs)))
-        dta = dt @ self.matrix                      # Dᵀ A, dense N × P
-        return dt @ dta.T + 2 * s[self.index]
+        """∂f_nl/∂q = T pp unpacked, one ``dsymv`` as in the force (:attr:`tangent_matrix`)."""
+        return dsymv(1.0, self.tangent_matrix.T, self.pair_products(q))[self.index]
+
+    @functools.cached_property
+    def tangent_matrix(self) -> np.ndarray:
+        """T (P × P, symmetric): the tangent packed over the pairs is T pp.
+
+        With a[k,m,j,p] = A[(k,m),(j,p)], f_k = 2 Σ a[k,m,n,p] q_m q_n q_p gives
+        ∂f_k/∂q_j = 2 Σ a[k,j,n,p] q_n q_p + 4 Σ a[k,m,j,p] q_m q_p: both quadratic forms in
+        q, so T = 2A + 4B with B[(k,j),(m,p)] = ½(a[k,m,j,p] + a[k,p,j,m]) (symmetric in
+        k ↔ j, m ↔ p and (k,j) ↔ (m,p) by A's symmetries). One product costs P², as the
+        force does, where Dᵀ A D (D = ∂pp/∂q) cost 2P² in a sparse kernel: 0.5 ms against
+        ~30 µs a tangent on `paper`'s 34 modes (benchmarks/modal_force.py). Built on first
+        use, in row blocks (a second P × P array).
+        """
+        a, idx = self.matrix, self.index
+        k, j = self._left, self._right
+        out = np.empty_like(a)
+        step = max(1, 2 ** 22 // len(k))
+        for r in range(0, len(k), step):
+            kr, jr = k[r:r + step, None], j[r:r + step, None]
+            out[r:r + step] = 2 * a[r:r + step] + 2 * (a[idx[kr, k], idx[jr, j]]
+                                                       + a[idx[kr, j], idx[jr, k]])
+        return out

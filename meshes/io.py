@@ -11,12 +11,13 @@ import contextlib
 import hashlib
 import io
 import json
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from runfiles import atomic_write
+from runfiles import atomic_write, cache_dir
 
 from .generate import PRESETS, MeshSpec, symmetric_mesh_arrays
 from .geometry import GeometryError, RingGeometry
@@ -166,23 +167,24 @@ def preset_path(name: str) -> Path:
     return PRESET_DIR / f"{name}.vtu"
 
 
-def load_mesh(source: str | Path = "paper") -> TrimerMesh:
-    """Load a preset (``coarse``, ``paper``, ``fine``) or a mesh file read by meshio.
+READ_VERSION = 1
+"""Version of the parsed-mesh memo (:func:`_read_cells`)."""
 
-    A file without a ``.json`` sidecar is taken to be of the default geometry.
-    """
+
+def _read_cells(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(points (n, 2) in µm, triangles (m, 3)) of a mesh file: meshio's read, memoised in
+    the cache per file content and suffix (``meshes/read-HASH.npz``), so that a command
+    on a mesh read before never imports meshio (0.1 s of a 1 s modal command)."""
+    data = path.read_bytes()
+    digest = hashlib.sha256(data + f"|{path.suffix}|{READ_VERSION}".encode()).hexdigest()
+    memo = cache_dir() / "meshes" / f"read-{digest[:16]}.npz"
+    try:
+        with np.load(memo) as cells:
+            return cells["points"], cells["triangles"]
+    except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile):
+        pass    # not read before (or an unreadable memo): read it
     import meshio
 
-    if isinstance(source, str) and source in PRESETS:
-        path, name = preset_path(source), source
-    else:
-        path = Path(source)
-        name = path.stem
-        if not path.exists():
-            raise FileNotFoundError(
-                f"mesh '{source}' is neither a preset ({', '.join(PRESETS)}) nor an existing file")
-        if path.is_dir():
-            raise GeometryError(f"mesh '{source}' is a directory, not a mesh file")
     said = io.StringIO()
     try:
         # meshio prints why a reader failed and then calls sys.exit(1): keep what it said
@@ -197,6 +199,33 @@ def load_mesh(source: str | Path = "paper") -> TrimerMesh:
     triangles = raw.cells_dict.get("triangle")
     if triangles is None:
         raise GeometryError(f"{path} holds no triangles")
+    points = np.ascontiguousarray(raw.points[:, :2], float)
+    def write(tmp):
+        with open(tmp, "wb") as fh:
+            np.savez(fh, points=points, triangles=triangles)
+    try:
+        atomic_write(memo, write)
+    except OSError:
+        pass    # a read-only cache only costs time
+    return points, triangles
+
+
+def load_mesh(source: str | Path = "paper") -> TrimerMesh:
+    """Load a preset (``coarse``, ``paper``, ``fine``) or a mesh file read by meshio.
+
+    A file without a ``.json`` sidecar is taken to be of the default geometry.
+    """
+    if isinstance(source, str) and source in PRESETS:
+        path, name = preset_path(source), source
+    else:
+        path = Path(source)
+        name = path.stem
+        if not path.exists():
+            raise FileNotFoundError(
+                f"mesh '{source}' is neither a preset ({', '.join(PRESETS)}) nor an existing file")
+        if path.is_dir():
+            raise GeometryError(f"mesh '{source}' is a directory, not a mesh file")
+    points, triangles = _read_cells(path)
     sidecar = path.with_suffix(".json")
     geometry, spec = RingGeometry(), None
     if sidecar.exists():
@@ -207,4 +236,4 @@ def load_mesh(source: str | Path = "paper") -> TrimerMesh:
         except (ValueError, KeyError, TypeError, UnicodeDecodeError) as exc:
             raise GeometryError(f"mesh sidecar {sidecar} is not readable: {type(exc).__name__} "
                                 f"{exc}") from None
-    return from_arrays(raw.points[:, :2], triangles, geometry, spec, name)
+    return from_arrays(points, triangles, geometry, spec, name)

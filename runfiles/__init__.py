@@ -8,12 +8,13 @@ when field snapshots are asked for. Every reader takes the same prefix (or any o
 three files). This package imports numpy (and meshio/h5py for field series) only.
 """
 from .atomic import atomic_write
+from .cache import cache_dir
 from .config import config_from_dict
 from .errors import OutputLocationError, RunFileError
 from .lock import FolderLock, RunLock
 from .paths import RunPaths, check_output_dir, check_output_file
 from .run import EndState, RunRecord, read_end_state, read_run, write_run
 
-__all__ = ["atomic_write", "config_from_dict", "RunFileError", "OutputLocationError",
+__all__ = ["atomic_write", "cache_dir", "config_from_dict", "RunFileError", "OutputLocationError",
            "FolderLock", "RunLock", "RunPaths", "check_output_dir", "check_output_file",
            "EndState", "RunRecord", "read_end_state", "read_run", "write_run"]

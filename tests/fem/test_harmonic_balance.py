@@ -172,6 +172,29 @@ def test_floquet_on_the_full_orbit_agrees_with_the_modal_orbit(model, start, orb
     assert np.allclose(np.abs(mu[:4]), np.abs(start.multipliers[:4]), atol=2e-3)
 
 
+def test_the_chiral_orbits_tangents_follow_by_rotation_and_only_on_a_chiral_orbit(model,
+                                                                                  orbits):
+    """On the chiral orbit the samples after the first ring step T/2N, turned by one
+    region, are the directly computed ones; a span that cuts a degenerate pair, or an orbit
+    that is not chiral, gets None (every sample computed)."""
+    import dataclasses
+
+    from fem.plate_floquet import cycle_tangents, projected_tangents
+
+    orbit, phi = orbits[(1, 3, 5)], model.phi[:, :12]
+    ns = 12                                     # 2·5 + 1 rounded up to a multiple of N = 3
+    turned = cycle_tangents(orbit, phi, ns)
+    direct = projected_tangents(orbit, phi, np.arange(ns) * (0.5 * orbit.problem.basis.period / ns))
+    assert np.abs(turned - direct).max() < 1e-10 * np.abs(direct).max()
+    pair = np.flatnonzero(np.diff(model.sim.modes.omega_rad_per_us) < 1e-9 *
+                          model.sim.modes.omega_rad_per_us[1:])[0]
+    assert cycle_tangents(orbit, model.phi[:, :pair + 1], ns) is None       # half a doublet
+    rng = np.random.default_rng(5)
+    skewed = dataclasses.replace(orbit, x=orbit.x * (1 + 1e-3 * rng.standard_normal(orbit.x.size)))
+    assert cycle_tangents(skewed, phi, ns) is None
+    assert cycle_tangents(orbit, phi, 10) is None                           # not a multiple of N
+
+
 @pytest.mark.slow
 def test_the_response_about_the_full_plate_orbit_is_the_modal_orbits(model, start, orbits):
     """Hill's system about the harmonic-balance orbit (the plate's exact condensed tangent

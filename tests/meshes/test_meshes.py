@@ -76,3 +76,23 @@ def test_save_load_roundtrip_custom_geometry(tmp_path):
 def test_missing_mesh_file_is_a_clear_error(tmp_path):
     with pytest.raises(FileNotFoundError, match="neither a preset"):
         load_mesh(tmp_path / "nope.vtu")
+
+
+def test_a_mesh_read_before_is_read_without_meshio_and_a_changed_file_afresh(tmp_path,
+                                                                              monkeypatch):
+    """The parsed cells are memoised per file content: the second read of a file needs no
+    meshio (its import is most of a warm modal command's mesh time); a file rewritten with
+    other content is parsed again, not served from the memo."""
+    import sys
+
+    monkeypatch.setenv("CHIRAL_PLATES_CACHE", str(tmp_path / "cache"))
+    tm = load_mesh("coarse")                        # parsed by meshio, memoised
+    path = save_mesh(generate_mesh("coarse"), tmp_path / "m.vtu")
+    load_mesh(path)
+    with monkeypatch.context() as m:
+        m.setitem(sys.modules, "meshio", None)      # any import of meshio now fails
+        again, mine = load_mesh("coarse"), load_mesh(path)
+    assert again.key == tm.key and np.array_equal(again.region, tm.region)
+    assert mine.n_triangles == tm.n_triangles
+    save_mesh(load_mesh("paper"), path)             # the same name, other content
+    assert load_mesh(path).n_triangles == load_mesh("paper").n_triangles != tm.n_triangles
