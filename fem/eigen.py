@@ -169,7 +169,7 @@ def rotation_permutation(trimesh: TrimerMesh) -> np.ndarray:
 
     a = 2 * np.pi / trimesh.n_regions
     rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
-    p = trimesh.mesh.p
+    p = trimesh.points
     dist, perm = cKDTree(p.T).query((rot @ p).T)
     if dist.max() > 1e-9 * trimesh.geometry.side_um:
         raise ValueError("the mesh is not symmetric under the rotation by one region")

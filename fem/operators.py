@@ -30,7 +30,6 @@ from scipy import sparse
 from meshes.io import TrimerMesh
 from runfiles import atomic_write, cache_dir
 
-from . import forms
 from .clamp import clamp_transform
 from .material import Material, Prestress
 from .pointwise import field_at_points, point_weights
@@ -92,8 +91,10 @@ class PlateOperators:
 
     def bending_matrix(self, material: Material) -> sparse.csr_matrix:
         """K_b = D[(1 − ν)∫∇∇u:∇∇v + ν∫ΔuΔv] (full dofs)."""
-        return forms.bending_stiffness_matrix(self.matrices["hessian"], self.matrices["laplacian"],
-                                              material.bending_stiffness, material.poisson_ratio)
+        from .forms import bending_stiffness_matrix   # scikit-fem's forms: on use only
+
+        return bending_stiffness_matrix(self.matrices["hessian"], self.matrices["laplacian"],
+                                        material.bending_stiffness, material.poisson_ratio)
 
     def tension_matrix(self, material: Material, prestress: Prestress) -> sparse.csr_matrix:
         """Σ_j N0_j ∫_j ∇u·∇v: the linear stiffness of the prestress."""
@@ -117,6 +118,8 @@ def region_indicator(tm: TrimerMesh, basis, j: int) -> np.ndarray:
 
 def assemble_operators(tm: TrimerMesh) -> PlateOperators:
     """Assemble every unit operator on ``tm`` (no cache)."""
+    from . import forms
+
     t0 = time.perf_counter()
     basis = argyris_basis(tm)
     mats = {

@@ -28,13 +28,14 @@ BOUNDARY_TAGS = {"outer": 1, "inner": 2, "interface": 3}
 
 @dataclass
 class TrimerMesh:
-    """A scikit-fem triangle mesh of a ring plate (the trimer) with its region and boundary tags.
+    """A triangle mesh of a ring plate (the trimer) with its region and boundary tags.
 
     Attributes
     ----------
-    mesh
-        ``skfem.MeshTri`` (coordinates in µm) with named boundaries ``outer``,
-        ``inner`` (clamped) and ``interface`` (the cuts, interior facets).
+    points
+        Vertex coordinates (2, vertices), µm.
+    triangles
+        Vertex indices (3, triangles), each column sorted (as scikit-fem keeps them).
     region
         Region index 0 … N−1 of every triangle.
     geometry
@@ -43,19 +44,33 @@ class TrimerMesh:
         The :class:`MeshSpec` that generated it, when known.
     name
         Preset name or file stem.
+    mesh
+        ``skfem.MeshTri`` with named boundaries ``outer``, ``inner`` (clamped) and
+        ``interface`` (the cuts, interior facets), built and tagged on first use: a
+        command on cached operators never needs it (nor scikit-fem's import).
     """
 
-    mesh: object
+    points: np.ndarray
+    triangles: np.ndarray
     region: np.ndarray
     geometry: RingGeometry
     spec: MeshSpec | None = None
     name: str = "custom"
     _key: str | None = field(default=None, repr=False)
+    _mesh: object = field(default=None, repr=False)
+
+    @property
+    def mesh(self):
+        """The tagged ``skfem.MeshTri`` (:func:`tagged_mesh`); GeometryError where its
+        boundary is not the geometry's."""
+        if self._mesh is None:
+            self._mesh = tagged_mesh(self.points, self.triangles, self.region, self.geometry)
+        return self._mesh
 
     @property
     def n_triangles(self) -> int:
         """Number of triangles."""
-        return int(self.mesh.t.shape[1])
+        return int(self.triangles.shape[1])
 
     @property
     def n_regions(self) -> int:
@@ -77,24 +92,36 @@ class TrimerMesh:
         """Content hash of the node coordinates and connectivity (cache key)."""
         if self._key is None:
             h = hashlib.sha256()
-            h.update(np.ascontiguousarray(self.mesh.p).tobytes())
-            h.update(np.ascontiguousarray(self.mesh.t).tobytes())
+            h.update(np.ascontiguousarray(self.points).tobytes())
+            h.update(np.ascontiguousarray(self.triangles).tobytes())
             self._key = h.hexdigest()[:16]
         return self._key
 
     def info(self) -> dict:
         """Name, size and content key."""
         return {"name": self.name, "triangles": self.n_triangles,
-                "vertices": int(self.mesh.p.shape[1]), "key": self.key}
+                "vertices": int(self.points.shape[1]), "key": self.key}
 
 
 def from_arrays(points: np.ndarray, triangles: np.ndarray, geometry: RingGeometry,
                 spec: MeshSpec | None = None, name: str = "custom") -> TrimerMesh:
-    """Build a :class:`TrimerMesh`, tagging regions and boundaries from the geometry."""
+    """Build a :class:`TrimerMesh` of vertices (n, 2) and triangles (m, 3), its regions
+    tagged from the geometry (the boundaries with its ``mesh``, on first use)."""
+    # the arrays as skfem.MeshTri holds them (float64 (2, n); int32 (3, m), each column
+    # sorted), so that the content key is the same with or without the mesh built
+    p = np.ascontiguousarray(np.asarray(points, float).T)
+    t = np.ascontiguousarray(np.sort(np.asarray(triangles).T, axis=0), dtype=np.int32)
+    region = geometry.region_of(p[:, t].mean(axis=1))
+    return TrimerMesh(points=p, triangles=t, region=region, geometry=geometry, spec=spec,
+                      name=name)
+
+
+def tagged_mesh(p: np.ndarray, t: np.ndarray, region: np.ndarray, geometry: RingGeometry):
+    """``skfem.MeshTri`` of (p, t) with the boundaries ``outer``, ``inner`` and
+    ``interface`` tagged from the geometry; GeometryError where the boundary is not its."""
     from skfem import MeshTri
 
-    mesh = MeshTri(np.asarray(points, float).T.copy(), np.asarray(triangles).T.copy())
-    region = geometry.region_of(mesh.p[:, mesh.t].mean(axis=1))
+    mesh = MeshTri(p.copy(), t.copy())
     facets = mesh.facets
     mid = mesh.p[:, facets].mean(axis=1)
     boundary = mesh.boundary_facets()
@@ -117,8 +144,7 @@ def from_arrays(points: np.ndarray, triangles: np.ndarray, geometry: RingGeometr
     interior = np.setdiff1d(np.arange(facets.shape[1]), boundary)
     f2t = mesh.f2t[:, interior]
     interface = interior[region[f2t[0]] != region[f2t[1]]]
-    mesh = mesh.with_boundaries({"outer": outer, "inner": inner, "interface": interface})
-    return TrimerMesh(mesh=mesh, region=region, geometry=geometry, spec=spec, name=name)
+    return mesh.with_boundaries({"outer": outer, "inner": inner, "interface": interface})
 
 
 def generate_mesh(spec: MeshSpec | str = "paper") -> TrimerMesh:
