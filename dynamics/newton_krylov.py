@@ -43,7 +43,8 @@ class NewtonKrylovResult:
 def newton_krylov(residual, jacobian, preconditioner, x0: np.ndarray, scale: float,
                   tol: float = 1e-10, step_tol: float = 1e-9, norm=None,
                   max_iterations: int = 20, restart: int = 60, max_krylov: int = 600,
-                  refresh_after: int = 60, recycle: int = 10, progress=None) -> NewtonKrylovResult:
+                  refresh_after: int = 60, recycle: int = 10, max_contraction: float | None = None,
+                  progress=None) -> NewtonKrylovResult:
     """Solve R(x) = 0 from ``x0``.
 
     Parameters
@@ -69,6 +70,13 @@ def newton_krylov(residual, jacobian, preconditioner, x0: np.ndarray, scale: flo
         Jacobian products.
     recycle
         Krylov vectors carried between Newton steps (GCROT(restart, recycle)); 0: GMRES.
+    max_contraction
+        Give up (not converged) after a Newton step that shrinks the residual by less
+        than this factor, Deuflhard's contraction monitor: from a start inside Newton's
+        reach the residual falls fast (every corrector of the `paper` loop run that
+        converged did so by ≤ 0.22 a step, the three that failed by 0.89–1.0 on their
+        first), and a continuation does better with a shorter step than with more
+        iterations. None: never.
     progress
         Called with (iteration, relative residual, Jacobian products) after each step.
     """
@@ -106,7 +114,8 @@ def newton_krylov(residual, jacobian, preconditioner, x0: np.ndarray, scale: flo
             progress(it, history[-1], count)
         small_step = info == 0 and norm(dx) <= step_tol * norm(x)
         converged = history[-1] <= tol or small_step
-        if converged:
+        if converged or (max_contraction is not None
+                         and history[-1] > max_contraction * history[-2]):
             break
         # Eisenstat–Walker choice 2: η = 0.9 (‖R_k‖/‖R_{k−1}‖)², kept from falling too fast,
         # and never tighter than the tolerance asks: a step solved to η leaves about

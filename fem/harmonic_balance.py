@@ -318,7 +318,7 @@ def solve_harmonic_balance(problem: HarmonicBalance, x0: np.ndarray, tol: float 
 
 
 def solve_on_branch(problem: HarmonicBalance, x0: np.ndarray, tangent, tol: float = 1e-7,
-                    max_iterations: int = 12) -> HarmonicOrbit:
+                    max_iterations: int = 12, max_contraction: float | None = None) -> HarmonicOrbit:
     """Pseudo-arclength corrector: the point of the δ′ branch on the hyperplane through
     (x0, δ′0 = ``problem.delta_prime``) normal to the branch tangent.
 
@@ -330,7 +330,9 @@ def solve_on_branch(problem: HarmonicBalance, x0: np.ndarray, tangent, tol: floa
     δ′ this one stays well posed at a fold, where the branch turns back in δ′. Unknowns
     (x, δ′), Newton–Krylov on R(x, δ′) = 0 and the hyperplane; the preconditioner is
     :meth:`HarmonicBalance.preconditioner` at x0 and δ′0, bordered by ∂R/∂δ′ and the
-    constraint (block elimination). Returns the orbit of a new problem at the δ′ found.
+    constraint (block elimination); ``max_contraction`` as in
+    :func:`dynamics.newton_krylov.newton_krylov`. Returns the orbit of a new problem at the
+    δ′ found.
     """
     p0, n = problem.delta_prime, problem.size
     sc = max(problem.scale(x0), 1e-300)       # the constraint row weighs like a force
@@ -362,10 +364,15 @@ def solve_on_branch(problem: HarmonicBalance, x0: np.ndarray, tangent, tol: floa
 
     z0 = np.append(x0, p0)
     res = newton_krylov(residual, jacobian, preconditioner, z0, scale=sc, tol=tol,
-                        norm=lambda z: problem.norm(z[:n]), max_iterations=max_iterations)
+                        norm=lambda z: problem.norm(z[:n]), max_iterations=max_iterations,
+                        max_contraction=max_contraction)
     if not res.converged:
-        raise NotConverged(f"the branch corrector did not converge in {res.iterations} Newton "
-                           f"iterations (relative residual {res.residual:.1e})")
+        h = res.history
+        why = f"its Newton step {res.iterations} shrank the residual by only " \
+              f"{h[-1] / h[-2]:.2f}" if res.iterations < max_iterations else \
+              f"it did not converge in {res.iterations} Newton iterations"
+        raise NotConverged(f"the branch corrector stopped: {why} (relative residual "
+                           f"{res.residual:.1e})")
     return HarmonicOrbit(problem.at(float(res.x[n])), res.x[:n], res.residual, res.iterations, res.krylov_iterations,
                          res.preconditioners, res.converged, res.wall_s)
 

@@ -31,14 +31,19 @@ class HarmonicBranch:
     max_iterations
         Newton iterations of a corrector before its step is shortened: from a good
         predictor it converges in 2–3, and a step that stalls costs more than a short one.
+    max_contraction
+        A corrector whose Newton step shrinks the residual by less than this stops there
+        and its step is shortened (:func:`dynamics.newton_krylov.newton_krylov`): the loop
+        run's rejected steps had cost 18–33 s each in six iterations that went nowhere.
     floquet_basis
         The M-orthonormal modes each point's Floquet multipliers are projected on, or None
         (no stability here).
     """
 
     def __init__(self, problem: HarmonicBalance, tol: float = 1e-9, max_iterations: int = 6,
-                 floquet_basis=None):
+                 floquet_basis=None, max_contraction: float = 0.5):
         self.problem, self.tol, self.max_iterations = problem, tol, max_iterations
+        self.max_contraction = max_contraction
         self.floquet_basis = floquet_basis
         self.last: HarmonicOrbit | None = None      # the orbit the last corrector found
 
@@ -53,7 +58,8 @@ class HarmonicBranch:
     def correct(self, u, p, du, dp, scales):
         """:func:`~fem.harmonic_balance.solve_on_branch` from the predicted (x, δ′)."""
         orbit = solve_on_branch(self.problem.at(p), u, (du * scales[0], dp), tol=self.tol,
-                                max_iterations=self.max_iterations)
+                                max_iterations=self.max_iterations,
+                                max_contraction=self.max_contraction)
         self.last = orbit
         return orbit.x, orbit.problem.delta_prime, orbit.iterations
 
