@@ -100,15 +100,7 @@ def newton_krylov(residual, jacobian, preconditioner, x0: np.ndarray, scale: flo
             dx, info = gmres(jac, -r, rtol=eta, restart=restart, maxiter=cycles, M=m)
         count = jac.products
         krylov.append(count)
-        # backtrack while the step raises the residual (far from the root, at a fold)
-        lam, r_old = 1.0, np.linalg.norm(r)
-        while True:
-            trial = x + lam * dx
-            r_trial = residual(trial)
-            if np.linalg.norm(r_trial) < r_old or lam < 1 / 16:
-                break
-            lam *= 0.5
-        dx, x, r = lam * dx, trial, r_trial
+        dx, x, r = _backtracked(residual, x, dx, r)
         history.append(float(np.linalg.norm(r) / scale))
         if progress:
             progress(it, history[-1], count)
@@ -127,6 +119,18 @@ def newton_krylov(residual, jacobian, preconditioner, x0: np.ndarray, scale: flo
             solve_p, built = preconditioner(x), built + 1
     return NewtonKrylovResult(x, history[-1], it, krylov, built, bool(converged),
                               time.perf_counter() - t_wall, history)
+
+
+def _backtracked(residual, x, dx, r):
+    """(step taken, new x, its residual): ``dx`` halved while it raises the residual (far
+    from the root, at a fold), at most four times."""
+    lam, r_old = 1.0, np.linalg.norm(r)
+    while True:
+        trial = x + lam * dx
+        r_trial = residual(trial)
+        if np.linalg.norm(r_trial) < r_old or lam < 1 / 16:
+            return lam * dx, trial, r_trial
+        lam *= 0.5
 
 
 class _Counted(LinearOperator):
