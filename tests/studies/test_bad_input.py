@@ -45,6 +45,10 @@ def _inputs(d):
     from meshes import preset_path
     (d / "nosidecar.vtu").write_bytes(preset_path("coarse").read_bytes())
     (d / "nosidecar.json").write_text("{}")
+    (d / "othergeo.vtu").write_bytes(preset_path("coarse").read_bytes())
+    meta = json.loads(preset_path("coarse").with_suffix(".json").read_text())
+    meta["geometry"]["side_um"] *= 1.1                # a sidecar of another plate
+    (d / "othergeo.json").write_text(json.dumps({"geometry": meta["geometry"]}))
     (d / "bad.toml").write_text("delta_prime = [0.1\n")
     (d / "typed.toml").write_text('delta_prime = 0.1\nduration_us = 0.05\nnonlinear = "no"\n')
     (d / "steps.toml").write_text('delta_prime = 0.1\nduration_us = 0.05\nsteps_per_period = 50.5\n')
@@ -116,6 +120,8 @@ CASES = {
     "mesh path is a directory": (["modes", "--mesh", "meshdir.vtu"], "is a directory"),
     "mesh file of another kind": (["modes", "--mesh", "afile"], "mesh"),
     "sidecar without geometry": (["modes", "--mesh", "nosidecar.vtu"], "sidecar"),
+    "mesh not of its sidecar's plate": (["modes", "--mesh", "othergeo.vtu"],
+                                        "does not match the plate geometry"),
     "predict a truncated fit": (["predict", "trunc_fit.json", "--delta-prime-to", "0.2"],
                                 "not readable JSON"),
     "predict a foreign json": (["predict", "notfit.json", "--delta-prime-to", "0.2"], "not a fit"),
