@@ -112,8 +112,27 @@ def from_arrays(points: np.ndarray, triangles: np.ndarray, geometry: RingGeometr
     p = np.ascontiguousarray(np.asarray(points, float).T)
     t = np.ascontiguousarray(np.sort(np.asarray(triangles).T, axis=0), dtype=np.int32)
     region = geometry.region_of(p[:, t].mean(axis=1))
-    return TrimerMesh(points=p, triangles=t, region=region, geometry=geometry, spec=spec,
-                      name=name)
+    tm = TrimerMesh(points=p, triangles=t, region=region, geometry=geometry, spec=spec,
+                    name=name)
+    _check_boundary(tm)
+    return tm
+
+
+def _check_boundary(tm: TrimerMesh) -> None:
+    """GeometryError unless the mesh's boundary is its geometry's (:func:`tagged_mesh`),
+    checked once per mesh and geometry: a memo in the cache (``meshes/fits-HASH``) spares
+    a later command the scikit-fem mesh. Cached operators are keyed by the cells alone,
+    so a file whose sidecar names another plate must fail here, not at their assembly."""
+    digest = hashlib.sha256(json.dumps([tm.key, tm.geometry.to_dict()], sort_keys=True)
+                            .encode()).hexdigest()
+    memo = cache_dir() / "meshes" / f"fits-{digest[:16]}"
+    if memo.exists():
+        return
+    tm.mesh                                 # builds and tags it, or raises GeometryError
+    try:
+        atomic_write(memo, lambda tmp: Path(tmp).write_text(tm.key))
+    except OSError:
+        pass    # a read-only cache only costs time
 
 
 def tagged_mesh(p: np.ndarray, t: np.ndarray, region: np.ndarray, geometry: RingGeometry):
