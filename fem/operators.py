@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import sys
 import time
-import zipfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -28,7 +27,7 @@ import numpy as np
 from scipy import sparse
 
 from meshes.io import TrimerMesh
-from runfiles import atomic_write, cache_dir
+from runfiles.cache import UNREADABLE, cache_dir, store_npz
 
 from .clamp import clamp_transform
 from .material import Material, Prestress
@@ -174,7 +173,7 @@ def _load_npz(path: Path) -> tuple[Mapping, Mapping] | None:
     try:
         data = np.load(path)
         return _CachedArrays(data, True), _CachedArrays(data, False)
-    except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile):
+    except UNREADABLE:
         return None  # unreadable cache entry: rebuilt by the caller
 
 
@@ -183,14 +182,7 @@ def _store_npz(path: Path, mats: dict, dense: dict) -> None:
     for k, m in mats.items():
         arrays.update({f"{k}.data": m.data, f"{k}.indices": m.indices,
                        f"{k}.indptr": m.indptr, f"{k}.shape": np.array(m.shape)})
-
-    def write(tmp):
-        with open(tmp, "wb") as fh:
-            np.savez(fh, **arrays)
-    try:
-        atomic_write(path, write)
-    except OSError:
-        pass  # a read-only cache only costs time
+    store_npz(path, arrays)
 
 
 def cached(tm: TrimerMesh, tag: str, build, use_cache: bool = True):

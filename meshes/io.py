@@ -11,13 +11,13 @@ import contextlib
 import hashlib
 import io
 import json
-import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from runfiles import atomic_write, cache_dir
+from runfiles import atomic_write
+from runfiles.cache import UNREADABLE, cache_dir, store, store_npz
 
 from .generate import PRESETS, MeshSpec, symmetric_mesh_arrays
 from .geometry import GeometryError, RingGeometry
@@ -129,10 +129,7 @@ def _check_boundary(tm: TrimerMesh) -> None:
     if memo.exists():
         return
     tm.mesh                                 # builds and tags it, or raises GeometryError
-    try:
-        atomic_write(memo, lambda tmp: Path(tmp).write_text(tm.key))
-    except OSError:
-        pass    # a read-only cache only costs time
+    store(memo, lambda tmp: Path(tmp).write_text(tm.key))
 
 
 def tagged_mesh(p: np.ndarray, t: np.ndarray, region: np.ndarray, geometry: RingGeometry):
@@ -226,7 +223,7 @@ def _read_cells(path: Path) -> tuple[np.ndarray, np.ndarray]:
     try:
         with np.load(memo) as cells:
             return cells["points"], cells["triangles"]
-    except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile):
+    except UNREADABLE:
         pass    # not read before (or an unreadable memo): read it
     import meshio
 
@@ -245,13 +242,7 @@ def _read_cells(path: Path) -> tuple[np.ndarray, np.ndarray]:
     if triangles is None:
         raise GeometryError(f"{path} holds no triangles")
     points = np.ascontiguousarray(raw.points[:, :2], float)
-    def write(tmp):
-        with open(tmp, "wb") as fh:
-            np.savez(fh, points=points, triangles=triangles)
-    try:
-        atomic_write(memo, write)
-    except OSError:
-        pass    # a read-only cache only costs time
+    store_npz(memo, {"points": points, "triangles": triangles})
     return points, triangles
 
 
