@@ -185,6 +185,20 @@ def rotation_in_span(vertex_values: np.ndarray, perm: np.ndarray) -> tuple:
     return r, float(np.abs(v @ r - v[perm]).max() / np.abs(v).max())
 
 
+CLOSED_SPAN = 1e-8
+"""A basis whose span misses closure under 𝓡 by at most this (:func:`rotation_in_span`'s
+misfit) is rotation-invariant: a degenerate pair is not cut (the modal basis misses by
+2e-13 on the symmetric meshes, docs/steady.md)."""
+
+
+def rotation_on_basis(operators: PlateOperators, phi: np.ndarray) -> tuple:
+    """(R, misfit) of 𝓡 on the span of ``phi`` (columns in free coordinates: 𝓡Φ ≈ ΦR),
+    from their vertex values (:func:`rotation_in_span`); the span is rotation-invariant
+    where the misfit is at most :data:`CLOSED_SPAN`."""
+    return rotation_in_span(operators.clamp[operators.vertex_dofs] @ phi,
+                            rotation_permutation(operators.trimesh))
+
+
 DEGENERATE = 1e-7
 """Relative frequency gap below which modes form one cluster (a doublet is degenerate to
 ~1e-12 on the exactly symmetric meshes; distinct modes lie ≥ 1e-4 apart)."""

@@ -7,7 +7,7 @@ import numpy as np
 
 from dynamics.periodic import monodromy
 
-from .eigen import rotation_in_span, rotation_permutation
+from .eigen import CLOSED_SPAN, rotation_on_basis
 from .harmonic_balance import HarmonicOrbit
 
 
@@ -49,9 +49,8 @@ def cycle_tangents(orbit: HarmonicOrbit, phi: np.ndarray, ns: int) -> np.ndarray
     n = plate.n_regions
     if ns % n:
         return None
-    ops = plate.ops
-    r, miss = rotation_in_span(ops.clamp[ops.vertex_dofs] @ phi, rotation_permutation(ops.trimesh))
-    if miss > 1e-8:
+    r, miss = rotation_on_basis(plate.ops, phi)
+    if miss > CLOSED_SPAN:
         return None
     step = ns // n
     ts = np.arange(ns) * (0.5 * p.basis.period / ns)

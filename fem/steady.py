@@ -20,7 +20,7 @@ import numpy as np
 from dynamics.orbits import OrbitReadout, ShootingFamily, check_parameter, read_orbit
 from dynamics.periodic import OrbitProblem
 
-from .eigen import rotation_in_span, rotation_permutation
+from .eigen import CLOSED_SPAN, rotation_on_basis
 from .modal import ModalModel
 from .simulation import free_coordinates
 from .units import NM_PER_UM
@@ -28,9 +28,8 @@ from .units import NM_PER_UM
 
 def rotation_in_modes(model: ModalModel) -> np.ndarray:
     """𝓡 in the modal coordinates of ``model`` ((𝓡w)(x) = w(R x), R = +2π/N)."""
-    v = model.sim.ops.clamp[model.sim.ops.vertex_dofs] @ model.phi
-    r_q, miss = rotation_in_span(v, rotation_permutation(model.sim.trimesh))
-    if miss > 1e-8:
+    r_q, miss = rotation_on_basis(model.sim.ops, model.phi)
+    if miss > CLOSED_SPAN:
         raise ValueError(f"the {model.n} modes do not span a rotation-invariant space "
                          f"(misfit {miss:.1e}): do not cut a degenerate pair")
     return r_q
